@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(formsim VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Physics-simulation testbed for multi-robot formation control")
+
+option(FORMSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FORMSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(FORMSIM_WITH_RENDER "Build the OSMesa renderer (render/)" ON)
+option(FORMSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(cmake/FormsimDeps.cmake)
+include(cmake/FormsimTarget.cmake)
+
+add_subdirectory(src/core)
+add_subdirectory(src/scenario)
+add_subdirectory(src/sim)
+add_subdirectory(src/estimation)
+add_subdirectory(src/comms)
+add_subdirectory(src/control)
+add_subdirectory(src/runner)
+if(FORMSIM_WITH_RENDER)
+  add_subdirectory(render)
+endif()
+add_subdirectory(src/apps)
+
+if(FORMSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FORMSIM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/FormsimInstall.cmake)

@@ -1,0 +1,1 @@
+# Renderer (OSMesa): filled in by the renderer issue.

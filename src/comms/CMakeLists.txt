@@ -1,0 +1,1 @@
+# Module 'comms': see ../../README.md (Architecture). Filled in by its issue.

@@ -1,0 +1,1 @@
+# Module 'control': see ../../README.md (Architecture). Filled in by its issue.

@@ -1,0 +1,1 @@
+# Module 'estimation': see ../../README.md (Architecture). Filled in by its issue.

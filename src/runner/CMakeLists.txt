@@ -1,0 +1,1 @@
+# Module 'runner': see ../../README.md (Architecture). Filled in by its issue.

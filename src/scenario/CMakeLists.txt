@@ -1,0 +1,1 @@
+# Module 'scenario': see ../../README.md (Architecture). Filled in by its issue.

@@ -1,0 +1,1 @@
+# Module 'sim': see ../../README.md (Architecture). Filled in by its issue.

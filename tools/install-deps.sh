@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs formsim's build and run dependencies from Debian 12 packages (no downloads at build time).
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libbullet-dev liburdfdom-dev libeigen3-dev libspdlog-dev libyaml-cpp-dev
+  nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core ffmpeg python3-matplotlib python3-numpy
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update
+  $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi
