@@ -1,0 +1,1 @@
+// Placeholder: terminal progress bar (owned by the renderer issue).

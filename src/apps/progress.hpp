@@ -1,0 +1,2 @@
+// Placeholder: terminal progress bar (owned by the renderer issue).
+#pragma once
