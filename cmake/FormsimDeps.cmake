@@ -5,6 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 # urdfdom ships no version file, so no version is requested.
 find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)  # mesh files (STL, COLLADA, ...) for collision hulls and footprints
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)

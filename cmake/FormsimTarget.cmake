@@ -2,7 +2,7 @@
 # so a world file and a seed give the same bytes on every build of this machine kind.
 add_library(formsim_options INTERFACE)
 target_compile_options(formsim_options INTERFACE
-  -Wall -Wextra -Wpedantic -Wno-unused-parameter
+  -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-missing-field-initializers -Wno-restrict
   -ffp-contract=off -fno-fast-math)
 if(FORMSIM_SANITIZE)
   target_compile_options(formsim_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)

@@ -5,3 +5,6 @@ foreach(m scenario sim runner control render)
     target_link_libraries(formsim PRIVATE formsim::${m})
   endif()
 endforeach()
+include(GNUInstallDirs)
+target_compile_definitions(formsim PRIVATE FORMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FORMSIM_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/formsim")

@@ -12,6 +12,10 @@ inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitInterrupted = 130;
 
+// The world run when `formsim run` is given none (in worlds/).
+inline constexpr const char* kDefaultWorldName = "scripted_drive.yaml";
+std::string DefaultWorld();
+
 struct CommandContext {
   int exit_code = kExitOk;
 };

@@ -1,1 +1,3 @@
-# Module 'scenario': see ../../README.md (Architecture). Filled in by its issue.
+formsim_add_module(scenario
+  SOURCES scenario.cpp yaml_reader.cpp
+  PUBLIC_DEPS formsim::core yaml-cpp)

@@ -1,1 +1,4 @@
-# Module 'sim': see ../../README.md (Architecture). Filled in by its issue.
+formsim_add_module(sim
+  SOURCES urdf_loader.cpp physics_world.cpp diff_drive.cpp
+  PUBLIC_DEPS formsim::core Eigen3::Eigen
+  PRIVATE_DEPS PkgConfig::BULLET urdfdom::urdfdom_model assimp::assimp)

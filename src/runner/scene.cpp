@@ -1,0 +1,132 @@
+#include "formsim/runner/scene.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace formsim::runner {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+Json PoseJson(const Eigen::Isometry3d& t) {
+  const Eigen::Matrix3d r = t.linear();
+  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(r(2, 1), r(2, 2));
+  const double yaw = std::atan2(r(1, 0), r(0, 0));
+  return {t.translation().x(), t.translation().y(), t.translation().z(), roll, pitch, yaw};
+}
+
+// 2-D convex hull (Andrew's monotone chain), counter-clockwise, no repeated first point.
+std::vector<Eigen::Vector2d> Hull2D(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (p.size() < 3) return p;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+Json VisualJson(const sim::VisualShape& v, const Eigen::Isometry3d& robot_from_root) {
+  const sim::Shape& s = v.placed.shape;
+  const Eigen::Isometry3d pose = robot_from_root * v.placed.pose;
+  Json j;
+  j["role"] = sim::RoleName(v.role);
+  j["link"] = v.placed.link;
+  switch (s.type) {
+    case sim::ShapeType::kBox:
+      j["type"] = "box";
+      j["size"] = {s.box_size.x(), s.box_size.y(), s.box_size.z()};
+      break;
+    case sim::ShapeType::kCylinder:
+      j["type"] = "cylinder";
+      j["radius"] = s.radius;
+      j["length"] = s.length;
+      break;
+    case sim::ShapeType::kSphere:
+      j["type"] = "sphere";
+      j["radius"] = s.radius;
+      break;
+    case sim::ShapeType::kConvexHull: {
+      // A footprint: the hull's vertices in the robot frame, projected on the ground plane.
+      std::vector<Eigen::Vector2d> pts;
+      double zmin = 1e300, zmax = -1e300;
+      for (const auto& p : s.points) {
+        const Eigen::Vector3d q = pose * p;
+        pts.emplace_back(q.x(), q.y());
+        zmin = std::min(zmin, q.z());
+        zmax = std::max(zmax, q.z());
+      }
+      Json poly = Json::array();
+      for (const auto& p : Hull2D(pts)) poly.push_back({p.x(), p.y()});
+      j["type"] = "polygon";
+      j["points"] = poly;
+      j["z_min"] = zmin;
+      j["z_max"] = zmax;
+      j["pose"] = {0, 0, 0, 0, 0, 0};
+      j["rgba"] = {v.rgba[0], v.rgba[1], v.rgba[2], v.rgba[3]};
+      return j;
+    }
+  }
+  j["pose"] = PoseJson(pose);
+  j["rgba"] = {v.rgba[0], v.rgba[1], v.rgba[2], v.rgba[3]};
+  return j;
+}
+
+}  // namespace
+
+std::array<double, 3> DefaultRobotColor(std::size_t index) {
+  // Okabe-Ito palette without black and yellow (poor on a light ground).
+  static constexpr std::array<std::array<double, 3>, 6> kPalette{{{0.835, 0.369, 0.000},
+                                                                  {0.000, 0.447, 0.698},
+                                                                  {0.000, 0.620, 0.451},
+                                                                  {0.800, 0.475, 0.655},
+                                                                  {0.337, 0.706, 0.914},
+                                                                  {0.902, 0.624, 0.000}}};
+  return kPalette[index % kPalette.size()];
+}
+
+std::string SceneJson(const PreparedWorld& world) {
+  const auto& sc = world.scenario;
+  Json scene;
+  scene["format_version"] = 1;
+  Json robots = Json::array();
+  double xmin = 1e300, ymin = 1e300, xmax = -1e300, ymax = -1e300;
+  for (std::size_t i = 0; i < sc.robots.size(); ++i) {
+    const auto& r = sc.robots[i];
+    const sim::RobotModel& m = world.models[i];
+    const auto color = r.color.value_or(DefaultRobotColor(i));
+    Json visuals = Json::array();
+    const Eigen::Isometry3d robot_from_root = m.drive.root_to_robot.inverse();
+    for (const auto& v : m.visuals) visuals.push_back(VisualJson(v, robot_from_root));
+    robots.push_back({{"id", i},
+                      {"name", r.name},
+                      {"color", {color[0], color[1], color[2]}},
+                      {"wheel_radius_m", m.drive.wheel_radius},
+                      {"track_m", m.drive.track},
+                      {"visuals", visuals}});
+    xmin = std::min(xmin, r.start.x);
+    xmax = std::max(xmax, r.start.x);
+    ymin = std::min(ymin, r.start.y);
+    ymax = std::max(ymax, r.start.y);
+  }
+  scene["robots"] = robots;
+  scene["paths"] = Json::array();
+  scene["edges"] = Json::array();
+  scene["bounds"] = {{"min", {xmin, ymin}}, {"max", {xmax, ymax}}};
+  return scene.dump(1);
+}
+
+}  // namespace formsim::runner

@@ -1,0 +1,218 @@
+#include "formsim/scenario/scenario.hpp"
+
+#include <filesystem>
+#include <set>
+
+#include "formsim/core/atomic_file.hpp"
+#include "formsim/scenario/yaml_reader.hpp"
+
+namespace formsim::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Longest run a world may ask for [s] (a day): a guard against typos such as 45000 for 45.
+constexpr double kMaxDurationS = 86400.0;
+// Physics steps outside this range are almost certainly unit mistakes [s].
+constexpr double kMinDtS = 1e-5, kMaxDtS = 0.05;
+
+SurfaceSpec ReadSurface(YamlMap& parent, const std::string& key, SurfaceSpec def) {
+  if (!parent.Has(key)) return def;
+  YamlMap m(parent.Child(key), parent.Path(key), parent.file(), parent.diags());
+  SurfaceSpec s;
+  s.lateral = m.Number("lateral", def.lateral, Range::NonNegative(), "");
+  s.rolling = m.Number("rolling", def.rolling, Range::NonNegative(), "m");
+  s.spinning = m.Number("spinning", def.spinning, Range::NonNegative(), "m");
+  s.restitution = m.Number("restitution", def.restitution, Range::Closed(0, 1), "");
+  m.Finish();
+  return s;
+}
+
+std::string ResolvePath(const std::string& p, const fs::path& base) {
+  fs::path path(p);
+  if (path.is_relative()) path = base / path;
+  return path.lexically_normal().string();
+}
+
+void ReadScript(YamlMap& robot, RobotSpec& spec) {
+  if (!robot.Has("command")) return;
+  YamlMap cmd(robot.Child("command"), robot.Path("command"), robot.file(), robot.diags());
+  const std::string type = cmd.String("type", "twist", {"twist", "wheel_speeds"});
+  spec.script.kind = type == "twist" ? Script::Kind::kTwist : Script::Kind::kWheelSpeeds;
+  const YAML::Node segs = cmd.Child("segments");
+  if (!segs.IsDefined() || !segs.IsSequence() || segs.size() == 0) {
+    cmd.Error("segments", "expected 'segments': a non-empty list of {until, " +
+                              std::string(type == "twist" ? "v, omega" : "left, right") + "}");
+  } else {
+    double last = 0.0;
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      YamlMap s(segs[i], cmd.Path("segments") + "[" + std::to_string(i) + "]", robot.file(), robot.diags());
+      ScriptSegment seg;
+      seg.until = s.RequiredNumber("until", Range::Positive(), "s");
+      if (seg.until <= last && s.Has("until"))
+        s.Error("until", "segment ends at " + std::to_string(seg.until) + " s, not after the previous one (" +
+                             std::to_string(last) + " s)");
+      last = std::max(last, seg.until);
+      if (type == "twist") {
+        seg.a = s.Number("v", 0.0, {}, "m/s");
+        seg.b = s.Number("omega", 0.0, {}, "rad/s");
+      } else {
+        seg.a = s.Number("left", 0.0, {}, "rad/s");
+        seg.b = s.Number("right", 0.0, {}, "rad/s");
+      }
+      s.Finish();
+      spec.script.segments.push_back(seg);
+    }
+  }
+  cmd.Finish();
+}
+
+RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string& file, const fs::path& base,
+                    Diagnostics& diags) {
+  YamlMap m(node, "robots[" + std::to_string(index) + "]", file, diags);
+  RobotSpec r;
+  r.location = m.MapLocation();
+  r.name = m.String("name", "robot" + std::to_string(index + 1));
+  if (auto urdf = m.RequiredString("urdf")) {
+    r.urdf = ResolvePath(*urdf, base);
+    std::error_code ec;
+    if (!fs::is_regular_file(r.urdf, ec)) m.Error("urdf", "URDF file '" + r.urdf + "' does not exist");
+  }
+  {
+    YamlMap start(m.Child("start"), m.Path("start"), file, diags);
+    r.start.x = start.Number("x", 0.0, {}, "m");
+    r.start.y = start.Number("y", 0.0, {}, "m");
+    r.start.yaw = start.Number("yaw", 0.0, {}, "rad");
+    start.Finish();
+  }
+  if (auto c = m.NumberList("color", 3, Range::Closed(0, 1), "")) r.color = std::array<double, 3>{(*c)[0], (*c)[1], (*c)[2]};
+  r.wheels_location = m.Has("wheels") ? m.Location("wheels") : r.location;
+  if (m.Has("wheels")) {
+    YamlMap w(m.Child("wheels"), m.Path("wheels"), file, diags);
+    r.left_wheels = w.StringList("left");
+    r.right_wheels = w.StringList("right");
+    if (r.left_wheels.empty() || r.right_wheels.empty())
+      diags.Error(r.wheels_location, "'wheels' needs both 'left' and 'right' joint names (or leave it out to detect them)");
+    w.Finish();
+  }
+  r.wheel_radius = m.OptionalNumber("wheel_radius", Range::Positive(), "m");
+  r.track = m.OptionalNumber("track", Range::Positive(), "m");
+  if (m.Has("motor")) {
+    YamlMap mo(m.Child("motor"), m.Path("motor"), file, diags);
+    r.max_torque = mo.OptionalNumber("max_torque", Range::Positive(), "N*m");
+    r.max_speed = mo.OptionalNumber("max_speed", Range::Positive(), "rad/s");
+    r.motor_lag = mo.Number("lag", 0.0, Range::NonNegative(), "s");
+    mo.Finish();
+  }
+  r.links_location = r.location;
+  if (m.Has("friction")) {
+    YamlMap f(m.Child("friction"), m.Path("friction"), file, diags);
+    r.wheel_surface = ReadSurface(f, "wheel", r.wheel_surface);
+    r.caster_surface = ReadSurface(f, "caster", r.caster_surface);
+    r.body_surface = ReadSurface(f, "body", r.body_surface);
+    if (f.Has("links")) {
+      r.links_location = f.Location("links");
+      const YAML::Node links = f.Child("links");
+      YamlMap lm(links, f.Path("links"), file, diags);
+      if (links.IsMap()) {
+        for (auto it = links.begin(); it != links.end(); ++it) {
+          const std::string link = it->first.Scalar();
+          r.link_surfaces[link] = ReadSurface(lm, link, r.body_surface);
+        }
+      }
+      lm.Finish();
+    }
+    f.Finish();
+  }
+  ReadScript(m, r);
+  m.Finish();
+  return r;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& text, const std::string& path) {
+  Diagnostics diags;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError({path, e.mark.line + 1, e.mark.column + 1}, "not valid YAML: " + e.msg);
+  }
+  Scenario sc;
+  sc.file = path;
+  sc.text = text;
+  const fs::path base = fs::path(path).parent_path();
+  YamlMap top(root, "", path, diags);
+  sc.name = top.String("name", fs::path(path).stem().string());
+  sc.seed = static_cast<std::uint64_t>(top.Integer("seed", 0, 0, std::numeric_limits<long long>::max()));
+  sc.duration = top.RequiredNumber("duration", Range{0.0, kMaxDurationS, true}, "s");
+  for (const auto& p : top.StringList("model_paths")) sc.model_paths.push_back(ResolvePath(p, base));
+
+  {
+    YamlMap ph(top.Child("physics"), "physics", path, diags);
+    PhysicsSpec& p = sc.physics;
+    p.dt = ph.Number("dt", p.dt, Range::Closed(kMinDtS, kMaxDtS), "s");
+    if (auto g = ph.NumberList("gravity", 3, {}, "m/s^2")) p.gravity = {(*g)[0], (*g)[1], (*g)[2]};
+    p.solver = ph.String("solver", p.solver, {"mlcp_dantzig", "pgs"});
+    p.solver_iterations = static_cast<int>(ph.Integer("solver_iterations", p.solver_iterations, 1, 10000));
+    p.global_cfm = ph.Number("global_cfm", p.global_cfm, Range::Closed(0, 1), "");
+    p.erp = ph.Number("erp", p.erp, Range::Closed(0, 1), "");
+    p.contact_breaking_threshold = ph.Number("contact_breaking_threshold", p.contact_breaking_threshold, Range::Positive(), "m");
+    p.warm_starting = ph.Bool("warm_starting", p.warm_starting);
+    p.max_joint_speed = ph.Number("max_joint_speed", p.max_joint_speed, Range::Positive(), "rad/s");
+    p.sphere_wheels = ph.Bool("sphere_wheels", p.sphere_wheels);
+    p.tip_angle = ph.Number("tip_angle", p.tip_angle, Range{0.0, 3.14159265358979, true}, "rad");
+    ph.Finish();
+  }
+  {
+    YamlMap gr(top.Child("ground"), "ground", path, diags);
+    GroundSpec& g = sc.ground;
+    g.surface.lateral = gr.Number("friction", g.surface.lateral, Range::NonNegative(), "");
+    g.surface.rolling = gr.Number("rolling_friction", g.surface.rolling, Range::NonNegative(), "m");
+    g.surface.spinning = gr.Number("spinning_friction", g.surface.spinning, Range::NonNegative(), "m");
+    g.surface.restitution = gr.Number("restitution", g.surface.restitution, Range::Closed(0, 1), "");
+    g.contact_stiffness = gr.Number("contact_stiffness", g.contact_stiffness, Range::NonNegative(), "N/m");
+    g.contact_damping = gr.Number("contact_damping", g.contact_damping, Range::NonNegative(), "N*s/m");
+    if (g.contact_damping > 0 && g.contact_stiffness == 0)
+      gr.Error("contact_damping", "'contact_damping' needs 'contact_stiffness' (compliant contact)");
+    gr.Finish();
+  }
+  {
+    const YAML::Node robots = top.Child("robots");
+    if (!robots.IsDefined() || robots.IsNull()) {
+      diags.Error(top.Location("robots"), "missing required key 'robots' (a list of robots)");
+    } else if (!robots.IsSequence() || robots.size() == 0) {
+      diags.Error(top.Location("robots"), "'robots' must be a non-empty list");
+    } else {
+      std::set<std::string> names;
+      for (std::size_t i = 0; i < robots.size(); ++i) {
+        RobotSpec r = ReadRobot(robots[i], i, path, base, diags);
+        if (!names.insert(r.name).second) diags.Error(r.location, "duplicate robot name '" + r.name + "'");
+        sc.robots.push_back(std::move(r));
+      }
+    }
+  }
+  {
+    YamlMap out(top.Child("output"), "output", path, diags);
+    sc.output.trace_rate = out.Number("trace_rate", sc.output.trace_rate, Range::NonNegative(), "Hz");
+    if (sc.output.trace_rate > 0 && sc.output.trace_rate * sc.physics.dt > 1.0)
+      out.Error("trace_rate", "'trace_rate' is faster than the physics step (1/dt = " + std::to_string(1.0 / sc.physics.dt) + " Hz)");
+    out.Finish();
+  }
+  top.Finish();
+  diags.ThrowIfErrors();
+  return sc;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  std::string text;
+  try {
+    text = ReadFile(path);
+  } catch (const std::exception&) {
+    throw InputError(SourceLocation{path}, "cannot read world file '" + path + "'");
+  }
+  return ParseScenario(text, path);
+}
+
+}  // namespace formsim::scenario

@@ -1,0 +1,35 @@
+#include "formsim/sim/diff_drive.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace formsim::sim {
+
+void TwistToSideSpeeds(const DriveModel& d, const Twist2& t, double& left, double& right) {
+  left = (t.v - 0.5 * t.omega * d.track) / d.wheel_radius;
+  right = (t.v + 0.5 * t.omega * d.track) / d.wheel_radius;
+}
+
+Twist2 SideSpeedsToTwist(const DriveModel& d, double left, double right) {
+  return {0.5 * d.wheel_radius * (left + right), d.wheel_radius * (right - left) / d.track};
+}
+
+WheelTargets SideSpeedsToWheelTargets(const DriveModel& d, double left, double right) {
+  WheelTargets out;
+  const double peak = std::max(std::abs(left), std::abs(right));
+  if (peak > d.max_speed) {
+    out.saturated = true;
+    out.scale = d.max_speed / peak;
+  }
+  out.speeds.reserve(d.wheels.size());
+  for (const auto& w : d.wheels) out.speeds.push_back(w.axis_sign * (w.side == WheelSide::kLeft ? left : right) * out.scale);
+  return out;
+}
+
+WheelTargets TwistToWheelTargets(const DriveModel& d, const Twist2& t) {
+  double l, r;
+  TwistToSideSpeeds(d, t, l, r);
+  return SideSpeedsToWheelTargets(d, l, r);
+}
+
+}  // namespace formsim::sim

@@ -1,0 +1,108 @@
+// PhysicsWorld: robots as Bullet btMultiBody articulated bodies on a ground plane, stepped at a fixed dt.
+// Only this module includes Bullet; the interface is plain data. A robot moves because its wheel motors
+// (velocity-controlled, torque-limited) turn its wheels against the ground through friction.
+//
+// Why btMultiBody (Featherstone, reduced coordinates) and not rigid bodies + hinge constraints: joints
+// cannot drift apart (fast-spinning wheels on hinges drift off their axes under PGS), link frames and
+// joint motors map directly to URDF joints, and with the exact MLCP contact solver it reaches a circle
+// radius error of ~0.01 % at about the same cost as the rigid-body version (see BENCHMARKS.md).
+#pragma once
+#include <Eigen/Geometry>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formsim/core/types.hpp"
+#include "formsim/sim/robot_model.hpp"
+
+namespace formsim::sim {
+
+enum class SolverKind {
+  kMlcpDantzig,  // exact direct contact solve per island (btMultiBodyMLCPConstraintSolver + btDantzigSolver)
+  kPgs,          // Bullet's projected Gauss-Seidel with solver_iterations iterations
+};
+
+struct PhysicsSettings {
+  double dt = 1.0 / 240.0;                          // physics step [s]
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};         // [m/s^2]
+  SolverKind solver = SolverKind::kMlcpDantzig;
+  int solver_iterations = 10;                       // PGS iterations (also the MLCP fallback)
+  double global_cfm = 1e-6;                         // constraint force mixing; keeps the MLCP matrix regular
+  double erp = 0.2;                                 // contact error reduction per step
+  double contact_breaking_threshold = 0.02;         // [m] persistent-contact distance (absolute)
+  bool warm_starting = true;
+  double max_joint_speed = 1000.0;                  // [rad/s] Bullet's clamp on any joint speed
+  bool sphere_wheels = true;                        // drive wheels collide as spheres (see worlds/README.md)
+  double tip_angle = 1.0471975511965976;            // [rad] tilt past which a robot counts as tipped (60 deg)
+};
+
+// Contact material of a surface. Combined with the ground's by multiplication (as Bullet does).
+struct SurfaceMaterial {
+  double lateral_friction = 1.0;   // Coulomb friction coefficient [-]
+  double rolling_friction = 0.0;   // rolling resistance [m] (Bullet's rolling friction)
+  double spinning_friction = 0.0;  // torsional friction about the contact normal [m]
+  double restitution = 0.0;        // [-]
+};
+
+struct GroundSettings {
+  SurfaceMaterial material{1.0, 0.0, 0.0, 0.0};
+  double contact_stiffness = 0.0;  // [N/m]; 0 = rigid contact (Bullet's default)
+  double contact_damping = 0.0;    // [N*s/m]; used with contact_stiffness
+};
+
+struct RobotSurfaces {
+  SurfaceMaterial wheel{1.0, 0.0, 0.0, 0.0};
+  SurfaceMaterial caster{0.01, 0.0, 0.0, 0.0};
+  SurfaceMaterial body{0.5, 0.0, 0.0, 0.0};
+  std::map<std::string, SurfaceMaterial> per_link;  // by URDF link name; overrides the three above
+};
+
+// Ground-truth state of one robot after a step (what sensors and the trace see).
+struct RobotState {
+  Eigen::Isometry3d robot_in_world = Eigen::Isometry3d::Identity();  // the robot frame (axle midpoint)
+  Pose2 pose;                  // planar pose of the robot frame; yaw unwrapped across steps
+  double roll = 0.0, pitch = 0.0;
+  Twist2 twist;                // forward speed of the robot frame origin [m/s], yaw rate [rad/s]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // world velocity of the robot frame origin [m/s]
+  std::vector<double> wheel_target;    // per drive wheel: motor velocity target [rad/s] (after lag)
+  std::vector<double> wheel_speed;     // joint speed [rad/s]
+  std::vector<double> wheel_angle;     // joint position [rad]
+  std::vector<double> wheel_torque;    // motor torque applied in the last step [N*m]
+  std::vector<double> wheel_slip;      // (rim speed - contact ground speed) / max(|rim|, |ground|, 0.01 m/s)
+  bool tipped = false;                 // tilt exceeded PhysicsSettings::tip_angle at some step
+  double tilt = 0.0;                   // current tilt of the robot's z axis from vertical [rad]
+};
+
+class PhysicsWorld {
+ public:
+  PhysicsWorld(const PhysicsSettings& settings, const GroundSettings& ground);
+  ~PhysicsWorld();
+  PhysicsWorld(const PhysicsWorld&) = delete;
+  PhysicsWorld& operator=(const PhysicsWorld&) = delete;
+
+  // Adds a robot standing on its wheels with its robot frame at `start` (z from the geometry).
+  // `model` must outlive the world. Returns the robot's index (0, 1, ...).
+  int AddRobot(const RobotModel& model, const Pose2& start, const RobotSurfaces& surfaces);
+
+  // Sets the wheel joint speed commands [rad/s] of robot `robot`, one per DriveModel::wheels entry.
+  // With a motor lag tau the motor target follows the command as a first-order system.
+  void SetWheelCommands(int robot, const std::vector<double>& joint_speeds);
+
+  // Advances the world by one dt.
+  void Step();
+
+  const RobotState& State(int robot) const;
+  int RobotCount() const;
+  const PhysicsSettings& settings() const { return settings_; }
+  // Total number of multibody links + bases (for benchmarks).
+  int BodyCount() const;
+
+  struct Impl;
+
+ private:
+  PhysicsSettings settings_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace formsim::sim

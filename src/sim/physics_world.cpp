@@ -1,0 +1,449 @@
+#include "formsim/sim/physics_world.hpp"
+
+#include <btBulletDynamicsCommon.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionShapes/btShapeHull.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <BulletDynamics/Featherstone/btMultiBodyMLCPConstraintSolver.h>
+#include <BulletDynamics/MLCPSolvers/btDantzigSolver.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "formsim/core/diagnostics.hpp"
+
+namespace formsim::sim {
+namespace {
+
+// Collision margin of boxes, cylinders and hulls [m]. Bullet's default 0.04 m would round every box
+// corner by 4 cm and float hulls 4 cm above the ground.
+constexpr double kShapeMarginM = 0.001;
+// Robots start this far above the ground [m] so that no contact starts in penetration.
+constexpr double kStartClearanceM = 1e-4;
+// Hulls with more vertices than this are reduced with btShapeHull before use.
+constexpr int kMaxHullVertices = 64;
+// Below this ground/rim speed [m/s] the slip ratio's denominator is held at this value.
+constexpr double kSlipSpeedFloorMps = 0.01;
+// Smoothing speed of Coulomb joint friction on driven wheels [rad/s].
+constexpr double kFrictionSmoothingRadps = 0.01;
+// Smallest principal inertia given to a body [kg*m^2] (Bullet needs positive inertia).
+constexpr double kMinInertia = 1e-9;
+
+btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z())); }
+Eigen::Vector3d Eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+btTransform Bt(const Eigen::Isometry3d& t) {
+  const Eigen::Quaterniond q(t.linear());
+  return btTransform(btQuaternion(btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w())), Bt(t.translation()));
+}
+Eigen::Isometry3d Eig(const btTransform& t) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const btQuaternion q = t.getRotation();
+  out.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  out.translation() = Eig(t.getOrigin());
+  return out;
+}
+
+// Contact materials live on the collision shapes (user pointer) so that shapes merged into one body by
+// fixed joints keep their own friction (a TurtleBot3 caster is a fixed box on the chassis).
+bool ContactAdded(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, int, const btCollisionObjectWrapper* b, int,
+                  int) {
+  const auto* ma = static_cast<const SurfaceMaterial*>(a->getCollisionShape()->getUserPointer());
+  const auto* mb = static_cast<const SurfaceMaterial*>(b->getCollisionShape()->getUserPointer());
+  if (!ma || !mb) return true;
+  cp.m_combinedFriction = btScalar(ma->lateral_friction * mb->lateral_friction);
+  cp.m_combinedRollingFriction = btScalar(ma->rolling_friction * mb->lateral_friction + mb->rolling_friction * ma->lateral_friction);
+  cp.m_combinedSpinningFriction = btScalar(ma->spinning_friction * mb->lateral_friction + mb->spinning_friction * ma->lateral_friction);
+  cp.m_combinedRestitution = btScalar(ma->restitution * mb->restitution);
+  return true;
+}
+
+struct RobotSim {
+  const RobotModel* model = nullptr;
+  btMultiBody* mb = nullptr;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::deque<SurfaceMaterial> materials;                  // stable addresses for shape user pointers
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+  std::vector<btMultiBodyJointMotor*> wheel_motors;       // per drive wheel
+  std::vector<int> wheel_links;                           // Bullet link index per drive wheel
+  std::vector<Eigen::Isometry3d> com_in_body;             // per body: Bullet (COM, principal) frame in the body frame
+  std::vector<double> command;                            // per wheel [rad/s]
+  double lag_alpha = 1.0;                                 // first-order lag factor per step
+  RobotState state;
+  double last_yaw = 0.0;
+};
+
+}  // namespace
+
+struct PhysicsWorld::Impl {
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btBroadphaseInterface> broadphase;
+  std::unique_ptr<btMLCPSolverInterface> mlcp;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::unique_ptr<btCollisionShape> ground_shape;
+  std::unique_ptr<btCollisionObject> ground;
+  SurfaceMaterial ground_material;
+  std::vector<std::unique_ptr<RobotSim>> robots;
+};
+
+PhysicsWorld::PhysicsWorld(const PhysicsSettings& s, const GroundSettings& g) : settings_(s), impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  w.config = std::make_unique<btDefaultCollisionConfiguration>();
+  w.dispatcher = std::make_unique<btCollisionDispatcher>(w.config.get());
+  // Absolute contact breaking threshold: contacts persist between steps and are warm-started.
+  w.dispatcher->setDispatcherFlags(w.dispatcher->getDispatcherFlags() & ~btCollisionDispatcher::CD_USE_RELATIVE_CONTACT_BREAKING_THRESHOLD);
+  w.broadphase = std::make_unique<btDbvtBroadphase>();
+  if (s.solver == SolverKind::kMlcpDantzig) {
+    w.mlcp = std::make_unique<btDantzigSolver>();
+    w.solver = std::make_unique<btMultiBodyMLCPConstraintSolver>(w.mlcp.get());
+  } else {
+    w.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  }
+  w.world = std::make_unique<btMultiBodyDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(), w.config.get());
+  w.world->setGravity(Bt(s.gravity));
+  btContactSolverInfo& info = w.world->getSolverInfo();
+  info.m_numIterations = s.solver_iterations;
+  info.m_globalCfm = btScalar(s.global_cfm);
+  info.m_erp2 = btScalar(s.erp);
+  info.m_minimumSolverBatchSize = 1;  // one island (robot) per solve; batching merges robots into one big LCP
+  info.m_solverMode = SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_SIMD;
+  if (s.warm_starting) info.m_solverMode |= SOLVER_USE_WARMSTARTING | SOLVER_USE_ARTICULATED_WARMSTARTING;
+  // Determinism: no randomized solver order (the flag is not set) and sorted overlapping pairs.
+  w.world->getDispatchInfo().m_deterministicOverlappingPairs = true;
+  gContactAddedCallback = &ContactAdded;
+
+  w.ground_material = g.material;
+  w.ground_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
+  w.ground_shape->setUserPointer(&w.ground_material);
+  w.ground = std::make_unique<btCollisionObject>();
+  w.ground->setCollisionShape(w.ground_shape.get());
+  w.ground->setCollisionFlags(btCollisionObject::CF_STATIC_OBJECT | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+  w.ground->setFriction(btScalar(g.material.lateral_friction));
+  w.ground->setRestitution(btScalar(g.material.restitution));
+  if (g.contact_stiffness > 0) w.ground->setContactStiffnessAndDamping(btScalar(g.contact_stiffness), btScalar(g.contact_damping));
+  w.world->addCollisionObject(w.ground.get(), btBroadphaseProxy::StaticFilter,
+                              btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+}
+
+PhysicsWorld::~PhysicsWorld() {
+  Impl& w = *impl_;
+  for (auto& r : w.robots) {
+    for (auto& c : r->constraints) w.world->removeMultiBodyConstraint(c.get());
+    for (auto& c : r->colliders) w.world->removeCollisionObject(c.get());
+    w.world->removeMultiBody(r->mb);
+    delete r->mb;
+  }
+  w.world->removeCollisionObject(w.ground.get());
+}
+
+namespace {
+
+// A Bullet shape for a model shape; `sphere_wheel` replaces a wheel cylinder by a sphere of its radius.
+std::unique_ptr<btCollisionShape> MakeShape(const Shape& s, bool sphere_wheel) {
+  std::unique_ptr<btCollisionShape> out;
+  switch (s.type) {
+    case ShapeType::kBox:
+      out = std::make_unique<btBoxShape>(Bt(Eigen::Vector3d(0.5 * s.box_size)));
+      break;
+    case ShapeType::kCylinder:
+      if (sphere_wheel) return std::make_unique<btSphereShape>(btScalar(s.radius));
+      out = std::make_unique<btCylinderShapeZ>(btVector3(btScalar(s.radius), btScalar(s.radius), btScalar(0.5 * s.length)));
+      break;
+    case ShapeType::kSphere:
+      return std::make_unique<btSphereShape>(btScalar(s.radius));
+    case ShapeType::kConvexHull: {
+      auto hull = std::make_unique<btConvexHullShape>();
+      for (const auto& p : s.points) hull->addPoint(Bt(p), false);
+      hull->recalcLocalAabb();
+      if (hull->getNumPoints() > kMaxHullVertices) {
+        btShapeHull reducer(hull.get());
+        reducer.buildHull(hull->getMargin());
+        auto reduced = std::make_unique<btConvexHullShape>();
+        for (int i = 0; i < reducer.numVertices(); ++i) reduced->addPoint(reducer.getVertexPointer()[i], false);
+        reduced->recalcLocalAabb();
+        hull = std::move(reduced);
+      }
+      out = std::move(hull);
+      break;
+    }
+  }
+  out->setMargin(btScalar(kShapeMarginM));
+  return out;
+}
+
+// Principal-axes COM frame of a body, in the body frame.
+Eigen::Isometry3d PrincipalFrame(const Body& b, Eigen::Vector3d& principal) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(b.inertia);
+  Eigen::Matrix3d r = es.eigenvectors();
+  if (r.determinant() < 0) r.col(2) = -r.col(2);
+  principal = es.eigenvalues().cwiseMax(kMinInertia);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = r;
+  t.translation() = b.com;
+  return t;
+}
+
+void ReadState(RobotSim& r, double dt, double tip_angle, bool after_step);
+
+const SurfaceMaterial& MaterialFor(const PlacedShape& ps, const RobotSurfaces& surf) {
+  const auto it = surf.per_link.find(ps.link);
+  if (it != surf.per_link.end()) return it->second;
+  switch (ps.role) {
+    case BodyRole::kWheel: return surf.wheel;
+    case BodyRole::kCaster: return surf.caster;
+    default: return surf.body;
+  }
+}
+
+}  // namespace
+
+int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const RobotSurfaces& surfaces) {
+  Impl& w = *impl_;
+  auto r = std::make_unique<RobotSim>();
+  r->model = &model;
+  const int n_links = static_cast<int>(model.bodies.size()) - 1;
+  std::vector<Eigen::Vector3d> principal(model.bodies.size());
+  for (std::size_t b = 0; b < model.bodies.size(); ++b) r->com_in_body.push_back(PrincipalFrame(model.bodies[b], principal[b]));
+
+  // Wheel bodies (by body index) that get sphere colliders.
+  std::vector<bool> is_wheel(model.bodies.size(), false);
+  for (const auto& wh : model.drive.wheels) is_wheel[model.joints[wh.joint].child_body] = true;
+
+  // Lowest collision point at q = 0 in the robot frame (after the sphere-wheel substitution), to stand on it.
+  const Eigen::Isometry3d robot_from_root = model.drive.root_to_robot.inverse();
+  double lowest = 0.0;
+  bool any = false;
+  for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+    for (const auto& ps : model.bodies[b].collisions) {
+      const Eigen::Isometry3d t = robot_from_root * model.body_in_root[b] * ps.pose;
+      double z;
+      if (ps.shape.type == ShapeType::kSphere || (is_wheel[b] && settings_.sphere_wheels && ps.shape.type == ShapeType::kCylinder)) {
+        z = t.translation().z() - ps.shape.radius;
+      } else {
+        // Conservative: the lowest vertex of the shape's bounding box in this pose.
+        btTransform bt = Bt(t);
+        auto shape = MakeShape(ps.shape, false);
+        btVector3 mn, mx;
+        shape->getAabb(bt, mn, mx);
+        z = mn.z() + kShapeMarginM;
+      }
+      lowest = any ? std::min(lowest, z) : z;
+      any = true;
+    }
+  }
+  Eigen::Isometry3d world_robot = Eigen::Isometry3d::Identity();
+  world_robot.translation() = Eigen::Vector3d(start.x, start.y, -lowest + kStartClearanceM);
+  world_robot.linear() = Eigen::AngleAxisd(start.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d world_root = world_robot * robot_from_root;
+
+  const Body& base = model.bodies[0];
+  r->mb = new btMultiBody(n_links, btScalar(base.mass), Bt(principal[0]), false, false);
+  r->mb->setBaseWorldTransform(Bt(world_root * r->com_in_body[0]));
+  r->mb->setLinearDamping(0);
+  r->mb->setAngularDamping(0);
+  r->mb->setMaxCoordinateVelocity(btScalar(settings_.max_joint_speed));
+  r->mb->setHasSelfCollision(false);
+  r->mb->setCanSleep(false);
+
+  for (int link = 0; link < n_links; ++link) {
+    const int b = link + 1;
+    const Body& body = model.bodies[b];
+    const Joint& j = model.joints[body.parent_joint];
+    const int parent_link = j.parent_body - 1;
+    const Eigen::Isometry3d pcom_joint = r->com_in_body[j.parent_body].inverse() * j.parent_to_joint;
+    const Eigen::Isometry3d ccom_child = r->com_in_body[b].inverse();
+    const Eigen::Matrix3d rot_parent_to_this = ccom_child.linear() * pcom_joint.linear().transpose();
+    const Eigen::Quaterniond q(rot_parent_to_this);
+    const btQuaternion bq(btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w()));
+    const btVector3 axis = Bt(Eigen::Vector3d(ccom_child.linear() * j.axis));
+    const btVector3 parent_com_to_pivot = Bt(pcom_joint.translation());
+    const btVector3 pivot_to_com = Bt(Eigen::Vector3d(-ccom_child.translation()));
+    if (j.type == JointType::kPrismatic)
+      r->mb->setupPrismatic(link, btScalar(body.mass), Bt(principal[b]), parent_link, bq, axis, parent_com_to_pivot, pivot_to_com, true);
+    else
+      r->mb->setupRevolute(link, btScalar(body.mass), Bt(principal[b]), parent_link, bq, axis, parent_com_to_pivot, pivot_to_com, true);
+    r->mb->getLink(link).m_jointDamping = btScalar(j.damping);
+    r->mb->getLink(link).m_jointFriction = btScalar(j.friction);
+  }
+  r->mb->finalizeMultiDof();
+  w.world->addMultiBody(r->mb);
+
+  // Colliders: one per body; a single centred shape is used directly, several go into a compound.
+  for (int b = 0; b <= n_links; ++b) {
+    const Body& body = model.bodies[b];
+    if (body.collisions.empty()) continue;
+    const Eigen::Isometry3d ccom_body = r->com_in_body[b].inverse();
+    auto collider = std::make_unique<btMultiBodyLinkCollider>(r->mb, b - 1);
+    std::vector<std::pair<btCollisionShape*, btTransform>> parts;
+    for (const auto& ps : body.collisions) {
+      auto shape = MakeShape(ps.shape, is_wheel[b] && settings_.sphere_wheels && ps.shape.type == ShapeType::kCylinder);
+      r->materials.push_back(MaterialFor(ps, surfaces));
+      shape->setUserPointer(&r->materials.back());
+      parts.push_back({shape.get(), Bt(ccom_body * ps.pose)});
+      r->shapes.push_back(std::move(shape));
+    }
+    btCollisionShape* used;
+    const bool identity = parts.size() == 1 && (Eig(parts[0].second).matrix() - Eigen::Matrix4d::Identity()).norm() < 1e-9;
+    if (identity) {
+      used = parts[0].first;
+    } else {
+      auto compound = std::make_unique<btCompoundShape>();
+      for (auto& [shape, tr] : parts) compound->addChildShape(tr, shape);
+      used = compound.get();
+      r->shapes.push_back(std::move(compound));
+    }
+    collider->setCollisionShape(used);
+    collider->setCollisionFlags(collider->getCollisionFlags() | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+    collider->setFriction(btScalar(MaterialFor(body.collisions[0], surfaces).lateral_friction));
+    w.world->addCollisionObject(collider.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
+    if (b == 0) r->mb->setBaseCollider(collider.get());
+    else r->mb->getLink(b - 1).m_collider = collider.get();
+    r->colliders.push_back(std::move(collider));
+  }
+
+  // Motors: drive wheels are velocity-controlled with a torque limit; passive joints get their URDF
+  // Coulomb friction as a zero-speed motor and their position limits.
+  const double dt = settings_.dt;
+  std::vector<bool> driven(model.joints.size(), false);
+  for (const auto& wh : model.drive.wheels) {
+    driven[wh.joint] = true;
+    const int link = model.joints[wh.joint].child_body - 1;
+    auto motor = std::make_unique<btMultiBodyJointMotor>(r->mb, link, 0, btScalar(model.drive.max_torque * dt));
+    r->wheel_motors.push_back(motor.get());
+    r->wheel_links.push_back(link);
+    w.world->addMultiBodyConstraint(motor.get());
+    r->constraints.push_back(std::move(motor));
+  }
+  for (std::size_t ji = 0; ji < model.joints.size(); ++ji) {
+    const Joint& j = model.joints[ji];
+    const int link = j.child_body - 1;
+    if (!driven[ji] && j.friction > 0) {
+      auto fr = std::make_unique<btMultiBodyJointMotor>(r->mb, link, 0, btScalar(j.friction * dt));
+      w.world->addMultiBodyConstraint(fr.get());
+      r->constraints.push_back(std::move(fr));
+    }
+    if (j.type != JointType::kContinuous && j.upper > j.lower) {
+      auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(r->mb, link, btScalar(j.lower), btScalar(j.upper));
+      w.world->addMultiBodyConstraint(lim.get());
+      r->constraints.push_back(std::move(lim));
+    }
+  }
+
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_v;
+  r->mb->forwardKinematics(scratch_q, scratch_v);
+  r->mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
+
+  const std::size_t nw = model.drive.wheels.size();
+  r->command.assign(nw, 0.0);
+  r->lag_alpha = model.drive.motor_lag > 0 ? 1.0 - std::exp(-dt / model.drive.motor_lag) : 1.0;
+  RobotState& st = r->state;
+  st.wheel_target.assign(nw, 0.0);
+  st.wheel_speed.assign(nw, 0.0);
+  st.wheel_angle.assign(nw, 0.0);
+  st.wheel_torque.assign(nw, 0.0);
+  st.wheel_slip.assign(nw, 0.0);
+  r->last_yaw = start.yaw;
+  w.robots.push_back(std::move(r));
+  const int id = static_cast<int>(w.robots.size()) - 1;
+  ReadState(*w.robots.back(), settings_.dt, settings_.tip_angle, false);  // the state at tick 0
+  return id;
+}
+
+void PhysicsWorld::SetWheelCommands(int robot, const std::vector<double>& joint_speeds) {
+  RobotSim& r = *impl_->robots.at(robot);
+  FORMSIM_ASSERT(joint_speeds.size() == r.command.size(), "one command per drive wheel");
+  r.command = joint_speeds;
+}
+
+int PhysicsWorld::RobotCount() const { return static_cast<int>(impl_->robots.size()); }
+
+int PhysicsWorld::BodyCount() const {
+  int n = 0;
+  for (const auto& r : impl_->robots) n += 1 + r->mb->getNumLinks();
+  return n;
+}
+
+const RobotState& PhysicsWorld::State(int robot) const { return impl_->robots.at(robot)->state; }
+
+namespace {
+
+void ReadState(RobotSim& r, double dt, double tip_angle, bool after_step) {
+  const RobotModel& m = *r.model;
+  btMultiBody* mb = r.mb;
+  const Eigen::Isometry3d world_basecom = Eig(mb->getBaseWorldTransform());
+  const Eigen::Isometry3d world_root = world_basecom * r.com_in_body[0].inverse();
+  RobotState& s = r.state;
+  s.robot_in_world = world_root * m.drive.root_to_robot;
+  const Eigen::Matrix3d rot = s.robot_in_world.linear();
+  const Eigen::Vector3d p = s.robot_in_world.translation();
+  const double yaw = std::atan2(rot(1, 0), rot(0, 0));
+  r.last_yaw = UnwrapNear(yaw, r.last_yaw);
+  s.pose = {p.x(), p.y(), r.last_yaw};
+  s.pitch = std::asin(std::clamp(-rot(2, 0), -1.0, 1.0));
+  s.roll = std::atan2(rot(2, 1), rot(2, 2));
+  s.tilt = std::acos(std::clamp(rot(2, 2), -1.0, 1.0));
+  if (s.tilt > tip_angle) s.tipped = true;
+  const Eigen::Vector3d v_com = Eig(mb->getBaseVel());
+  const Eigen::Vector3d w = Eig(mb->getBaseOmega());
+  s.velocity = v_com + w.cross(p - world_basecom.translation());
+  s.twist = {s.velocity.dot(rot.col(0)), w.dot(rot.col(2))};
+  for (std::size_t k = 0; k < r.wheel_links.size(); ++k) {
+    const int link = r.wheel_links[k];
+    const Wheel& wh = m.drive.wheels[k];
+    s.wheel_speed[k] = mb->getJointVel(link);
+    s.wheel_angle[k] = mb->getJointPos(link);
+    s.wheel_torque[k] = after_step ? r.wheel_motors[k]->getAppliedImpulse(0) / dt : 0.0;
+    // Wheel centre (on the joint axis) moves with the parent body: use the chassis twist.
+    const Eigen::Vector3d center = (world_root * wh.center_in_root);
+    const Eigen::Vector3d v_center = v_com + w.cross(center - world_basecom.translation());
+    const Eigen::Vector3d axle = world_root.linear() * Eigen::Vector3d::UnitY();
+    Eigen::Vector3d forward = axle.cross(Eigen::Vector3d::UnitZ());
+    const double fn = forward.norm();
+    forward = fn > 1e-9 ? Eigen::Vector3d(forward / fn) : Eigen::Vector3d(rot.col(0));
+    const double ground = v_center.dot(forward);
+    const double rim = s.wheel_speed[k] * wh.axis_sign * m.drive.wheel_radius;
+    s.wheel_slip[k] = (rim - ground) / std::max({std::abs(rim), std::abs(ground), kSlipSpeedFloorMps});
+  }
+}
+
+}  // namespace
+
+void PhysicsWorld::Step() {
+  Impl& w = *impl_;
+  const double dt = settings_.dt;
+  for (auto& rp : w.robots) {
+    RobotSim& r = *rp;
+    const RobotModel& m = *r.model;
+    for (std::size_t k = 0; k < r.command.size(); ++k) {
+      double& target = r.state.wheel_target[k];
+      target += r.lag_alpha * (r.command[k] - target);
+      r.wheel_motors[k]->setVelocityTarget(btScalar(target));
+    }
+    // URDF <dynamics>: viscous damping on every joint; Coulomb friction on driven joints (the passive
+    // ones have it as a zero-speed motor).
+    for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+      const Joint& j = m.joints[ji];
+      const int link = j.child_body - 1;
+      const double qd = r.mb->getJointVel(link);
+      double tau = -j.damping * qd;
+      for (int wl : r.wheel_links)
+        if (wl == link) tau -= j.friction * std::tanh(qd / kFrictionSmoothingRadps);
+      if (tau != 0.0) r.mb->addJointTorque(link, btScalar(tau));
+    }
+  }
+  gContactBreakingThreshold = btScalar(settings_.contact_breaking_threshold);
+  w.world->stepSimulation(btScalar(dt), 0, btScalar(dt));
+  for (auto& rp : w.robots) ReadState(*rp, dt, settings_.tip_angle, true);
+}
+
+}  // namespace formsim::sim
