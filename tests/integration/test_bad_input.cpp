@@ -1,0 +1,74 @@
+// The bad-input corpus: every file in tests/data/bad_worlds and tests/data/bad_urdf must be refused
+// before anything runs, with an InputError whose text contains each of the file's "expect:" lines
+// (file:line:col, the key or element, and what was expected).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "formsim/core/diagnostics.hpp"
+#include "formsim/runner/runner.hpp"
+#include "formsim/sim/urdf_loader.hpp"
+
+namespace formsim {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData = fs::path(FORMSIM_SOURCE_DIR) / "tests" / "data";
+
+std::vector<std::string> Expectations(const fs::path& file) {
+  std::vector<std::string> out;
+  std::ifstream in(file);
+  std::string line;
+  const std::string tag = "expect: ";
+  while (std::getline(in, line)) {
+    const auto p = line.find(tag);
+    if (p == std::string::npos) continue;
+    std::string e = line.substr(p + tag.size());
+    if (const auto c = e.find(" -->"); c != std::string::npos) e = e.substr(0, c);
+    out.push_back(e);
+  }
+  return out;
+}
+
+std::vector<fs::path> Files(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void CheckRefused(const fs::path& file, const std::function<void()>& load) {
+  const auto expected = Expectations(file);
+  ASSERT_FALSE(expected.empty()) << file << " has no expect: line";
+  try {
+    load();
+    ADD_FAILURE() << file << " was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    for (const auto& x : expected) EXPECT_NE(what.find(x), std::string::npos) << "expected: " << x << "\ngot:\n" << what;
+  }
+}
+
+TEST(BadInput, WorldFiles) {
+  const auto files = Files(kData / "bad_worlds");
+  ASSERT_GE(files.size(), 10u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.string());
+    CheckRefused(f, [&] { runner::Prepare(f.string()); });
+  }
+}
+
+TEST(BadInput, UrdfFiles) {
+  const auto files = Files(kData / "bad_urdf");
+  ASSERT_GE(files.size(), 4u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.string());
+    CheckRefused(f, [&] { sim::LoadRobotModel(f.string()); });
+  }
+}
+
+}  // namespace
+}  // namespace formsim

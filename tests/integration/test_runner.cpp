@@ -1,0 +1,72 @@
+// The runner end to end on a scripted world: run directory contents, determinism, interruption.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <thread>
+
+#include "formsim/core/atomic_file.hpp"
+#include "formsim/runner/runner.hpp"
+
+namespace formsim::runner {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kWorld = std::string(FORMSIM_SOURCE_DIR) + "/worlds/scripted_drive.yaml";
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("formsim_test_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(Runner, WritesTheRunDirectory) {
+  const PreparedWorld w = Prepare(kWorld);
+  const fs::path dir = TempDir("rundir");
+  const RunResult r = runner::Run(w, {dir.string()});
+  EXPECT_EQ(r.status, "complete");
+  EXPECT_EQ(r.steps, std::llround(w.scenario.duration / w.scenario.physics.dt));
+  for (const char* f : {"run.json", "trace.csv", "scene.json", "world.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  EXPECT_FALSE(fs::exists(dir / "trace.csv.partial"));
+  const auto run = nlohmann::json::parse(ReadFile((dir / "run.json").string()));
+  EXPECT_EQ(run["status"], "complete");
+  EXPECT_EQ(run["format_version"], 1);
+  EXPECT_EQ(run["robots"].size(), 2u);
+  EXPECT_EQ(ReadFile((dir / "world.yaml").string()), ReadFile(kWorld));
+  // 12 s at 60 Hz: 721 record ticks (0 .. 720) x 2 robots + header.
+  const std::string trace = ReadFile((dir / "trace.csv").string());
+  EXPECT_EQ(std::count(trace.begin(), trace.end(), '\n'), 1 + 721 * 2);
+}
+
+TEST(Runner, SameWorldSameSeedGivesIdenticalTraceBytes) {
+  const PreparedWorld w = Prepare(kWorld);
+  const fs::path a = TempDir("det_a"), b = TempDir("det_b");
+  runner::Run(w, {a.string()});
+  runner::Run(Prepare(kWorld), {b.string()});  // a fresh load too: nothing may depend on a previous load
+  const std::string ta = ReadFile((a / "trace.csv").string()), tb = ReadFile((b / "trace.csv").string());
+  ASSERT_GT(ta.size(), 10000u);
+  EXPECT_TRUE(ta == tb) << "traces differ";
+}
+
+TEST(Runner, InterruptedRunIsMarkedIncomplete) {
+  const PreparedWorld w = Prepare(kWorld);
+  const fs::path dir = TempDir("interrupt");
+  std::atomic<bool> stop{false};
+  RunOptions opt{dir.string(), &stop};
+  int calls = 0;
+  opt.progress = [&](double f) {
+    if (++calls == 10) stop.store(true);  // stop about 9 % into the run
+  };
+  const RunResult r = runner::Run(w, opt);
+  EXPECT_EQ(r.status, "interrupted");
+  EXPECT_LT(r.steps, std::llround(w.scenario.duration / w.scenario.physics.dt));
+  EXPECT_FALSE(fs::exists(dir / "trace.csv")) << "an interrupted trace must not look complete";
+  ASSERT_TRUE(fs::exists(dir / "trace.csv.partial"));
+  EXPECT_GT(fs::file_size(dir / "trace.csv.partial"), 1000u) << "what was recorded stays readable";
+  const auto run = nlohmann::json::parse(ReadFile((dir / "run.json").string()));
+  EXPECT_EQ(run["status"], "interrupted");
+}
+
+}  // namespace
+}  // namespace formsim::runner
