@@ -446,4 +446,9 @@ void PhysicsWorld::Step() {
   for (auto& rp : w.robots) ReadState(*rp, dt, settings_.tip_angle, true);
 }
 
+void PhysicsWorld::StepEngineOnly() {
+  gContactBreakingThreshold = btScalar(settings_.contact_breaking_threshold);
+  impl_->world->stepSimulation(btScalar(settings_.dt), 0, btScalar(settings_.dt));
+}
+
 }  // namespace formsim::sim

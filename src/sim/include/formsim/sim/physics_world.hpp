@@ -91,6 +91,9 @@ class PhysicsWorld {
 
   // Advances the world by one dt.
   void Step();
+  // Benchmarks only: advances Bullet by one dt and nothing else (no joint damping, no state read-out),
+  // the baseline that formsim's overhead is measured against.
+  void StepEngineOnly();
 
   const RobotState& State(int robot) const;
   int RobotCount() const;

@@ -1,0 +1,3 @@
+add_executable(bench_physics bench_physics.cpp)
+target_link_libraries(bench_physics PRIVATE formsim::runner formsim::sim formsim_options benchmark::benchmark)
+target_compile_definitions(bench_physics PRIVATE FORMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# The formsim CLI as a user drives it: exit codes, --json output, a real SIGINT during a run.
+# Usage: cli_test.sh FORMSIM_BINARY SOURCE_DIR SHARED_DIR
+set -u
+bin=$1; src=$2; shared=$3
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0; pass=0
+check() {  # check NAME CONDITION-EXIT-CODE
+  if [ "$2" -eq 0 ]; then pass=$((pass + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi
+}
+expect_exit() {  # expect_exit NAME CODE CMD...
+  local name=$1 code=$2; shift 2
+  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
+  [ "$got" -eq "$code" ]; check "$name (exit $got, want $code): $(head -c 300 "$tmp/err")" $?
+}
+
+expect_exit "--version" 0 "$bin" --version
+grep -q "^formsim [0-9]" "$tmp/out"; check "--version prints the version" $?
+expect_exit "--help" 0 "$bin" --help
+grep -q "Exit codes" "$tmp/out"; check "--help documents exit codes" $?
+expect_exit "run --help" 0 "$bin" run --help
+expect_exit "unknown flag" 2 "$bin" run --no-such-flag
+expect_exit "bad log level" 2 "$bin" --log-level loud model "$src/models/formsim_diffbot.urdf"
+
+# formsim model
+expect_exit "model --json" 0 "$bin" model --json "$src/models/formsim_diffbot.urdf"
+/usr/bin/python3 - "$tmp/out" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["root_link"] == "base_footprint", m["root_link"]
+assert abs(m["mass_total_kg"] - 6.1) < 1e-9, m["mass_total_kg"]
+assert [(w["joint"], w["side"], w["radius_m"]) for w in m["wheels"]] == [("left_wheel_joint", "left", 0.05), ("right_wheel_joint", "right", 0.05)]
+assert abs(m["track_m"] - 0.30) < 1e-12
+PY
+check "model --json has root_link, mass_total_kg, wheels, track_m" $?
+expect_exit "model husky (4 wheels)" 0 "$bin" model --json "$shared/models/thirdparty/husky_bullet3/husky_optenv_expanded.urdf"
+[ "$(/usr/bin/python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))["wheels"]))' "$tmp/out")" = 4 ]; check "husky has 4 wheels" $?
+expect_exit "model text" 0 "$bin" model "$src/models/formsim_diffbot.urdf"
+grep -q "track         0.3000 m" "$tmp/out"; check "model text shows the track" $?
+expect_exit "model pioneer refused" 2 "$bin" model "$shared/models/thirdparty/pioneer3dx_amr/pioneer3dx.urdf"
+grep -q "pioneer3dx.urdf:[0-9]*:[0-9]*: error: cannot be driven" "$tmp/err"; check "pioneer error names file:line:col" $?
+expect_exit "model verbatim husky refused" 2 "$bin" model "$shared/models/thirdparty/husky_bullet3/husky.urdf"
+grep -q "husky.urdf:97:18: error: xacro leftover" "$tmp/err"; check "husky error names the xacro leftover" $?
+expect_exit "model missing file" 2 "$bin" model "$tmp/nothing.urdf"
+
+# formsim run
+expect_exit "run bad world" 2 "$bin" run "$src/tests/data/bad_worlds/unknown_key.yaml" --out "$tmp/bad"
+[ ! -e "$tmp/bad" ]; check "a refused world writes nothing" $?
+expect_exit "run scripted world" 0 "$bin" run "$src/worlds/scripted_drive.yaml" --out "$tmp/ok"
+[ -s "$tmp/ok/trace.csv" ] && [ -s "$tmp/ok/run.json" ] && [ -s "$tmp/ok/scene.json" ]; check "run writes trace, run.json, scene.json" $?
+
+# SIGINT in the middle of a long run: exit 130, files marked incomplete, still readable.
+cat > "$tmp/long.yaml" <<YAML
+duration: 3600
+robots:
+  - name: r1
+    urdf: $src/models/formsim_diffbot.urdf
+    command: {type: twist, segments: [{until: 3600, v: 1.0, omega: 0.5}]}
+YAML
+"$bin" run "$tmp/long.yaml" --out "$tmp/long" >"$tmp/out" 2>"$tmp/err" &
+pid=$!
+for _ in $(seq 1 100); do [ -e "$tmp/long/trace.csv.partial" ] && break; sleep 0.05; done
+sleep 0.5
+kill -INT "$pid"; wait "$pid"; code=$?
+[ "$code" -eq 130 ]; check "SIGINT exits 130 (got $code)" $?
+[ ! -e "$tmp/long/trace.csv" ] && [ -s "$tmp/long/trace.csv.partial" ]; check "interrupted trace stays .partial" $?
+grep -q '"status": "interrupted"' "$tmp/long/run.json"; check "run.json says interrupted" $?
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
