@@ -1,6 +1,8 @@
 #include "formsim/scenario/scenario.hpp"
 
+#include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <set>
 
 #include "formsim/core/atomic_file.hpp"
@@ -26,6 +28,42 @@ SurfaceSpec ReadSurface(YamlMap& parent, const std::string& key, SurfaceSpec def
   s.restitution = m.Number("restitution", def.restitution, Range::Closed(0, 1), "");
   m.Finish();
   return s;
+}
+
+// A weight matrix: a number (times identity), a list of n (diagonal) or n lists of n.
+std::optional<MatrixSpec> ReadMatrix(YamlMap& m, const std::string& key, int n) {
+  if (!m.Has(key)) return std::nullopt;
+  const YAML::Node node = m.Child(key);
+  MatrixSpec out{n, std::vector<double>(static_cast<std::size_t>(n * n), 0.0)};
+  double v;
+  const std::string expect = "expected a number, a list of " + std::to_string(n) + " numbers (the diagonal) or " +
+                             std::to_string(n) + " lists of " + std::to_string(n) + " numbers for '" + key + "'";
+  if (ParseNumber(node, v)) {
+    for (int i = 0; i < n; ++i) out.values[static_cast<std::size_t>(i * n + i)] = v;
+    return out;
+  }
+  if (!node.IsSequence() || static_cast<int>(node.size()) != n) {
+    m.Error(key, expect);
+    return std::nullopt;
+  }
+  for (int r = 0; r < n; ++r) {
+    if (ParseNumber(node[r], v)) {
+      out.values[static_cast<std::size_t>(r * n + r)] = v;
+      continue;
+    }
+    if (!node[r].IsSequence() || static_cast<int>(node[r].size()) != n) {
+      m.Error(key, expect);
+      return std::nullopt;
+    }
+    for (int c = 0; c < n; ++c) {
+      if (!ParseNumber(node[r][c], v)) {
+        m.Error(key, expect);
+        return std::nullopt;
+      }
+      out.values[static_cast<std::size_t>(r * n + c)] = v;
+    }
+  }
+  return out;
 }
 
 std::string ResolvePath(const std::string& p, const fs::path& base) {
@@ -68,7 +106,7 @@ void ReadScript(YamlMap& robot, RobotSpec& spec) {
 }
 
 RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string& file, const fs::path& base,
-                    Diagnostics& diags) {
+                    const FormationSpec& formation, Diagnostics& diags) {
   YamlMap m(node, "robots[" + std::to_string(index) + "]", file, diags);
   RobotSpec r;
   r.location = m.MapLocation();
@@ -80,10 +118,33 @@ RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string
   }
   {
     YamlMap start(m.Child("start"), m.Path("start"), file, diags);
-    r.start.x = start.Number("x", 0.0, {}, "m");
-    r.start.y = start.Number("y", 0.0, {}, "m");
-    r.start.yaw = start.Number("yaw", 0.0, {}, "rad");
+    const bool polar = start.Has("angle") || start.Has("distance") || start.Has("heading_error");
+    if (polar) {
+      // Relative to the formation: polar angle and distance about its centre, heading = tangent - alpha_e.
+      if (start.Has("x") || start.Has("y") || start.Has("yaw"))
+        diags.Error(start.MapLocation(), "give the start either as {x, y, yaw} or as {angle, distance, heading_error}, not both");
+      if (!formation.enabled)
+        diags.Error(start.MapLocation(), "a start given as {angle, distance, heading_error} needs a 'formation' (its centre and direction)");
+      const double angle = start.Number("angle", 0.0, {}, "rad");
+      const double dist = start.RequiredNumber("distance", Range::NonNegative(), "m");
+      const double alpha_e = start.Number("heading_error", 0.0, {}, "rad");
+      const double dir = formation.omega_r >= 0 ? 1.0 : -1.0;
+      r.start.x = formation.center[0] + dist * std::cos(angle);
+      r.start.y = formation.center[1] + dist * std::sin(angle);
+      r.start.yaw = angle + dir * 0.5 * std::numbers::pi - alpha_e;
+    } else {
+      r.start.x = start.Number("x", 0.0, {}, "m");
+      r.start.y = start.Number("y", 0.0, {}, "m");
+      r.start.yaw = start.Number("yaw", 0.0, {}, "rad");
+    }
     start.Finish();
+  }
+  if (formation.enabled) {
+    r.path_radius = m.RequiredNumber("path_radius", Range::Positive(), "m");
+    r.phase = m.Number("phase", 0.0, {}, "rad");
+    r.q = ReadMatrix(m, "Q", 3);
+    r.s = ReadMatrix(m, "S", 2);
+    if (m.Has("command")) m.Error("command", "robot '" + r.name + "' is under formation control: a scripted 'command' is not allowed");
   }
   if (auto c = m.NumberList("color", 3, Range::Closed(0, 1), "")) r.color = std::array<double, 3>{(*c)[0], (*c)[1], (*c)[2]};
   r.wheels_location = m.Has("wheels") ? m.Location("wheels") : r.location;
@@ -178,6 +239,72 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
       gr.Error("contact_damping", "'contact_damping' needs 'contact_stiffness' (compliant contact)");
     gr.Finish();
   }
+  sc.plant = top.String("plant", sc.plant, {"bullet", "unicycle"});
+  YAML::Node edges_node;
+  if (top.Has("formation")) {
+    YamlMap f(top.Child("formation"), "formation", path, diags);
+    FormationSpec& fs = sc.formation;
+    fs.enabled = true;
+    if (auto c = f.NumberList("center", 2, {}, "m")) fs.center = {(*c)[0], (*c)[1]};
+    fs.omega_r = f.RequiredNumber("omega_r", {}, "rad/s");
+    if (f.Has("omega_r") && fs.omega_r == 0.0) f.Error("omega_r", "'omega_r' must not be 0 (its sign is the direction of travel)");
+    fs.base_radius = f.RequiredNumber("base_radius", Range::Positive(), "m");
+    fs.virtual_vehicle = f.String("virtual_vehicle", fs.virtual_vehicle, {"path_following", "trajectory"});
+    edges_node = f.Child("edges");
+    if (!edges_node.IsDefined() || !edges_node.IsSequence()) f.Error("edges", "expected 'edges': a list of {i, j, separation, weight}");
+    f.Finish();
+  }
+  if (top.Has("controller")) {
+    YamlMap c(top.Child("controller"), "controller", path, diags);
+    ControllerSpec& cs = sc.controller;
+    cs.enabled = true;
+    if (!sc.formation.enabled) diags.Error(c.MapLocation(), "a 'controller' needs a 'formation' to control");
+    cs.period = c.Number("period", cs.period, Range::Positive(), "s");
+    cs.prediction_horizon = static_cast<int>(c.Integer("prediction_horizon", cs.prediction_horizon, 1, 1000));
+    cs.control_horizon = static_cast<int>(c.Integer("control_horizon", cs.control_horizon, 1, 1000));
+    if (cs.control_horizon > cs.prediction_horizon)
+      c.Error("control_horizon", "'control_horizon' (M = " + std::to_string(cs.control_horizon) +
+                                     ") must not exceed 'prediction_horizon' (P = " + std::to_string(cs.prediction_horizon) + ")");
+    if (auto q = ReadMatrix(c, "Q", 3)) cs.q = *q;
+    if (auto sm = ReadMatrix(c, "S", 2)) cs.s = *sm;
+    cs.tail = c.String("tail", cs.tail, {"hold", "zero"});
+    cs.arc_progress = c.String("arc_progress", cs.arc_progress, {"omega", "speed"});
+    cs.eps = c.Number("eps", cs.eps, Range::Positive(), "");
+    cs.max_iter = static_cast<int>(c.Integer("max_iter", cs.max_iter, 1, 1000000));
+    c.Finish();
+  }
+  if (top.Has("sensors")) {
+    YamlMap se(top.Child("sensors"), "sensors", path, diags);
+    SensorSpec& ss = sc.sensors;
+    ss.encoder_ticks_per_rev = static_cast<int>(se.Integer("encoder_ticks_per_rev", ss.encoder_ticks_per_rev, 1, 1 << 30));
+    ss.encoder_noise_ticks = se.Number("encoder_noise_ticks", ss.encoder_noise_ticks, Range::NonNegative(), "ticks");
+    ss.gyro_noise_density = se.Number("gyro_noise_density", ss.gyro_noise_density, Range::NonNegative(), "rad/s/sqrt(Hz)");
+    ss.gyro_bias_walk = se.Number("gyro_bias_walk", ss.gyro_bias_walk, Range::NonNegative(), "rad/s/sqrt(s)");
+    ss.gyro_initial_bias = se.Number("gyro_initial_bias", ss.gyro_initial_bias, Range::NonNegative(), "rad/s");
+    ss.fix_rate = se.Number("fix_rate", ss.fix_rate, Range::NonNegative(), "Hz");
+    ss.fix_position_noise = se.Number("fix_position_noise", ss.fix_position_noise, Range::NonNegative(), "m");
+    ss.fix_heading_noise = se.Number("fix_heading_noise", ss.fix_heading_noise, Range::NonNegative(), "rad");
+    ss.fix_latency = se.Number("fix_latency", ss.fix_latency, Range::NonNegative(), "s");
+    const YAML::Node outages = se.Child("fix_outages");
+    if (outages.IsDefined() && !outages.IsNull()) {
+      bool ok = outages.IsSequence();
+      for (std::size_t i = 0; ok && i < outages.size(); ++i) {
+        double a, b;
+        ok = outages[i].IsSequence() && outages[i].size() == 2 && ParseNumber(outages[i][0], a) && ParseNumber(outages[i][1], b) && a < b;
+        if (ok) ss.fix_outages.push_back({a, b});
+      }
+      if (!ok) se.Error("fix_outages", "expected 'fix_outages': a list of [start, end] pairs with start < end [s]");
+    }
+    se.Finish();
+  }
+  sc.estimator = top.String("estimator", sc.estimator, {"ekf", "ground_truth"});
+  if (top.Has("comms")) {
+    YamlMap co(top.Child("comms"), "comms", path, diags);
+    sc.comms.latency = co.Number("latency", sc.comms.latency, Range::NonNegative(), "s");
+    sc.comms.loss = co.Number("loss", sc.comms.loss, Range::Closed(0, 1), "");
+    sc.comms.range = co.Number("range", sc.comms.range, Range::NonNegative(), "m");
+    co.Finish();
+  }
   {
     const YAML::Node robots = top.Child("robots");
     if (!robots.IsDefined() || robots.IsNull()) {
@@ -187,11 +314,40 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
     } else {
       std::set<std::string> names;
       for (std::size_t i = 0; i < robots.size(); ++i) {
-        RobotSpec r = ReadRobot(robots[i], i, path, base, diags);
+        RobotSpec r = ReadRobot(robots[i], i, path, base, sc.formation, diags);
         if (!names.insert(r.name).second) diags.Error(r.location, "duplicate robot name '" + r.name + "'");
         sc.robots.push_back(std::move(r));
       }
     }
+  }
+  if (sc.formation.enabled && edges_node.IsSequence()) {
+    for (std::size_t k = 0; k < edges_node.size(); ++k) {
+      YamlMap e(edges_node[k], "formation.edges[" + std::to_string(k) + "]", path, diags);
+      FormationEdge edge;
+      auto robot_id = [&](const std::string& key) {
+        const auto name = e.RequiredString(key);
+        if (!name) return -1;
+        for (std::size_t r = 0; r < sc.robots.size(); ++r)
+          if (sc.robots[r].name == *name) return static_cast<int>(r);
+        e.Error(key, "no robot named '" + *name + "'");
+        return -1;
+      };
+      edge.i = robot_id("i");
+      edge.j = robot_id("j");
+      edge.separation = e.RequiredNumber("separation", {}, "m");
+      edge.weight = e.Number("weight", edge.weight, Range::NonNegative(), "");
+      if (edge.i >= 0 && edge.i == edge.j) e.Error("j", "an edge needs two different robots");
+      for (const auto& other : sc.formation.edges)
+        if ((other.i == edge.i && other.j == edge.j) || (other.i == edge.j && other.j == edge.i))
+          diags.Error(e.MapLocation(), "duplicate edge between the same two robots");
+      e.Finish();
+      if (edge.i >= 0 && edge.j >= 0) sc.formation.edges.push_back(edge);
+    }
+  }
+  if (sc.plant == "unicycle" && !sc.controller.enabled) {
+    for (const auto& r : sc.robots)
+      if (r.script.kind == Script::Kind::kNone && !sc.formation.enabled)
+        diags.Error(r.location, "robot '" + r.name + "' has nothing to drive it (no command, no controller)");
   }
   {
     YamlMap out(top.Child("output"), "output", path, diags);

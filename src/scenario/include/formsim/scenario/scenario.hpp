@@ -53,6 +53,63 @@ struct Script {
   std::vector<ScriptSegment> segments;  // increasing `until`; after the last one the robot stops
 };
 
+// A square weight matrix [row-major], given in the world file as a number (times identity), a list
+// (diagonal) or a list of lists.
+struct MatrixSpec {
+  int n = 0;
+  std::vector<double> values;  // n * n, row-major
+  double operator()(int r, int c) const { return values[static_cast<std::size_t>(r * n + c)]; }
+};
+
+// The formation: concentric reference circles, one per robot, and the graph of desired separations.
+struct FormationEdge {
+  int i = 0, j = 0;             // robot ids
+  double separation = 0.0;      // s^R_ij: desired arc length R (s_i/R_i - s_j/R_j) on the base path [m]
+  double weight = 1.0;          // w_ij of the coupling cost (also used for w_ji)
+};
+
+struct FormationSpec {
+  bool enabled = false;
+  std::array<double, 2> center{0.0, 0.0};  // [m]
+  double omega_r = 0.0;                    // reference angular speed [rad/s]; its sign is the direction of travel
+  double base_radius = 1.0;                // R of the base path [m]
+  std::string virtual_vehicle = "path_following";  // "path_following" | "trajectory"
+  std::vector<FormationEdge> edges;
+};
+
+// The Nash-optimization DMPC (paper eq. 8-19, Algorithm 1).
+struct ControllerSpec {
+  bool enabled = false;
+  double period = 0.15;         // T [s]
+  int prediction_horizon = 3;   // P
+  int control_horizon = 1;      // M
+  MatrixSpec q{3, {1, 0, 0, 0, 1, 0, 0, 0, 1}};  // Q_i (3 x 3), default for every robot
+  MatrixSpec s{2, {1, 0, 0, 1}};                 // S_i (2 x 2)
+  std::string tail = "hold";           // "hold" | "zero"
+  std::string arc_progress = "omega";  // "omega" (the paper) | "speed"
+  double eps = 1e-6;                   // Nash iteration tolerance on max_i ||u_i^{p+1} - u_i^p||
+  int max_iter = 100;
+};
+
+struct SensorSpec {
+  int encoder_ticks_per_rev = 4096;
+  double encoder_noise_ticks = 0.0;     // [ticks] std. dev. of extra count noise
+  double gyro_noise_density = 0.005;    // [rad/s/sqrt(Hz)]
+  double gyro_bias_walk = 0.0002;       // [rad/s/sqrt(s)]
+  double gyro_initial_bias = 0.0;       // [rad/s] std. dev. of the initial bias
+  double fix_rate = 10.0;               // [Hz], 0 = no fixes
+  double fix_position_noise = 0.01;     // [m]
+  double fix_heading_noise = 0.01;      // [rad]
+  double fix_latency = 0.0;             // [s]
+  std::vector<std::array<double, 2>> fix_outages;  // [start, end) [s]
+};
+
+struct CommsSpec {
+  double latency = 0.0;  // [s]
+  double loss = 0.0;     // probability a message is lost
+  double range = 0.0;    // [m], 0 = unlimited
+};
+
 struct RobotSpec {
   std::string name;
   std::string urdf;                 // resolved path
@@ -68,6 +125,9 @@ struct RobotSpec {
   SurfaceSpec body_surface{0.5, 0.0, 0.0, 0.0};
   std::map<std::string, SurfaceSpec> link_surfaces;
   Script script;
+  double path_radius = 0.0;          // R_i of its reference circle [m] (formation worlds)
+  double phase = 0.0;                // initial phase of its virtual vehicle [rad] (virtual_vehicle: trajectory)
+  std::optional<MatrixSpec> q, s;    // per-robot Q_i, S_i overrides
   SourceLocation location;          // the robot's entry in the world file
   SourceLocation wheels_location;   // its `wheels` key (or the entry)
   SourceLocation links_location;    // its `friction.links` key (or the entry)
@@ -88,6 +148,12 @@ struct Scenario {
   GroundSpec ground;
   std::vector<RobotSpec> robots;
   OutputSpec output;
+  std::string plant = "bullet";        // "bullet" (physics) | "unicycle" (the paper's ideal model, eq. 1)
+  FormationSpec formation;
+  ControllerSpec controller;
+  SensorSpec sensors;
+  std::string estimator = "ekf";       // "ekf" | "ground_truth"
+  CommsSpec comms;
 };
 
 // Reads and validates a world file. Throws InputError listing every problem as file:line:col.
