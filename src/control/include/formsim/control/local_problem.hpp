@@ -1,0 +1,83 @@
+// One robot's local MPC problem (eq. 11, 14-16): built once (G_i, H_i and the Cholesky factor of G_i at
+// setup), then solved allocation-free against whatever neighbour plans the robot has heard.
+// Inputs to Solve: own error state x_i (3), own arc position s_i [m], each neighbour's {s_j [m], u-tilde_j (2M)}.
+// Output: u-tilde_i (2M) = [u_i(k); ...; u_i(k+M-1)], each u = (u1 [m/s], u2 [rad/s]).
+#pragma once
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <span>
+#include <vector>
+
+#include "formsim/control/model.hpp"
+#include "formsim/control/params.hpp"
+
+namespace formsim::control {
+
+// What robot i knows of neighbour j at this Nash round (the content of j's message).
+struct NeighbourPlan {
+  RobotId id = -1;              // j
+  double s = 0.0;               // s_j(k) [m], j's arc position on its own circle
+  std::span<const double> u;    // u-tilde_j (2M values), j's latest plan
+};
+
+// Psi_i^T (2M) of eq. 14: the coupling row -R T F-tilde_i, where F-tilde_i = [F_i, 0, ..., 0] with
+// F_i = [0, 1] (ArcProgress::kOmega, the paper) or [sign(omega_r)/R_i, 0] (ArcProgress::kSpeed).
+Eigen::VectorXd CouplingRow(const DmpcParams& p, RobotId i);
+
+class LocalProblem {
+ public:
+  // Setup for robot `i` of valid parameters `p` (see ValidateParams; not re-validated here). Allocates.
+  LocalProblem(const DmpcParams& p, RobotId i);
+
+  RobotId id() const { return id_; }
+  int num_inputs() const { return nu_; }                           // 2M
+  std::span<const RobotId> neighbours() const { return nbr_ids_; }  // eta_i, in the order Solve expects
+
+  // Eq. 16: u_out (2M) = -G_i^{-1} (H_i x + Psi_i^T sum_j w_ij Phi_ij). `nbrs` in the order of neighbours(),
+  // each u of size 2M (checked: a mismatch is a caller bug and aborts). Allocation-free.
+  void Solve(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
+             Eigen::Ref<Eigen::VectorXd> u_out) const;
+
+  // J_i of eq. 14 at plan `u` (2M) given the same inputs as Solve [dimensionless cost]. Allocates.
+  double Cost(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
+              const Eigen::VectorXd& u) const;
+
+  // Coupling residual Psi_i u + Phi_ij [m] for neighbour number k (in neighbours() order).
+  double CouplingResidual(int k, double s, const NeighbourPlan& nbr, const Eigen::VectorXd& u) const;
+
+  const DiscreteModel& model() const { return model_; }
+  const Prediction& prediction() const { return pred_; }
+  const Eigen::MatrixXd& G() const { return G_; }      // (2M x 2M) B~^T Q~ B~ + S~ + sum_j w_ij Psi^T Psi
+  const Eigen::MatrixXd& G0() const { return G0_; }    // (2M x 2M) B~^T Q~ B~ + S~ (G_i without coupling)
+  const Eigen::MatrixXd& H() const { return H_; }      // (2M x 3)  B~^T Q~ A~
+  const Eigen::VectorXd& psi() const { return psi_; }  // (2M) Psi_i^T
+  // Data of neighbour number k: weight w_ij, s^R_ij [m], R/R_j and Psi_j^T (2M).
+  struct Term {
+    RobotId j;
+    double w;
+    double s_ref;
+    double scale_j;
+    Eigen::VectorXd psi_j;
+  };
+  const std::vector<Term>& terms() const { return terms_; }
+  double scale() const { return scale_; }  // R/R_i
+
+ private:
+  RobotId id_;
+  int nu_;
+  DiscreteModel model_;
+  Prediction pred_;
+  Eigen::MatrixXd Qt_;  // (3P x 3P) Q-tilde
+  Eigen::MatrixXd St_;  // (2M x 2M) S-tilde
+  Eigen::MatrixXd G0_;
+  Eigen::MatrixXd G_;
+  Eigen::MatrixXd H_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::VectorXd psi_;
+  double scale_;
+  std::vector<Term> terms_;
+  std::vector<RobotId> nbr_ids_;
+};
+
+}  // namespace formsim::control

@@ -1,0 +1,117 @@
+// The whole DMPC problem of N robots: their local problems, the Nash iteration of Algorithm 1 (block
+// Jacobi), its convergence condition (eq. 17-19), and for comparison the exact Nash fixed point and a
+// centralized MPC. Stacked plans U = [u-tilde_0; ...; u-tilde_{N-1}] have N * 2M entries.
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "formsim/control/local_problem.hpp"
+#include "formsim/control/params.hpp"
+
+namespace formsim::control {
+
+// Convergence condition of eq. 19: rho(G^{-1} T) < 1 guarantees the Nash iteration converges.
+struct ConvergenceReport {
+  double spectral_radius = 0.0;  // rho(G^{-1} T)
+  double gershgorin_bound = 0.0;  // max_i d_i sum_j w_ij >= rho, with d_i = Psi_i G_i^{-1} Psi_i^T (< 1 for valid params)
+  bool guaranteed = true;         // spectral_radius < 1
+};
+
+// rho(G^{-1} T) of dense G (block diagonal, invertible) and T, by a general eigenvalue solve.
+double JacobiSpectralRadius(const Eigen::MatrixXd& G, const Eigen::MatrixXd& T);
+
+// Logs rho with spdlog (info when < 1, warn when >= 1) and returns the report for `rho`, `bound`.
+ConvergenceReport ReportConvergence(double rho, double bound);
+
+class DmpcProblem {
+ public:
+  // Validates `p` (throws InputError listing every problem), builds every local problem, and computes and
+  // logs rho(G^{-1} T). Allocates.
+  explicit DmpcProblem(DmpcParams p);
+
+  const DmpcParams& params() const { return params_; }
+  int N() const { return params_.N; }
+  int nu() const { return 2 * params_.M; }                 // inputs per robot, 2M
+  int size() const { return params_.N * 2 * params_.M; }   // N * 2M
+  const LocalProblem& local(RobotId i) const { return locals_[static_cast<std::size_t>(i)]; }
+  const ConvergenceReport& convergence() const { return convergence_; }
+
+  // Dense G = diag(G_i) and T (T(i,j) = T_ij = w_ij Psi_i^T R T F-tilde_j), both (N 2M x N 2M), for checks.
+  Eigen::MatrixXd DenseG() const;
+  Eigen::MatrixXd DenseT() const;
+  // H x + Pi (N 2M) of eq. 19 for error states x (N) and arc positions s (N) [m].
+  Eigen::VectorXd ConstantTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
+  // J_i at stacked plans U (each robot's neighbours' plans taken from U).
+  double LocalCost(RobotId i, std::span<const Eigen::Vector3d> x, std::span<const double> s,
+                   const Eigen::VectorXd& U) const;
+  // sum_i J_i at U.
+  double TotalCost(std::span<const Eigen::Vector3d> x, std::span<const double> s, const Eigen::VectorXd& U) const;
+
+ private:
+  DmpcParams params_;
+  std::vector<LocalProblem> locals_;
+  ConvergenceReport convergence_;
+};
+
+enum class NashStatus { kConverged, kMaxIter };
+const char* ToString(NashStatus s);
+
+// Outcome of one Nash iteration (a value, never an exception).
+struct NashResult {
+  NashStatus status = NashStatus::kMaxIter;
+  int iterations = 0;          // rounds run, including the last
+  double last_change = 0.0;    // max_i ||u_i^{p+1} - u_i^p||_2 of the last round
+};
+
+// Workspace of the in-process Nash iteration; one per problem. The solve is allocation-free.
+class NashSolver {
+ public:
+  explicit NashSolver(const DmpcProblem& problem);
+  NashSolver(const NashSolver&) = delete;  // plans_ point into U_prev_
+  NashSolver& operator=(const NashSolver&) = delete;
+  NashSolver(NashSolver&&) = default;
+  NashSolver& operator=(NashSolver&&) = default;
+  // Algorithm 1 as block Jacobi: in round p+1 every robot solves eq. 16 against its neighbours' round-p
+  // plans; stops when max_i ||u_i^{p+1} - u_i^p||_2 <= eps (converged) or after max_iter rounds.
+  // U: in, the warm start U^0 (N 2M); out, U^{p+1} of the last round.
+  NashResult Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s, Eigen::Ref<Eigen::VectorXd> U);
+
+ private:
+  const DmpcProblem* problem_;
+  Eigen::VectorXd U_prev_;
+  std::vector<NeighbourPlan> plans_;   // all robots' neighbour plans, robot i's at offsets_[i]
+  std::vector<std::size_t> offsets_;   // N + 1
+};
+
+// The exact Nash fixed point: (G + T) U = -(H x + Pi), factored (sparse LU) at construction.
+class FixedPointSolver {
+ public:
+  explicit FixedPointSolver(const DmpcProblem& problem);
+  Eigen::VectorXd Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
+
+ private:
+  const DmpcProblem* problem_;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+};
+
+// Centralized MPC: one joint minimization of sum_i J_i over U (sparse LDL^T of the joint Hessian, factored
+// at construction).
+class CentralizedSolver {
+ public:
+  explicit CentralizedSolver(const DmpcProblem& problem);
+  Eigen::VectorXd Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
+  const Eigen::SparseMatrix<double>& hessian() const { return hessian_; }  // (N 2M x N 2M), half of d2(sum J)/dU2
+
+ private:
+  const DmpcProblem* problem_;
+  Eigen::SparseMatrix<double> hessian_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+};
+
+}  // namespace formsim::control

@@ -1,0 +1,72 @@
+// Parameters of the Nash-optimization DMPC controller (Liu et al. 2016, eq. 8-19), validated once.
+// Inputs: one circle radius per robot, the base radius R, omega_r, T, horizons, weights and the coupling graph.
+// Output of validation: every problem at once, each named by its key (formsim::Diagnostics / InputError).
+#pragma once
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "formsim/core/diagnostics.hpp"
+#include "formsim/core/types.hpp"
+
+namespace formsim::control {
+
+// Input after step M-1 of the horizon: `kHold` keeps u(k+M-1) (default), `kZero` is the paper's printed
+// B-tilde taken literally (zero input after M steps).
+enum class Tail { kHold, kZero };
+
+// Arc-progress model of the coupling term: `kOmega` is the paper's eq. 12-13 (s advances with the yaw
+// rate, s(k+1) = s + T R_i (omega_r - u2)); `kSpeed` is first order in the forward speed of a robot on its
+// circle (s(k+1) = s + T R_i omega_r - T sign(omega_r) u1), derived in docs/controller.md.
+enum class ArcProgress { kOmega, kSpeed };
+
+// One directed coupling: robot j is a neighbour of robot i (j in eta_i), so J_i holds
+// w (R s_i/R_i - R s_j/R_j - s_ref)^2 (eq. 11). w = w_ij [1/m^2], s_ref = s^R_ij [m] on the base path.
+struct Coupling {
+  RobotId i = 0;
+  RobotId j = 0;
+  double w = 0.0;
+  double s_ref = 0.0;
+};
+
+// Everything the controller needs; arrays are indexed by robot (0-based), sizes must equal N.
+struct DmpcParams {
+  int N = 0;                           // number of robots
+  std::vector<double> radii;           // R_i [m], radius of robot i's circle (N)
+  double R_base = 1.0;                 // R [m], radius of the base reference path
+  double omega_r = 1.5;                // omega_r [rad/s], common reference yaw rate; sign = direction (+ ccw)
+  double T = 0.15;                     // sampling period [s]
+  int P = 3;                           // prediction horizon [steps]
+  int M = 1;                           // control horizon [steps], 1 <= M <= P
+  std::vector<Eigen::Matrix3d> Q;      // state weights Q_i (3 x 3, SPD), N of them
+  std::vector<Eigen::Matrix2d> S;      // input weights S_i (2 x 2, SPD), N of them
+  std::vector<Coupling> couplings;     // the neighbour graph with weights and desired separations
+  Tail tail = Tail::kHold;
+  ArcProgress arc_progress = ArcProgress::kOmega;
+  double eps = 1e-6;                   // Nash stopping tolerance on max_i ||u_i^{p+1} - u_i^p||_2
+  int max_iter = 1000;                 // Nash round cap (rounds, including the last)
+};
+
+// Builds the coupling list from dense N x N matrices: W(i,j) > 0 makes j a neighbour of i with weight
+// W(i,j) and separation sR(i,j). Entries with W(i,j) <= 0 are kept only when negative (so that
+// validation reports them). Sizes are not checked here (ValidateParams does).
+std::vector<Coupling> CouplingsFromDense(const Eigen::MatrixXd& W, const Eigen::MatrixXd& sR);
+
+// A chain 0-1-...-(N-1) with weight w [1/m^2] on every directed edge and s^R_{i,i+1} = s_ref [m].
+std::vector<Coupling> ChainCouplings(int N, double w, double s_ref);
+
+// Every problem with `p`, each as an error whose key names the parameter (e.g. "Q[1]"); `file` is put in
+// the location of each diagnostic. Empty when valid.
+Diagnostics ValidateParams(const DmpcParams& p, const std::string& file = "");
+
+// Throws InputError listing every problem if `p` is not valid.
+void ValidateParamsOrThrow(const DmpcParams& p, const std::string& file = "");
+
+// Parses "hold"/"zero" and "omega"/"speed"; returns false for any other name.
+bool ParseTail(const std::string& name, Tail* out);
+bool ParseArcProgress(const std::string& name, ArcProgress* out);
+const char* ToString(Tail t);
+const char* ToString(ArcProgress a);
+
+}  // namespace formsim::control

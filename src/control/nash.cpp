@@ -1,0 +1,245 @@
+#include "formsim/control/nash.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include <cmath>
+#include <map>
+#include <utility>
+
+namespace formsim::control {
+namespace {
+
+// Above this many robots the exact rho (a dense N x N eigenvalue problem, O(N^3)) is replaced by its
+// Gershgorin upper bound at setup.
+constexpr int kMaxRobotsForExactRho = 3000;
+
+using Triplet = Eigen::Triplet<double>;
+
+void AddBlock(std::vector<Triplet>& t, int r0, int c0, const Eigen::MatrixXd& b) {
+  for (Eigen::Index r = 0; r < b.rows(); ++r)
+    for (Eigen::Index c = 0; c < b.cols(); ++c)
+      if (b(r, c) != 0.0) t.emplace_back(r0 + static_cast<int>(r), c0 + static_cast<int>(c), b(r, c));
+}
+
+std::vector<NeighbourPlan> PlansFrom(const LocalProblem& lp, std::span<const double> s, const Eigen::VectorXd& U,
+                                     int nu) {
+  std::vector<NeighbourPlan> plans;
+  for (const auto& t : lp.terms())
+    plans.push_back({t.j, s[static_cast<std::size_t>(t.j)],
+                     std::span<const double>(U.data() + static_cast<std::ptrdiff_t>(t.j) * nu,
+                                             static_cast<std::size_t>(nu))});
+  return plans;
+}
+
+}  // namespace
+
+double JacobiSpectralRadius(const Eigen::MatrixXd& G, const Eigen::MatrixXd& T) {
+  const Eigen::MatrixXd K = G.partialPivLu().solve(T);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(K, /*computeEigenvectors=*/false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+ConvergenceReport ReportConvergence(double rho, double bound) {
+  ConvergenceReport r;
+  r.spectral_radius = rho;
+  r.gershgorin_bound = bound;
+  r.guaranteed = rho < 1.0;
+  if (r.guaranteed) {
+    spdlog::info("dmpc: rho(G^-1 T) = {:.6g} (< 1: the Nash iteration converges; Gershgorin bound {:.6g})", rho, bound);
+  } else {
+    spdlog::warn("dmpc: rho(G^-1 T) = {:.6g} >= 1: the Nash iteration is not guaranteed to converge (eq. 19)", rho);
+  }
+  return r;
+}
+
+DmpcProblem::DmpcProblem(DmpcParams p) : params_(std::move(p)) {
+  ValidateParamsOrThrow(params_);
+  locals_.reserve(static_cast<std::size_t>(params_.N));
+  for (RobotId i = 0; i < params_.N; ++i) locals_.emplace_back(params_, i);
+
+  // rho(G^{-1} T): T = -Psi^T W Psi with Psi = diag(Psi_i) (N x N 2M), so the nonzero eigenvalues of G^{-1} T
+  // are those of -W D, D = diag(d_i), d_i = Psi_i G_i^{-1} Psi_i^T (AB and BA share them).
+  const int n = params_.N;
+  Eigen::VectorXd d(n);
+  Eigen::VectorXd wsum = Eigen::VectorXd::Zero(n);
+  for (RobotId i = 0; i < n; ++i) {
+    const LocalProblem& lp = local(i);
+    d(i) = lp.psi().dot(lp.G().llt().solve(lp.psi()));
+    for (const auto& t : lp.terms()) wsum(i) += t.w;
+  }
+  const double bound = (d.array() * wsum.array()).maxCoeff();
+  double rho = bound;
+  if (n <= kMaxRobotsForExactRho) {
+    std::map<std::pair<RobotId, RobotId>, double> w;
+    for (const Coupling& c : params_.couplings) w[{c.i, c.j}] += c.w;
+    bool symmetric = true;
+    for (const auto& [ij, v] : w) {
+      const auto back = w.find({ij.second, ij.first});
+      if (back == w.end() || back->second != v) { symmetric = false; break; }
+    }
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n);
+    if (symmetric) {  // D^{1/2} W D^{1/2}: symmetric, same spectrum as W D
+      for (const auto& [ij, v] : w) K(ij.first, ij.second) = std::sqrt(d(ij.first)) * v * std::sqrt(d(ij.second));
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(K, Eigen::EigenvaluesOnly);
+      rho = es.eigenvalues().cwiseAbs().maxCoeff();
+    } else {
+      for (const auto& [ij, v] : w) K(ij.first, ij.second) = v * d(ij.second);
+      Eigen::EigenSolver<Eigen::MatrixXd> es(K, false);
+      rho = es.eigenvalues().cwiseAbs().maxCoeff();
+    }
+  } else {
+    spdlog::info("dmpc: N = {} > {}: reporting the Gershgorin upper bound of rho", n, kMaxRobotsForExactRho);
+  }
+  convergence_ = ReportConvergence(rho, bound);
+}
+
+Eigen::MatrixXd DmpcProblem::DenseG() const {
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(size(), size());
+  for (RobotId i = 0; i < N(); ++i) G.block(i * nu(), i * nu(), nu(), nu()) = local(i).G();
+  return G;
+}
+
+Eigen::MatrixXd DmpcProblem::DenseT() const {
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(size(), size());
+  for (RobotId i = 0; i < N(); ++i)
+    for (const auto& t : local(i).terms())
+      T.block(i * nu(), t.j * nu(), nu(), nu()) += -t.w * local(i).psi() * t.psi_j.transpose();
+  return T;
+}
+
+Eigen::VectorXd DmpcProblem::ConstantTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
+  Eigen::VectorXd b(size());
+  for (RobotId i = 0; i < N(); ++i) {
+    const LocalProblem& lp = local(i);
+    const auto ui = static_cast<std::size_t>(i);
+    double sum = 0.0;
+    for (const auto& t : lp.terms())
+      sum += t.w * (lp.scale() * s[ui] - t.scale_j * s[static_cast<std::size_t>(t.j)] - t.s_ref);
+    b.segment(i * nu(), nu()) = lp.H() * x[ui] + sum * lp.psi();
+  }
+  return b;
+}
+
+double DmpcProblem::LocalCost(RobotId i, std::span<const Eigen::Vector3d> x, std::span<const double> s,
+                              const Eigen::VectorXd& U) const {
+  const LocalProblem& lp = local(i);
+  const auto plans = PlansFrom(lp, s, U, nu());
+  const auto ui = static_cast<std::size_t>(i);
+  return lp.Cost(x[ui], s[ui], plans, U.segment(i * nu(), nu()));
+}
+
+double DmpcProblem::TotalCost(std::span<const Eigen::Vector3d> x, std::span<const double> s,
+                              const Eigen::VectorXd& U) const {
+  double j = 0.0;
+  for (RobotId i = 0; i < N(); ++i) j += LocalCost(i, x, s, U);
+  return j;
+}
+
+const char* ToString(NashStatus s) { return s == NashStatus::kConverged ? "converged" : "max_iter"; }
+
+NashSolver::NashSolver(const DmpcProblem& problem) : problem_(&problem), U_prev_(problem.size()) {
+  const int nu = problem.nu();
+  offsets_.push_back(0);
+  for (RobotId i = 0; i < problem.N(); ++i) {
+    for (const auto& t : problem.local(i).terms())
+      plans_.push_back({t.j, 0.0,
+                        std::span<const double>(U_prev_.data() + static_cast<std::ptrdiff_t>(t.j) * nu,
+                                                static_cast<std::size_t>(nu))});
+    offsets_.push_back(plans_.size());
+  }
+}
+
+NashResult NashSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s,
+                             Eigen::Ref<Eigen::VectorXd> U) {
+  const DmpcProblem& pb = *problem_;
+  const int nu = pb.nu();
+  FORMSIM_ASSERT(U.size() == pb.size() && x.size() == static_cast<std::size_t>(pb.N()) &&
+                     s.size() == static_cast<std::size_t>(pb.N()),
+                 "NashSolver::Solve: sizes must be N (x, s) and N 2M (U)");
+  for (NeighbourPlan& p : plans_) p.s = s[static_cast<std::size_t>(p.id)];
+  NashResult r;
+  for (int round = 1; round <= pb.params().max_iter; ++round) {
+    U_prev_ = U;
+    double change = 0.0;
+    for (RobotId i = 0; i < pb.N(); ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const std::span<const NeighbourPlan> nb(plans_.data() + offsets_[ui], offsets_[ui + 1] - offsets_[ui]);
+      auto ui_seg = U.segment(i * nu, nu);
+      pb.local(i).Solve(x[ui], s[ui], nb, ui_seg);
+      change = std::max(change, (ui_seg - U_prev_.segment(i * nu, nu)).norm());
+    }
+    r.iterations = round;
+    r.last_change = change;
+    if (change <= pb.params().eps) {
+      r.status = NashStatus::kConverged;
+      return r;
+    }
+  }
+  r.status = NashStatus::kMaxIter;
+  return r;
+}
+
+FixedPointSolver::FixedPointSolver(const DmpcProblem& problem) : problem_(&problem) {
+  std::vector<Triplet> t;
+  const int nu = problem.nu();
+  for (RobotId i = 0; i < problem.N(); ++i) {
+    const LocalProblem& lp = problem.local(i);
+    AddBlock(t, i * nu, i * nu, lp.G());
+    for (const auto& term : lp.terms())
+      AddBlock(t, i * nu, term.j * nu, -term.w * lp.psi() * term.psi_j.transpose());
+  }
+  Eigen::SparseMatrix<double> A(problem.size(), problem.size());
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  lu_.compute(A);
+  FORMSIM_ASSERT(lu_.info() == Eigen::Success, "G + T is singular");
+}
+
+Eigen::VectorXd FixedPointSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
+  const Eigen::VectorXd b = problem_->ConstantTerm(x, s);
+  return -lu_.solve(b);
+}
+
+CentralizedSolver::CentralizedSolver(const DmpcProblem& problem) : problem_(&problem) {
+  std::vector<Triplet> t;
+  const int nu = problem.nu();
+  for (RobotId i = 0; i < problem.N(); ++i) {
+    const LocalProblem& lp = problem.local(i);
+    AddBlock(t, i * nu, i * nu, lp.G0());
+    for (const auto& term : lp.terms()) {  // w (Psi_i u_i - Psi_j u_j + c)^2 in J_i
+      const Eigen::VectorXd& pi = lp.psi();
+      const Eigen::VectorXd& pj = term.psi_j;
+      AddBlock(t, i * nu, i * nu, term.w * pi * pi.transpose());
+      AddBlock(t, term.j * nu, term.j * nu, term.w * pj * pj.transpose());
+      AddBlock(t, i * nu, term.j * nu, -term.w * pi * pj.transpose());
+      AddBlock(t, term.j * nu, i * nu, -term.w * pj * pi.transpose());
+    }
+  }
+  hessian_.resize(problem.size(), problem.size());
+  hessian_.setFromTriplets(t.begin(), t.end());
+  hessian_.makeCompressed();
+  ldlt_.compute(hessian_);
+  FORMSIM_ASSERT(ldlt_.info() == Eigen::Success, "centralized Hessian is not positive definite");
+}
+
+Eigen::VectorXd CentralizedSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
+  const DmpcProblem& pb = *problem_;
+  const int nu = pb.nu();
+  Eigen::VectorXd g(pb.size());
+  for (RobotId i = 0; i < pb.N(); ++i) g.segment(i * nu, nu) = pb.local(i).H() * x[static_cast<std::size_t>(i)];
+  for (RobotId i = 0; i < pb.N(); ++i) {
+    const LocalProblem& lp = pb.local(i);
+    const auto ui = static_cast<std::size_t>(i);
+    for (const auto& term : lp.terms()) {
+      const double c = lp.scale() * s[ui] - term.scale_j * s[static_cast<std::size_t>(term.j)] - term.s_ref;
+      g.segment(i * nu, nu) += term.w * c * lp.psi();
+      g.segment(term.j * nu, nu) -= term.w * c * term.psi_j;
+    }
+  }
+  return -ldlt_.solve(g);
+}
+
+}  // namespace formsim::control

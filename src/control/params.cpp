@@ -1,0 +1,143 @@
+#include "formsim/control/params.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <utility>
+
+namespace formsim::control {
+namespace {
+
+// Relative tolerance for "symmetric": |A - A^T|_max <= kSymmetryRelTol * max(1, |A|_max).
+constexpr double kSymmetryRelTol = 1e-12;
+// Relative tolerance for "antisymmetric" s^R: |sR_ij + sR_ji| <= kAntisymmetryTolM * max(1, |sR_ij|) [m].
+constexpr double kAntisymmetryTolM = 1e-12;
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+template <int n>
+void CheckSpd(const Eigen::Matrix<double, n, n>& A, const std::string& key, const std::string& file,
+              Diagnostics& d) {
+  if (!A.allFinite()) {
+    d.Error({file, 0, 0, key}, key + " has a non-finite entry");
+    return;
+  }
+  const double scale = std::max(1.0, A.cwiseAbs().maxCoeff());
+  if ((A - A.transpose()).cwiseAbs().maxCoeff() > kSymmetryRelTol * scale) {
+    d.Error({file, 0, 0, key}, key + " is not symmetric (the paper requires symmetric positive definite weights)");
+    return;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, n, n>> es(A, Eigen::EigenvaluesOnly);
+  const double lmin = es.eigenvalues().minCoeff();
+  if (!(lmin > 0.0)) {
+    d.Error({file, 0, 0, key}, key + " is not positive definite (smallest eigenvalue " + Num(lmin) +
+                                   "; the paper requires symmetric positive definite weights)");
+  }
+}
+
+}  // namespace
+
+std::vector<Coupling> CouplingsFromDense(const Eigen::MatrixXd& W, const Eigen::MatrixXd& sR) {
+  std::vector<Coupling> out;
+  for (Eigen::Index i = 0; i < W.rows(); ++i) {
+    for (Eigen::Index j = 0; j < W.cols(); ++j) {
+      const double w = W(i, j);
+      if (w > 0.0 || w < 0.0 || std::isnan(w)) {
+        const double s = (i < sR.rows() && j < sR.cols()) ? sR(i, j) : 0.0;
+        out.push_back({static_cast<RobotId>(i), static_cast<RobotId>(j), w, s});
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<Coupling> ChainCouplings(int N, double w, double s_ref) {
+  std::vector<Coupling> out;
+  for (int i = 0; i + 1 < N; ++i) {
+    out.push_back({i, i + 1, w, s_ref});
+    out.push_back({i + 1, i, w, -s_ref});
+  }
+  return out;
+}
+
+Diagnostics ValidateParams(const DmpcParams& p, const std::string& file) {
+  Diagnostics d;
+  auto err = [&](const std::string& key, const std::string& msg) { d.Error({file, 0, 0, key}, msg); };
+  if (p.N < 1) err("N", "N must be at least 1 (got " + std::to_string(p.N) + ")");
+  if (p.M < 1) err("M", "control horizon M must be at least 1 (got " + std::to_string(p.M) + ")");
+  if (p.P < p.M)
+    err("P", "prediction horizon P must be at least the control horizon M (got P = " + std::to_string(p.P) +
+                 ", M = " + std::to_string(p.M) + ")");
+  if (!(p.T > 0.0) || !std::isfinite(p.T)) err("T", "sampling period T must be positive and finite (got " + Num(p.T) + " s)");
+  if (!(p.R_base > 0.0) || !std::isfinite(p.R_base))
+    err("R_base", "base path radius R_base must be positive and finite (got " + Num(p.R_base) + " m)");
+  if (!(p.omega_r != 0.0) || !std::isfinite(p.omega_r))
+    err("omega_r", "omega_r must be nonzero and finite; its sign gives the direction of travel (got " +
+                       Num(p.omega_r) + " rad/s)");
+  if (!(p.eps > 0.0) || !std::isfinite(p.eps)) err("eps", "eps must be positive and finite (got " + Num(p.eps) + ")");
+  if (p.max_iter < 1) err("max_iter", "max_iter must be at least 1 (got " + std::to_string(p.max_iter) + ")");
+
+  const auto n = static_cast<std::size_t>(std::max(p.N, 0));
+  if (p.radii.size() != n)
+    err("radii", "radii has " + std::to_string(p.radii.size()) + " entries, N = " + std::to_string(p.N));
+  for (std::size_t i = 0; i < p.radii.size(); ++i) {
+    if (!(p.radii[i] > 0.0) || !std::isfinite(p.radii[i]))
+      err("radii[" + std::to_string(i) + "]", "radius R_" + std::to_string(i) +
+                                                  " must be positive and finite (got " + Num(p.radii[i]) + " m)");
+  }
+  if (p.Q.size() != n) err("Q", "Q has " + std::to_string(p.Q.size()) + " matrices, N = " + std::to_string(p.N));
+  for (std::size_t i = 0; i < p.Q.size(); ++i) CheckSpd<3>(p.Q[i], "Q[" + std::to_string(i) + "]", file, d);
+  if (p.S.size() != n) err("S", "S has " + std::to_string(p.S.size()) + " matrices, N = " + std::to_string(p.N));
+  for (std::size_t i = 0; i < p.S.size(); ++i) CheckSpd<2>(p.S[i], "S[" + std::to_string(i) + "]", file, d);
+
+  std::map<std::pair<RobotId, RobotId>, double> s_ref;
+  for (const Coupling& c : p.couplings) {
+    const std::string key = "W[" + std::to_string(c.i) + "][" + std::to_string(c.j) + "]";
+    const bool in_range = c.i >= 0 && c.i < p.N && c.j >= 0 && c.j < p.N;
+    if (!in_range) {
+      err(key, "neighbour index out of range: coupling " + std::to_string(c.i) + " -> " + std::to_string(c.j) +
+                   " with N = " + std::to_string(p.N));
+      continue;
+    }
+    if (c.i == c.j) err(key, "robot " + std::to_string(c.i) + " cannot be its own neighbour");
+    if (!(c.w >= 0.0) || !std::isfinite(c.w)) err(key, "coupling weight must be non-negative and finite (got " + Num(c.w) + ")");
+    if (!std::isfinite(c.s_ref))
+      err("sR[" + std::to_string(c.i) + "][" + std::to_string(c.j) + "]", "desired separation must be finite");
+    if (!s_ref.emplace(std::make_pair(c.i, c.j), c.s_ref).second) err(key, "coupling given twice");
+  }
+  for (const auto& [ij, s] : s_ref) {
+    const auto back = s_ref.find({ij.second, ij.first});
+    if (back == s_ref.end() || ij.first > ij.second) continue;
+    if (std::abs(s + back->second) > kAntisymmetryTolM * std::max(1.0, std::abs(s)))
+      err("sR[" + std::to_string(ij.first) + "][" + std::to_string(ij.second) + "]",
+          "s^R is not antisymmetric: sR[" + std::to_string(ij.first) + "][" + std::to_string(ij.second) +
+              "] = " + Num(s) + " but sR[" + std::to_string(ij.second) + "][" + std::to_string(ij.first) +
+              "] = " + Num(back->second) + " (must be its negative)");
+  }
+  return d;
+}
+
+void ValidateParamsOrThrow(const DmpcParams& p, const std::string& file) { ValidateParams(p, file).ThrowIfErrors(); }
+
+bool ParseTail(const std::string& name, Tail* out) {
+  if (name == "hold") { *out = Tail::kHold; return true; }
+  if (name == "zero") { *out = Tail::kZero; return true; }
+  return false;
+}
+bool ParseArcProgress(const std::string& name, ArcProgress* out) {
+  if (name == "omega") { *out = ArcProgress::kOmega; return true; }
+  if (name == "speed") { *out = ArcProgress::kSpeed; return true; }
+  return false;
+}
+const char* ToString(Tail t) { return t == Tail::kHold ? "hold" : "zero"; }
+const char* ToString(ArcProgress a) { return a == ArcProgress::kOmega ? "omega" : "speed"; }
+
+}  // namespace formsim::control
