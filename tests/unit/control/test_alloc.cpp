@@ -1,0 +1,145 @@
+// The per-step solve does not allocate: every heap allocation of this binary (malloc family, which
+// Eigen's aligned_malloc and libstdc++'s operator new both reach, and operator new itself) is counted
+// while LocalProblem::Solve, NashSolver::Solve and DmpcController::Step run.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "formsim/control/controller.hpp"
+#include "paper_scenario.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_mallocs{0};
+std::atomic<long> g_news{0};
+void Count() {
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t n) { Count(); return __libc_malloc(n); }
+void* calloc(std::size_t a, std::size_t b) { Count(); return __libc_calloc(a, b); }
+void* realloc(void* p, std::size_t n) { Count(); return __libc_realloc(p, n); }
+void free(void* p) { __libc_free(p); }
+void* aligned_alloc(std::size_t al, std::size_t n) { Count(); return __libc_memalign(al, n); }
+int posix_memalign(void** out, std::size_t al, std::size_t n) {
+  Count();
+  *out = __libc_memalign(al, n);
+  return *out ? 0 : ENOMEM;
+}
+}
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_news.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace formsim::control {
+namespace {
+
+struct CountScope {
+  CountScope() { g_mallocs = 0; g_news = 0; g_counting = true; }
+  ~CountScope() { g_counting = false; }
+  long allocations() const { return g_mallocs.load() + g_news.load(); }
+};
+
+TEST(Allocation, CounterSeesAllocations) {  // the instrument works: this test can fail
+  long n = 0;
+  {
+    CountScope scope;
+    std::vector<double> v(100);
+    Eigen::VectorXd e(100);
+    v[0] = e.size();
+    n = scope.allocations();
+  }
+  EXPECT_GE(n, 2);
+}
+
+class SolveAllocation : public ::testing::TestWithParam<std::tuple<int, int, int>> {};
+
+TEST_P(SolveAllocation, LocalAndNashSolvesDoNotAllocate) {
+  const auto [N, P, M] = GetParam();
+  DmpcParams p;
+  p.N = N;
+  p.P = P;
+  p.M = M;
+  for (int i = 0; i < N; ++i) p.radii.push_back(1.0 + 0.1 * i);
+  p.Q.assign(N, 100.0 * Eigen::Matrix3d::Identity());
+  p.S.assign(N, Eigen::Matrix2d::Identity());
+  p.couplings = ChainCouplings(N, 100.0, 0.5);
+  p.eps = 1e-10;
+  const DmpcProblem pb(p);
+  NashSolver nash(pb);
+  std::vector<Eigen::Vector3d> x(N, Eigen::Vector3d(0.1, -0.2, 0.05));
+  std::vector<double> s(N);
+  for (int i = 0; i < N; ++i) s[i] = -0.4 * i;
+  Eigen::VectorXd U = Eigen::VectorXd::Zero(pb.size());
+  const LocalProblem& lp = pb.local(1);
+  std::vector<double> nb_u(static_cast<std::size_t>(2 * M), 0.01);
+  std::vector<NeighbourPlan> plans;
+  for (RobotId j : lp.neighbours()) plans.push_back({j, s[j], nb_u});
+  Eigen::VectorXd u(pb.nu());
+  lp.Solve(x[1], s[1], plans, u);  // warm-up outside the window
+  long n = 0;
+  NashResult r;
+  {
+    CountScope scope;
+    for (int k = 0; k < 100; ++k) lp.Solve(x[1], s[1], plans, u);
+    for (int k = 0; k < 5; ++k) {
+      x[0](1) += 0.01;  // a new control step: new state, warm start from the last plans
+      r = nash.Solve(x, s, U);
+    }
+    n = scope.allocations();
+  }
+  EXPECT_EQ(n, 0) << "allocations during the solves";
+  EXPECT_EQ(r.status, NashStatus::kConverged);
+  EXPECT_GT(r.iterations, 1);  // the rounds really ran
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, SolveAllocation,
+                         ::testing::Values(std::tuple{3, 3, 1}, std::tuple{10, 10, 5}, std::tuple{50, 3, 1}));
+
+TEST(Allocation, ControllerStepDoesNotAllocate) {
+  testing::ScenarioOptions o;
+  ControllerConfig cfg;
+  cfg.params = testing::PaperParams(o);
+  std::vector<Pose2> poses;
+  for (int i = 0; i < 3; ++i)
+    poses.push_back(PoseFromPolarStart({0, 0, cfg.params.radii[static_cast<std::size_t>(i)], 1.5}, o.start[i][0],
+                                       o.start[i][1], o.start[i][2]));
+  DmpcController ctl(cfg, poses);
+  sim::UnicyclePlant plant(poses, testing::kPlantSubsteps);
+  std::vector<Twist2> cmd(3);
+  ctl.Step(plant.poses(), 0.0, cmd);
+  long n = 0;
+  {
+    CountScope scope;
+    for (int k = 1; k <= 50; ++k) {
+      ctl.Step(plant.poses(), 0.15 * k, cmd);
+      plant.Step(cmd, 0.15);
+    }
+    n = scope.allocations();
+  }
+  EXPECT_EQ(n, 0);
+}
+
+}  // namespace
+}  // namespace formsim::control

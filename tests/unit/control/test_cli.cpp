@@ -1,0 +1,113 @@
+// formsim dmpc-solve on the committed problem file (the paper's first control step) and on bad inputs.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "formsim/control/nash.hpp"
+
+namespace formsim::control {
+namespace {
+
+// Printed with 17 significant digits, so a value read back equals the library's to the last bit.
+constexpr double kRoundTripTol = 0.0;
+// Nash (eps = 1e-6 in the file) vs the exact fixed point, per component [u units]; rho ~ 0.075.
+constexpr double kNashVsFixedPointTol = 1e-6;
+
+struct Run {
+  int exit_code;
+  std::string out;
+  std::string err;
+};
+
+Run RunFormsim(const std::string& args) {
+  const std::string err_path = std::string(FORMSIM_BINARY_DIR) + "/test_cli_stderr.txt";
+  const std::string cmd = std::string(FORMSIM_EXE) + " " + args + " 2>" + err_path;
+  Run r;
+  FILE* f = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), f)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(f);
+  r.exit_code = WEXITSTATUS(status);
+  std::ifstream e(err_path);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  return r;
+}
+
+const std::string kProblem = std::string(FORMSIM_SOURCE_DIR) + "/tests/unit/control/data/paper_step0.json";
+
+TEST(DmpcSolveCli, PaperStepZero) {
+  const Run r = RunFormsim("dmpc-solve " + kProblem);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto out = nlohmann::json::parse(r.out);
+  const auto in = nlohmann::json::parse(std::ifstream(kProblem));
+  for (const char* key : {"A", "B", "spectral_radius", "u_nash", "iterations", "converged", "u_fixed_point",
+                          "u_centralized", "v_omega", "cost_local", "cost_total_nash", "cost_total_centralized"})
+    EXPECT_TRUE(out.contains(key)) << key;
+  EXPECT_TRUE(out["converged"].get<bool>());
+  EXPECT_LE(out["cost_total_centralized"].get<double>(), out["cost_total_nash"].get<double>());
+  ASSERT_EQ(out["u_nash"].size(), 3u);
+  ASSERT_EQ(out["u_nash"][0].size(), 2u);
+  // The same problem through the library gives the same numbers.
+  DmpcParams p;
+  p.N = 3;
+  p.radii = in["params"]["radii"].get<std::vector<double>>();
+  p.omega_r = in["params"]["omega_r"];
+  p.T = in["params"]["T"];
+  p.P = in["params"]["P"];
+  p.M = in["params"]["M"];
+  p.eps = in["params"]["eps"];
+  p.Q.assign(3, 100.0 * Eigen::Matrix3d::Identity());
+  p.S.assign(3, Eigen::Matrix2d::Identity());
+  p.couplings = ChainCouplings(3, 100.0, in["params"]["sR"][0][1].get<double>());
+  const DmpcProblem pb(p);
+  EXPECT_NEAR(out["spectral_radius"].get<double>(), pb.convergence().spectral_radius, kRoundTripTol);
+  std::vector<Eigen::Vector3d> x;
+  std::vector<double> s = in["inputs"]["s"].get<std::vector<double>>();
+  for (const auto& row : in["inputs"]["x"]) x.emplace_back(row[0].get<double>(), row[1].get<double>(), row[2].get<double>());
+  const Eigen::VectorXd Ufp = FixedPointSolver(pb).Solve(x, s);
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_NEAR(out["u_fixed_point"][i][k].get<double>(), Ufp(2 * i + k), kRoundTripTol);
+      EXPECT_NEAR(out["u_nash"][i][k].get<double>(), Ufp(2 * i + k), kNashVsFixedPointTol);
+    }
+  EXPECT_NE(r.out.find("0.15000000000000002"), std::string::npos) << "17 significant digits";
+}
+
+TEST(DmpcSolveCli, MalformedJsonGivesLineAndColumn) {
+  const std::string path = std::string(FORMSIM_BINARY_DIR) + "/bad_syntax.json";
+  std::ofstream(path) << "{\n  \"params\": {\n    \"N\": 3,,\n  }\n}\n";
+  const Run r = RunFormsim("dmpc-solve " + path);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(path + ":3:11: error: invalid JSON"), std::string::npos) << r.err;
+}
+
+TEST(DmpcSolveCli, BadParametersAreKeyNamed) {
+  auto in = nlohmann::json::parse(std::ifstream(kProblem));
+  in["params"]["M"] = 4;                  // P < M
+  in["params"]["Q"][1][0][1] = 5.0;       // Q[1] not symmetric
+  in["params"]["sR"][1][0] = 0.3;         // not antisymmetric
+  in["params"]["W"][0][2] = -1.0;         // negative weight
+  in["params"].erase("T");                // missing key
+  const std::string path = std::string(FORMSIM_BINARY_DIR) + "/bad_params.json";
+  std::ofstream(path) << in.dump(2);
+  const Run r = RunFormsim("dmpc-solve " + path);
+  EXPECT_EQ(r.exit_code, 2);
+  for (const char* part : {"missing key 'params.T'", "[params.P]", "[params.Q[1]]", "not antisymmetric",
+                           "[params.W[0][2]]"})
+    EXPECT_NE(r.err.find(part), std::string::npos) << part << "\n" << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(DmpcSolveCli, MissingFileIsBadInput) {
+  const Run r = RunFormsim("dmpc-solve /nonexistent/problem.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/problem.json"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace formsim::control
