@@ -199,7 +199,8 @@ Problem ReadProblem(const std::string& path) {
       for (int i = 0; i < n; ++i) pr.U0.segment(i * 2 * p.M, 2 * p.M) = U0.row(i).transpose();
   }
   // The library's checks, keys prefixed with "params.".
-  for (Diagnostic e : ValidateParams(p, path).All()) {
+  const Diagnostics lib = ValidateParams(p, path);
+  for (Diagnostic e : lib.All()) {
     e.where.key = "params." + e.where.key;
     d.Error(e.where, e.message);
   }

@@ -17,16 +17,16 @@ constexpr double kRoundTripTol = 0.0;
 // Nash (eps = 1e-6 in the file) vs the exact fixed point, per component [u units]; rho ~ 0.075.
 constexpr double kNashVsFixedPointTol = 1e-6;
 
-struct Run {
+struct CliRun {
   int exit_code;
   std::string out;
   std::string err;
 };
 
-Run RunFormsim(const std::string& args) {
+CliRun RunFormsim(const std::string& args) {
   const std::string err_path = std::string(FORMSIM_BINARY_DIR) + "/test_cli_stderr.txt";
   const std::string cmd = std::string(FORMSIM_EXE) + " " + args + " 2>" + err_path;
-  Run r;
+  CliRun r;
   FILE* f = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
   std::size_t n;
@@ -41,7 +41,7 @@ Run RunFormsim(const std::string& args) {
 const std::string kProblem = std::string(FORMSIM_SOURCE_DIR) + "/tests/unit/control/data/paper_step0.json";
 
 TEST(DmpcSolveCli, PaperStepZero) {
-  const Run r = RunFormsim("dmpc-solve " + kProblem);
+  const CliRun r = RunFormsim("dmpc-solve " + kProblem);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto out = nlohmann::json::parse(r.out);
   const auto in = nlohmann::json::parse(std::ifstream(kProblem));
@@ -80,10 +80,10 @@ TEST(DmpcSolveCli, PaperStepZero) {
 
 TEST(DmpcSolveCli, MalformedJsonGivesLineAndColumn) {
   const std::string path = std::string(FORMSIM_BINARY_DIR) + "/bad_syntax.json";
-  std::ofstream(path) << "{\n  \"params\": {\n    \"N\": 3,,\n  }\n}\n";
-  const Run r = RunFormsim("dmpc-solve " + path);
+  std::ofstream(path) << "{\n  \"params\": {\n    \"N\": 3,,\n  }\n}\n";  // second comma: line 3, column 12
+  const CliRun r = RunFormsim("dmpc-solve " + path);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(path + ":3:11: error: invalid JSON"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(path + ":3:12: error: invalid JSON"), std::string::npos) << r.err;
 }
 
 TEST(DmpcSolveCli, BadParametersAreKeyNamed) {
@@ -95,7 +95,7 @@ TEST(DmpcSolveCli, BadParametersAreKeyNamed) {
   in["params"].erase("T");                // missing key
   const std::string path = std::string(FORMSIM_BINARY_DIR) + "/bad_params.json";
   std::ofstream(path) << in.dump(2);
-  const Run r = RunFormsim("dmpc-solve " + path);
+  const CliRun r = RunFormsim("dmpc-solve " + path);
   EXPECT_EQ(r.exit_code, 2);
   for (const char* part : {"missing key 'params.T'", "[params.P]", "[params.Q[1]]", "not antisymmetric",
                            "[params.W[0][2]]"})
@@ -104,7 +104,7 @@ TEST(DmpcSolveCli, BadParametersAreKeyNamed) {
 }
 
 TEST(DmpcSolveCli, MissingFileIsBadInput) {
-  const Run r = RunFormsim("dmpc-solve /nonexistent/problem.json");
+  const CliRun r = RunFormsim("dmpc-solve /nonexistent/problem.json");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/nonexistent/problem.json"), std::string::npos) << r.err;
 }
