@@ -4,6 +4,14 @@
 
 namespace formsim::control {
 
+// Arc progress models (docs/controller.md, "arc_progress: speed"). Both are s_i(k+1) = s_i(k) + T R_i omega_r
+// - T R_i F_i u_i(k), so in R s_i(k+1)/R_i the input enters through Psi_i = -R T F-tilde_i.
+//  * omega (eq. 12-13): s advances with the yaw rate, F_i = [0 1].
+//  * speed: with the projection definition s_i = R_i phi_i, and phi_dot = sigma v cos(alpha_e) / r for a robot
+//    at distance r from the centre (sigma = sign(omega_r)). With v = v_r cos(alpha_e) - u1 and r = R_i + O(y_e),
+//    to first order in (x, u): s_dot = R_i omega_r - sigma u1 - |omega_r| y_e. The y_e term is a known state
+//    term of robot i that would need y_e,j in every neighbour message; it is dropped (it vanishes at the
+//    equilibrium). Hence F_i = [sigma/R_i 0].
 Eigen::VectorXd CouplingRow(const DmpcParams& p, RobotId i) {
   Eigen::VectorXd psi = Eigen::VectorXd::Zero(2 * p.M);
   const double rt = p.R_base * p.T;

@@ -78,7 +78,7 @@ TEST(PaperScenario, TrajectoryDefinitionConverges) {
 }
 
 // --- Where the paper's progress model fails and the speed model does not. ---
-constexpr double kDivergedFormationM = 0.1;            // "failed": formation RMS at 45 s above this [m]
+constexpr double kDivergedFormationM = 0.1;            // "failed": formation RMS (or |y_e|) at 45 s above this [m]
 constexpr double kStrongCouplingSettleMaxS = 15.0;     // speed, w = 1000: measured 11.85 s
 constexpr double kStrongCouplingFormationTolM = 1e-6;  // speed, w = 1000: measured 2.73e-8 m, margin ~40x
 constexpr double kLargeErrorSettleMaxS = 23.0;         // speed, w = 300, theta_3(0) = -2.5: measured 18.00 s
@@ -110,6 +110,72 @@ TEST(ProgressModel, PaperModelFailsForLargeFormationErrorSpeedModelDoesNot) {
   EXPECT_GT(omega.final_formation_rms, kDivergedFormationM);  // measured 19.1 m
   EXPECT_LE(speed.settle_time, kLargeErrorSettleMaxS);
   EXPECT_LE(speed.final_formation_rms, kLargeErrorFormationTolM);
+}
+
+}  // namespace
+}  // namespace formsim::control
+
+namespace formsim::control {
+namespace {
+
+using testing::RunPaperScenario;
+using testing::ScenarioOptions;
+using testing::ScenarioResult;
+
+void Row(const char* label, double value, const ScenarioResult& om, const ScenarioResult& sp) {
+  std::printf("[sweep] %-12s %8.3g | omega: settle %6.2f s, formation RMS %9.3g m, |y_e| %9.3g m | speed: settle %6.2f s, "
+              "formation RMS %9.3g m, |y_e| %9.3g m, Nash <= %d\n",
+              label, value, om.settle_time, om.final_formation_rms, om.final_cross_max, sp.settle_time,
+              sp.final_formation_rms, sp.final_cross_max, sp.max_nash_iterations);
+}
+
+// The table of docs/controller.md: coupling weight w at the paper's start, then the initial formation error
+// (robot 3's polar angle) at w = 300. Each row asserts what was measured: which model settles in 45 s.
+TEST(ProgressModel, SweepTable) {
+  struct Case {
+    double w;
+    double theta3;
+    bool omega_settles;
+    bool speed_settles;
+  };
+  const Case cases[] = {
+      {100, -1.0, true, true},    {300, -1.0, true, true},    {1000, -1.0, false, true}, {1e4, -1.0, false, true},
+      {1e5, -1.0, false, true},   {300, -1.5, true, true},    {300, -2.0, false, true},  {300, -2.5, false, true},
+      {300, -3.0, false, true},
+  };
+  for (const Case& c : cases) {
+    ScenarioOptions o;
+    o.w = c.w;
+    o.start[2][0] = c.theta3;
+    const ScenarioResult om = RunPaperScenario(o);
+    o.arc_progress = ArcProgress::kSpeed;
+    const ScenarioResult sp = RunPaperScenario(o);
+    Row(c.theta3 == -1.0 ? "w" : "theta3(0)", c.theta3 == -1.0 ? c.w : c.theta3, om, sp);
+    EXPECT_EQ(om.settle_time < INFINITY, c.omega_settles) << "omega, w " << c.w << " theta3 " << c.theta3;
+    EXPECT_EQ(sp.settle_time < INFINITY, c.speed_settles) << "speed, w " << c.w << " theta3 " << c.theta3;
+    if (!c.omega_settles) {  // failed, not merely slow: formation or path lost by more than 0.1 m at 45 s
+      EXPECT_GT(std::max(om.final_formation_rms, om.final_cross_max), kDivergedFormationM);
+    }
+  }
+}
+
+// Tails and horizons in the paper's scenario (both progress models): all converge; printed for the docs.
+TEST(PaperScenario, TailsAndHorizonsTable) {
+  for (ArcProgress ap : {ArcProgress::kOmega, ArcProgress::kSpeed})
+    for (Tail tail : {Tail::kHold, Tail::kZero})
+      for (auto [P, M] : {std::pair{3, 1}, std::pair{10, 5}}) {
+        ScenarioOptions o;
+        o.arc_progress = ap;
+        o.tail = tail;
+        o.P = P;
+        o.M = M;
+        const ScenarioResult r = RunPaperScenario(o);
+        std::printf("[tails] %s tail=%s P=%d M=%d: settle %.2f s, formation RMS %.3g m, |y_e| %.3g m, Nash <= %d\n",
+                    ToString(ap), ToString(tail), P, M, r.settle_time, r.final_formation_rms, r.final_cross_max,
+                    r.max_nash_iterations);
+        EXPECT_LE(r.settle_time, kSpeedSettleMaxS);
+        EXPECT_EQ(r.nash_not_converged, 0);
+      }
 }
 
 }  // namespace
