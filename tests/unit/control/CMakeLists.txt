@@ -2,7 +2,10 @@ formsim_add_gtest(test_control
   SOURCES test_model.cpp test_error_state.cpp test_nash.cpp test_params.cpp test_paper_scenario.cpp
   DEPS formsim::control formsim::sim LABELS unit)
 # Its own binary: it replaces the global allocator (malloc family and operator new) to count allocations.
-formsim_add_gtest(test_control_alloc SOURCES test_alloc.cpp DEPS formsim::control formsim::sim LABELS unit)
+# Not with the sanitizers, whose runtime owns malloc.
+if(NOT FORMSIM_SANITIZE)
+  formsim_add_gtest(test_control_alloc SOURCES test_alloc.cpp DEPS formsim::control formsim::sim LABELS unit)
+endif()
 if(TARGET formsim)
   formsim_add_gtest(test_dmpc_cli SOURCES test_cli.cpp DEPS formsim::control nlohmann_json::nlohmann_json LABELS unit)
   target_compile_definitions(test_dmpc_cli PRIVATE FORMSIM_EXE="$<TARGET_FILE:formsim>")

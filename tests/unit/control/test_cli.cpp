@@ -1,6 +1,7 @@
 // formsim dmpc-solve on the committed problem file (the paper's first control step) and on bad inputs.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
