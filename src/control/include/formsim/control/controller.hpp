@@ -25,6 +25,8 @@ class DmpcController {
  public:
   // Validates (InputError), builds the problem and sets the unwrapping state from `initial_poses` (N).
   DmpcController(ControllerConfig config, std::span<const Pose2> initial_poses);
+  DmpcController(const DmpcController&) = delete;  // nash_ refers to problem_
+  DmpcController& operator=(const DmpcController&) = delete;
 
   // One control step at time t [s]: writes commands (N). Allocation-free.
   NashResult Step(std::span<const Pose2> poses, double t, std::span<Twist2> commands);

@@ -69,7 +69,8 @@ struct NashResult {
   double last_change = 0.0;    // max_i ||u_i^{p+1} - u_i^p||_2 of the last round
 };
 
-// Workspace of the in-process Nash iteration; one per problem. The solve is allocation-free.
+// Workspace of the in-process Nash iteration; one per problem, which must outlive it. The solve is
+// allocation-free.
 class NashSolver {
  public:
   explicit NashSolver(const DmpcProblem& problem);
@@ -89,7 +90,8 @@ class NashSolver {
   std::vector<std::size_t> offsets_;   // N + 1
 };
 
-// The exact Nash fixed point: (G + T) U = -(H x + Pi), factored (sparse LU) at construction.
+// The exact Nash fixed point: (G + T) U = -(H x + Pi), factored (sparse LU) at construction. The problem
+// must outlive it.
 class FixedPointSolver {
  public:
   explicit FixedPointSolver(const DmpcProblem& problem);
@@ -101,7 +103,7 @@ class FixedPointSolver {
 };
 
 // Centralized MPC: one joint minimization of sum_i J_i over U (sparse LDL^T of the joint Hessian, factored
-// at construction).
+// at construction). The problem must outlive it.
 class CentralizedSolver {
  public:
   explicit CentralizedSolver(const DmpcProblem& problem);
