@@ -13,7 +13,7 @@ inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitInterrupted = 130;
 
 // The world run when `formsim run` is given none (in worlds/).
-inline constexpr const char* kDefaultWorldName = "scripted_drive.yaml";
+inline constexpr const char* kDefaultWorldName = "paper_three_robots.yaml";
 std::string DefaultWorld();
 
 struct CommandContext {

@@ -15,7 +15,10 @@
 #include "formsim/runner/scene.hpp"
 #include "formsim/sim/diff_drive.hpp"
 #include "formsim/sim/physics_world.hpp"
+#include "formsim/sim/unicycle_plant.hpp"
 #include "formsim/sim/urdf_loader.hpp"
+#include "formsim/control/controller.hpp"
+#include "formsim/runner/metrics.hpp"
 
 namespace formsim::runner {
 namespace {
@@ -67,9 +70,47 @@ void ScriptAt(const scenario::Script& script, double t, double& a, double& b) {
   }
 }
 
+Eigen::Matrix3d Matrix3(const scenario::MatrixSpec& m) {
+  Eigen::Matrix3d out;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out(r, c) = m(r, c);
+  return out;
+}
+Eigen::Matrix2d Matrix2(const scenario::MatrixSpec& m) {
+  Eigen::Matrix2d out;
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 2; ++c) out(r, c) = m(r, c);
+  return out;
+}
+
 const char* SideName(sim::WheelSide s) { return s == sim::WheelSide::kLeft ? "left" : "right"; }
 
 }  // namespace
+
+control::DmpcParams ControllerParams(const scenario::Scenario& sc) {
+  const auto& c = sc.controller;
+  control::DmpcParams p;
+  p.N = static_cast<int>(sc.robots.size());
+  for (const auto& r : sc.robots) {
+    p.radii.push_back(r.path_radius);
+    p.Q.push_back(Matrix3(r.q.value_or(c.q)));
+    p.S.push_back(Matrix2(r.s.value_or(c.s)));
+  }
+  p.R_base = sc.formation.base_radius;
+  p.omega_r = sc.formation.omega_r;
+  p.T = c.period;
+  p.P = c.prediction_horizon;
+  p.M = c.control_horizon;
+  for (const auto& e : sc.formation.edges) {
+    p.couplings.push_back({e.i, e.j, e.weight, e.separation});
+    p.couplings.push_back({e.j, e.i, e.weight, -e.separation});
+  }
+  control::ParseTail(c.tail, &p.tail);
+  control::ParseArcProgress(c.arc_progress, &p.arc_progress);
+  p.eps = c.eps;
+  p.max_iter = c.max_iter;
+  return p;
+}
 
 PreparedWorld Prepare(const std::string& world_path) {
   PreparedWorld pw;
@@ -99,9 +140,57 @@ PreparedWorld Prepare(const std::string& world_path) {
         diags.Error(r.links_location, "friction override for link '" + link + "', which " + r.urdf + " does not have");
     }
   }
+  const auto& sc = pw.scenario;
+  if (sc.controller.enabled) {
+    const double ratio = sc.controller.period / sc.physics.dt;
+    if (std::abs(ratio - std::round(ratio)) > 1e-6)
+      diags.Error({sc.file, 0, 0, "controller.period"}, "controller.period (" + std::to_string(sc.controller.period) +
+                                                          " s) must be a whole number of physics steps (dt = " +
+                                                          std::to_string(sc.physics.dt) + " s)");
+    const Diagnostics problems = control::ValidateParams(ControllerParams(sc), sc.file);
+    for (const auto& d : problems.All()) diags.Error(d.where, "controller: " + d.message);
+  }
   diags.ThrowIfErrors();
   return pw;
 }
+
+namespace {
+
+// The ground truth of one robot at the current tick, whichever plant moves it.
+struct Truth {
+  Pose2 pose;
+  Twist2 twist;
+  double z = 0.0, roll = 0.0, pitch = 0.0, tilt = 0.0;
+  bool tipped = false;
+  const sim::RobotState* wheels = nullptr;  // physics plant only
+};
+
+std::string TraceHeader(std::size_t max_wheels) {
+  std::string line =
+      "tick,t,robot,x,y,yaw,z,roll,pitch,v,omega,est_x,est_y,est_yaw,cmd_v,cmd_omega,x_e,y_e,alpha_e,s,nash_iter,"
+      "saturated,tipped";
+  for (std::size_t k = 0; k < max_wheels; ++k) {
+    const std::string w = "w" + std::to_string(k) + "_";
+    line += "," + w + "cmd," + w + "speed," + w + "torque," + w + "slip";
+  }
+  return line + "\n";
+}
+
+void AppendCells(std::string& line, std::initializer_list<double> values) {
+  for (double v : values) {
+    line += ',';
+    AppendNumber(line, v);
+  }
+}
+
+Json StatsJson(const SeriesStats& s) {
+  return {{"final", s.final_value},
+          {"rms_last_10s", s.rms_window},
+          {"max_last_10s", s.max_window},
+          {"settle_time_s", s.settle_time ? Json(*s.settle_time) : Json(nullptr)}};
+}
+
+}  // namespace
 
 RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   const scenario::Scenario& sc = world.scenario;
@@ -119,20 +208,85 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   run["world_file"] = sc.file;
   run["world_hash_fnv1a64"] = Fnv1a64Hex(sc.text);
   run["seed"] = sc.seed;
+  run["plant"] = sc.plant;
   run["dt_s"] = sc.physics.dt;
   WriteFileAtomically((dir / "run.json").string(), run.dump(2) + "\n");
   WriteFileAtomically((dir / "world.yaml").string(), sc.text);
   WriteFileAtomically((dir / "scene.json").string(), SceneJson(world) + "\n");
 
-  sim::PhysicsWorld physics(ToPhysics(sc.physics), {ToMaterial(sc.ground.surface), sc.ground.contact_stiffness, sc.ground.contact_damping});
   const std::size_t n = sc.robots.size();
+  const double dt = sc.physics.dt;
+  const bool physical = sc.plant == "bullet";
+  std::unique_ptr<sim::PhysicsWorld> physics;
+  std::unique_ptr<sim::UnicyclePlant> kinematic;
   std::size_t max_wheels = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    physics.AddRobot(world.models[i], sc.robots[i].start, ToSurfaces(sc.robots[i]));
-    max_wheels = std::max(max_wheels, world.models[i].drive.wheels.size());
+  if (physical) {
+    physics = std::make_unique<sim::PhysicsWorld>(
+        ToPhysics(sc.physics), sim::GroundSettings{ToMaterial(sc.ground.surface), sc.ground.contact_stiffness, sc.ground.contact_damping});
+    for (std::size_t i = 0; i < n; ++i) {
+      physics->AddRobot(world.models[i], sc.robots[i].start, ToSurfaces(sc.robots[i]));
+      max_wheels = std::max(max_wheels, world.models[i].drive.wheels.size());
+    }
+  } else {
+    std::vector<Pose2> starts;
+    for (const auto& r : sc.robots) starts.push_back(r.start);
+    kinematic = std::make_unique<sim::UnicyclePlant>(starts, 1);
   }
 
-  const double dt = sc.physics.dt;
+  std::vector<Twist2> cmd(n);
+  std::vector<sim::WheelTargets> targets(n);
+  std::vector<Truth> truth(n);
+  auto read_truth = [&] {
+    for (std::size_t i = 0; i < n; ++i) {
+      Truth& tr = truth[i];
+      if (physical) {
+        const sim::RobotState& s = physics->State(static_cast<int>(i));
+        tr = {s.pose, s.twist, s.robot_in_world.translation().z(), s.roll, s.pitch, s.tilt, s.tipped, &s};
+      } else {
+        tr = {kinematic->poses()[i], cmd[i]};
+      }
+    }
+  };
+  read_truth();
+
+  // Formation geometry: ground-truth error states (eq. 3) for the trace and the metrics, with their own
+  // unwrapping state (the controller keeps its own, from what it believes).
+  const bool formation = sc.formation.enabled;
+  const bool trajectory_vv = sc.formation.virtual_vehicle == "trajectory";
+  std::vector<control::CirclePath> paths;
+  std::vector<control::ErrorState> truth_err(n);
+  if (formation) {
+    for (std::size_t i = 0; i < n; ++i) {
+      paths.push_back({sc.formation.center[0], sc.formation.center[1], sc.robots[i].path_radius, sc.formation.omega_r});
+      truth_err[i].polar_angle = control::PolarAngle(truth[i].pose, paths[i]);
+    }
+  }
+  auto update_truth_errors = [&](double t) {
+    for (std::size_t i = 0; formation && i < n; ++i) {
+      const double prev = truth_err[i].polar_angle;
+      truth_err[i] = trajectory_vv ? control::TrajectoryError(truth[i].pose, paths[i], t, sc.robots[i].phase, prev)
+                                   : control::PathFollowingError(truth[i].pose, paths[i], prev);
+    }
+  };
+
+  // The controller: the paper's Nash DMPC for the whole team, in process.
+  std::unique_ptr<control::DmpcController> controller;
+  long long control_every = 0;
+  control::NashResult nash;
+  bool have_nash = false;
+  std::vector<Pose2> belief(n);
+  if (sc.controller.enabled) {
+    control::ControllerConfig cfg;
+    cfg.params = ControllerParams(sc);
+    cfg.cx = sc.formation.center[0];
+    cfg.cy = sc.formation.center[1];
+    cfg.definition = trajectory_vv ? control::ErrorDefinition::kTrajectory : control::ErrorDefinition::kPathFollowing;
+    for (const auto& r : sc.robots) cfg.phase0.push_back(r.phase);
+    for (std::size_t i = 0; i < n; ++i) belief[i] = truth[i].pose;
+    controller = std::make_unique<control::DmpcController>(cfg, belief);
+    control_every = std::llround(sc.controller.period / dt);
+  }
+
   const long long total_ticks = std::llround(sc.duration / dt);
   const long long record_every =
       sc.output.trace_rate > 0 ? std::max<long long>(1, std::llround(1.0 / (sc.output.trace_rate * dt))) : 1;
@@ -142,100 +296,151 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
                               std::to_string(record_every) + " steps (" + std::to_string(1.0 / (record_every * dt)) + " Hz)");
 
   AtomicFile trace((dir / "trace.csv").string());
-  std::string line =
-      "tick,t,robot,x,y,yaw,z,roll,pitch,v,omega,est_x,est_y,est_yaw,cmd_v,cmd_omega,x_e,y_e,alpha_e,s,nash_iter,"
-      "saturated,tipped";
-  for (std::size_t k = 0; k < max_wheels; ++k) {
-    const std::string w = "w" + std::to_string(k) + "_";
-    line += "," + w + "cmd," + w + "speed," + w + "torque," + w + "slip";
+  trace.Write(TraceHeader(max_wheels));
+  std::unique_ptr<AtomicFile> formation_csv;
+  if (formation) {
+    formation_csv = std::make_unique<AtomicFile>((dir / "formation.csv").string());
+    formation_csv->Write("tick,t,edge,i,j,s_ij,desired,error\n");
   }
-  trace.Write(line + "\n");
 
   result.robots.resize(n);
-  std::vector<Twist2> cmd(n);
-  std::vector<sim::WheelTargets> targets(n);
   std::vector<double> slip_sq(n, 0.0);
   std::vector<long long> slip_count(n, 0);
   for (std::size_t i = 0; i < n; ++i) result.robots[i].name = sc.robots[i].name;
+  std::vector<Series> edge_series(sc.formation.edges.size());
+  std::vector<std::array<Series, 3>> track_series(n);
+  std::vector<Series> est_series(n);
+  long long nash_steps = 0, nash_iter_sum = 0, nash_iter_max = 0, nash_not_converged = 0;
 
+  std::string line;
   auto record = [&](long long tick) {
     const double t = tick * dt;
     line.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      const sim::RobotState& s = physics.State(static_cast<int>(i));
+      const Truth& tr = truth[i];
       AppendNumber(line, tick);
-      for (double v : {t}) line += ',', AppendNumber(line, v);
+      AppendCells(line, {t});
       line += ',';
       AppendNumber(line, static_cast<long long>(i));
-      for (double v : {s.pose.x, s.pose.y, s.pose.yaw, s.robot_in_world.translation().z(), s.roll, s.pitch, s.twist.v, s.twist.omega})
-        line += ',', AppendNumber(line, v);
-      line += ",,,";  // est_x, est_y, est_yaw: no estimator yet
-      for (double v : {cmd[i].v, cmd[i].omega}) line += ',', AppendNumber(line, v);
-      line += ",,,,,";  // x_e, y_e, alpha_e, s, nash_iter: no controller yet
+      AppendCells(line, {tr.pose.x, tr.pose.y, tr.pose.yaw, tr.z, tr.roll, tr.pitch, tr.twist.v, tr.twist.omega});
+      if (controller) AppendCells(line, {belief[i].x, belief[i].y, belief[i].yaw});
+      else line += ",,,";
+      AppendCells(line, {cmd[i].v, cmd[i].omega});
+      if (formation) {
+        const control::ErrorState& e = truth_err[i];
+        AppendCells(line, {e.x(0), e.x(1), e.x(2), e.s});
+        for (int c = 0; c < 3; ++c) track_series[i][static_cast<std::size_t>(c)].Add(t, e.x(c));
+      } else {
+        line += ",,,,";
+      }
+      if (have_nash) {
+        line += ',';
+        AppendNumber(line, static_cast<long long>(nash.iterations));
+      } else {
+        line += ',';
+      }
+      if (controller) est_series[i].Add(t, std::hypot(belief[i].x - tr.pose.x, belief[i].y - tr.pose.y));
       line += targets[i].saturated ? ",1" : ",0";
-      line += s.tipped ? ",1" : ",0";
-      const std::size_t nw = s.wheel_speed.size();
+      line += tr.tipped ? ",1" : ",0";
+      const std::size_t nw = tr.wheels ? tr.wheels->wheel_speed.size() : 0;
       for (std::size_t k = 0; k < max_wheels; ++k) {
         if (k < nw) {
-          for (double v : {targets[i].speeds.empty() ? 0.0 : targets[i].speeds[k], s.wheel_speed[k], s.wheel_torque[k], s.wheel_slip[k]})
-            line += ',', AppendNumber(line, v);
+          const sim::RobotState& s = *tr.wheels;
+          AppendCells(line, {targets[i].speeds.empty() ? 0.0 : targets[i].speeds[k], s.wheel_speed[k], s.wheel_torque[k], s.wheel_slip[k]});
+          if (t >= kSlipSettleS) {
+            RobotRunStats& st = result.robots[i];
+            st.max_abs_slip = std::max(st.max_abs_slip, std::abs(s.wheel_slip[k]));
+            slip_sq[i] += s.wheel_slip[k] * s.wheel_slip[k];
+            ++slip_count[i];
+          }
         } else {
           line += ",,,,";
-        }
-        if (k < nw && t >= kSlipSettleS) {
-          RobotRunStats& st = result.robots[i];
-          st.max_abs_slip = std::max(st.max_abs_slip, std::abs(s.wheel_slip[k]));
-          slip_sq[i] += s.wheel_slip[k] * s.wheel_slip[k];
-          ++slip_count[i];
         }
       }
       line += '\n';
     }
     trace.Write(line);
+    if (formation) {
+      line.clear();
+      const double R = sc.formation.base_radius;
+      for (std::size_t k = 0; k < sc.formation.edges.size(); ++k) {
+        const auto& e = sc.formation.edges[k];
+        const double s_ij = R * (truth_err[e.i].s / sc.robots[e.i].path_radius - truth_err[e.j].s / sc.robots[e.j].path_radius);
+        const double err = s_ij - e.separation;
+        edge_series[k].Add(t, err);
+        AppendNumber(line, tick);
+        AppendCells(line, {t});
+        for (long long v : {static_cast<long long>(k), static_cast<long long>(e.i), static_cast<long long>(e.j)}) {
+          line += ',';
+          AppendNumber(line, v);
+        }
+        AppendCells(line, {s_ij, e.separation, err});
+        line += '\n';
+      }
+      formation_csv->Write(line);
+    }
   };
 
   const auto wall0 = std::chrono::steady_clock::now();
   const long long progress_every = std::max<long long>(1, total_ticks / 100);
   long long tick = 0;
   bool interrupted = false;
-  for (; tick < total_ticks; ++tick) {
+  for (;; ++tick) {
+    const double t = tick * dt;
+    update_truth_errors(t);
+    if (tick == total_ticks) break;
     if (options.stop && options.stop->load(std::memory_order_relaxed)) {
       interrupted = true;
       break;
     }
-    const double t = tick * dt;
-    // 1. command
-    for (std::size_t i = 0; i < n; ++i) {
-      const scenario::Script& script = sc.robots[i].script;
-      const sim::DriveModel& drive = world.models[i].drive;
-      double a, b;
-      ScriptAt(script, t, a, b);
-      if (script.kind == scenario::Script::Kind::kWheelSpeeds) {
-        targets[i] = sim::SideSpeedsToWheelTargets(drive, a, b);
-        cmd[i] = sim::SideSpeedsToTwist(drive, a * targets[i].scale, b * targets[i].scale);
-      } else {
-        targets[i] = sim::TwistToWheelTargets(drive, {a, b});
-        cmd[i] = {a, b};
+    // 1. estimate, then command: the controller on control ticks (held in between), or the script.
+    for (std::size_t i = 0; controller && i < n; ++i) belief[i] = truth[i].pose;  // the estimator's output goes here
+    if (controller) {
+      if (tick % control_every == 0) {
+        nash = controller->Step(belief, t, cmd);
+        have_nash = true;
+        ++nash_steps;
+        nash_iter_sum += nash.iterations;
+        nash_iter_max = std::max<long long>(nash_iter_max, nash.iterations);
+        if (nash.status != control::NashStatus::kConverged) ++nash_not_converged;
+      }
+    } else {
+      for (std::size_t i = 0; i < n; ++i) {
+        double a, b;
+        ScriptAt(sc.robots[i].script, t, a, b);
+        if (sc.robots[i].script.kind == scenario::Script::Kind::kWheelSpeeds && physical) {
+          targets[i] = sim::SideSpeedsToWheelTargets(world.models[i].drive, a, b);
+          cmd[i] = sim::SideSpeedsToTwist(world.models[i].drive, a * targets[i].scale, b * targets[i].scale);
+          continue;
+        }
+        cmd[i] = sc.robots[i].script.kind == scenario::Script::Kind::kWheelSpeeds
+                     ? sim::SideSpeedsToTwist(world.models[i].drive, a, b)
+                     : Twist2{a, b};
+      }
+    }
+    // 3. actuate (computed before recording so that the trace shows the wheel targets in force)
+    if (physical) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (controller || sc.robots[i].script.kind != scenario::Script::Kind::kWheelSpeeds)
+          targets[i] = sim::TwistToWheelTargets(world.models[i].drive, cmd[i]);
+        physics->SetWheelCommands(static_cast<int>(i), targets[i].speeds);
+        if (targets[i].saturated) ++result.robots[i].saturated_ticks;
       }
     }
     // 2. record
     if (tick % record_every == 0) record(tick);
-    // 3. actuate
-    for (std::size_t i = 0; i < n; ++i) {
-      physics.SetWheelCommands(static_cast<int>(i), targets[i].speeds);
-      if (targets[i].saturated) ++result.robots[i].saturated_ticks;
-    }
     // 4. step
-    physics.Step();
+    if (physical) physics->Step();
+    else kinematic->Step(cmd, dt);
+    read_truth();
     for (std::size_t i = 0; i < n; ++i) {
-      const sim::RobotState& s = physics.State(static_cast<int>(i));
       RobotRunStats& st = result.robots[i];
-      st.max_tilt = std::max(st.max_tilt, s.tilt);
-      if (s.tipped && !st.tipped) {
+      st.max_tilt = std::max(st.max_tilt, truth[i].tilt);
+      if (truth[i].tipped && !st.tipped) {
         st.tipped = true;
         st.tipped_at = (tick + 1) * dt;
         result.warnings.push_back("robot '" + st.name + "' tipped over at t = " + std::to_string(st.tipped_at) + " s");
-        spdlog::warn("robot '{}' tipped over at t = {:.3f} s (tilt {:.1f} deg)", st.name, st.tipped_at, s.tilt * 57.29577951308232);
+        spdlog::warn("robot '{}' tipped over at t = {:.3f} s (tilt {:.1f} deg)", st.name, st.tipped_at, truth[i].tilt * 57.29577951308232);
       }
     }
     if (options.progress && tick % progress_every == 0) options.progress(static_cast<double>(tick) / total_ticks);
@@ -251,8 +456,55 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   result.sim_time = tick * dt;
   result.wall_time = wall;
   result.real_time_factor = wall > 0 ? result.sim_time / wall : 0.0;
-  if (interrupted) trace.Abandon();
-  else trace.Commit();
+  for (AtomicFile* f : {&trace, formation_csv.get()}) {
+    if (!f) continue;
+    if (interrupted) f->Abandon();
+    else f->Commit();
+  }
+
+  // summary.json: the metrics of the run.
+  Json summary;
+  summary["format_version"] = kRunFormatVersion;
+  summary["status"] = result.status;
+  summary["world"] = sc.name;
+  summary["plant"] = sc.plant;
+  summary["sim_time_s"] = result.sim_time;
+  summary["real_time_factor"] = result.real_time_factor;
+  summary["settle_tolerance_m"] = kSettleToleranceM;
+  Json edges = Json::array();
+  for (std::size_t k = 0; k < sc.formation.edges.size(); ++k) {
+    const auto& e = sc.formation.edges[k];
+    Json ej = StatsJson(edge_series[k].Stats(kFinalWindowS, kSettleToleranceM));
+    edges.push_back({{"i", sc.robots[e.i].name}, {"j", sc.robots[e.j].name}, {"desired_m", e.separation}, {"formation_error_m", ej}});
+  }
+  summary["edges"] = edges;
+  Json robots_summary = Json::array();
+  for (std::size_t i = 0; i < n; ++i) {
+    const RobotRunStats& st = result.robots[i];
+    Json r{{"name", st.name}};
+    if (formation) {
+      const char* names[3] = {"x_e_m", "y_e_m", "alpha_e_rad"};
+      for (int c = 0; c < 3; ++c) {
+        const SeriesStats s = track_series[i][static_cast<std::size_t>(c)].Stats(kFinalWindowS, kSettleToleranceM);
+        r[names[c]] = {{"rms_last_10s", s.rms_window}, {"max_last_10s", s.max_window}, {"final", s.final_value}};
+      }
+    }
+    if (controller) r["estimation_error_rms_m"] = est_series[i].Rms();
+    r["saturated_ticks"] = st.saturated_ticks;
+    r["slip_rms"] = st.rms_slip;
+    r["slip_max_abs"] = st.max_abs_slip;
+    r["tipped"] = st.tipped;
+    robots_summary.push_back(r);
+  }
+  summary["robots"] = robots_summary;
+  if (controller) {
+    summary["nash"] = {{"steps", nash_steps},
+                       {"iterations_mean", nash_steps ? static_cast<double>(nash_iter_sum) / nash_steps : 0.0},
+                       {"iterations_max", nash_iter_max},
+                       {"not_converged_steps", nash_not_converged},
+                       {"spectral_radius", controller->problem().convergence().spectral_radius}};
+  }
+  WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
 
   run["status"] = result.status;
   run["steps"] = result.steps;
@@ -260,7 +512,9 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   run["wall_time_s"] = result.wall_time;
   run["real_time_factor"] = result.real_time_factor;
   run["trace_rate_hz"] = 1.0 / (record_every * dt);
-  run["files"] = interrupted ? Json{{"trace", "trace.csv.partial"}} : Json{{"trace", "trace.csv"}};
+  run["files"] = {{"trace", interrupted ? "trace.csv.partial" : "trace.csv"},
+                  {"formation", formation ? (interrupted ? "formation.csv.partial" : "formation.csv") : ""},
+                  {"summary", "summary.json"}};
   Json robots = Json::array();
   for (std::size_t i = 0; i < n; ++i) {
     const sim::RobotModel& m = world.models[i];

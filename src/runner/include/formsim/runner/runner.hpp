@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "formsim/control/params.hpp"
 #include "formsim/scenario/scenario.hpp"
 #include "formsim/sim/robot_model.hpp"
 
@@ -23,6 +24,10 @@ struct PreparedWorld {
   scenario::Scenario scenario;
   std::vector<sim::RobotModel> models;  // one per scenario robot
 };
+
+// The controller parameters of a formation world (paper eq. 8-19): undirected world edges become two
+// directed couplings with s^R_ji = -s^R_ij.
+control::DmpcParams ControllerParams(const scenario::Scenario& sc);
 
 // Parses and validates the world file and loads its URDFs. Throws InputError with every problem.
 PreparedWorld Prepare(const std::string& world_path);

@@ -1,0 +1,33 @@
+// Metrics of a run (summary.json): formation and tracking errors over the run's recorded samples.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace formsim::runner {
+
+// Errors below this count as settled [m] (formation error |s_ij - s^R_ij|).
+inline constexpr double kSettleToleranceM = 0.01;
+// Window at the end of a run over which RMS and max are taken [s].
+inline constexpr double kFinalWindowS = 10.0;
+
+struct SeriesStats {
+  double final_value = 0.0;   // |e| at the last sample
+  double rms_window = 0.0;    // RMS of e over the final window
+  double max_window = 0.0;    // max |e| over the final window
+  std::optional<double> settle_time;  // first t after which |e| < tolerance for good; none if it never settles
+};
+
+// Accumulates a scalar series (t, e) and summarizes it.
+class Series {
+ public:
+  void Add(double t, double e) { t_.push_back(t), e_.push_back(e); }
+  SeriesStats Stats(double window_s, double settle_tol) const;
+  bool empty() const { return t_.empty(); }
+  double Rms() const;  // over the whole series
+
+ private:
+  std::vector<double> t_, e_;
+};
+
+}  // namespace formsim::runner
