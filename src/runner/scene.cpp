@@ -123,8 +123,22 @@ std::string SceneJson(const PreparedWorld& world) {
     ymax = std::max(ymax, r.start.y);
   }
   scene["robots"] = robots;
-  scene["paths"] = Json::array();
-  scene["edges"] = Json::array();
+  Json paths = Json::array(), edges = Json::array();
+  if (sc.formation.enabled) {
+    const auto& f = sc.formation;
+    for (std::size_t i = 0; i < sc.robots.size(); ++i) {
+      const double r = sc.robots[i].path_radius;
+      paths.push_back({{"robot", i}, {"type", "circle"}, {"center", {f.center[0], f.center[1]}}, {"radius", r}});
+      xmin = std::min(xmin, f.center[0] - r);
+      xmax = std::max(xmax, f.center[0] + r);
+      ymin = std::min(ymin, f.center[1] - r);
+      ymax = std::max(ymax, f.center[1] + r);
+    }
+    for (const auto& e : f.edges) edges.push_back({{"i", e.i}, {"j", e.j}, {"desired_m", e.separation}});
+    scene["formation"] = {{"center", {f.center[0], f.center[1]}}, {"omega_r", f.omega_r}, {"base_radius", f.base_radius}};
+  }
+  scene["paths"] = paths;
+  scene["edges"] = edges;
   scene["bounds"] = {{"min", {xmin, ymin}}, {"max", {xmax, ymax}}};
   return scene.dump(1);
 }
