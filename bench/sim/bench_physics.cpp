@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -54,6 +55,33 @@ void BM_FormsimStep(benchmark::State& state) {
 
 BENCHMARK(BM_BareBullet)->Arg(1)->Arg(3)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FormsimStep)->Arg(1)->Arg(3)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMicrosecond);
+
+// formsim's step (motor lag, joint damping, state read-out, wheel kinematics) against bare Bullet stepping
+// of an identical world, interleaved in blocks of 50 steps so that the load of this shared machine hits both
+// alike. Reports the overhead ratio formsim / bare.
+void BM_OverheadPaired(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  auto bare = MakeWorld(n, {});
+  auto full = MakeWorld(n, {});
+  constexpr int kBlock = 50;
+  double t_bare = 0, t_full = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < kBlock; ++k) bare->StepEngineOnly();
+    auto t1 = std::chrono::steady_clock::now();
+    for (int k = 0; k < kBlock; ++k) {
+      for (int i = 0; i < n; ++i) full->SetWheelCommands(i, sim::TwistToWheelTargets(Model().drive, {1.5, 1.5}).speeds);
+      full->Step();
+    }
+    auto t2 = std::chrono::steady_clock::now();
+    t_bare += std::chrono::duration<double>(t1 - t0).count();
+    t_full += std::chrono::duration<double>(t2 - t1).count();
+  }
+  state.counters["overhead_ratio"] = t_full / t_bare;
+  state.counters["bare_us/robot-step"] = t_bare / (static_cast<double>(state.iterations()) * kBlock * n) * 1e6;
+  state.counters["formsim_us/robot-step"] = t_full / (static_cast<double>(state.iterations()) * kBlock * n) * 1e6;
+}
+BENCHMARK(BM_OverheadPaired)->Arg(1)->Arg(3)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
 
 // The whole runner loop (script, kinematics, physics, trace at 60 Hz) on a generated N-robot world.
 void BM_RunnerLoop(benchmark::State& state) {

@@ -186,3 +186,27 @@ INSTANTIATE_TEST_SUITE_P(Models, ThirdPartyDrives,
 
 }  // namespace
 }  // namespace formsim::sim
+
+namespace formsim::sim {
+namespace {
+
+TEST_F(OwnModel, MotorLagIsFirstOrder) {
+  // With tau = 0.2 s the motor target reaches 1 - e^-1 = 63.2 % of a step command after tau.
+  constexpr double kTauS = 0.2;
+  constexpr double kLagFractionTol = 0.005;  // the discrete first-order response is exact up to rounding
+  RobotModel lagged = model();
+  lagged.drive.motor_lag = kTauS;
+  PhysicsSettings ps;
+  PhysicsWorld w(ps, {});
+  w.AddRobot(lagged, {}, {});
+  const WheelTargets tg = TwistToWheelTargets(lagged.drive, {1.0, 0.0});
+  const long long ticks = std::llround(kTauS / ps.dt);
+  for (long long k = 0; k < ticks; ++k) {
+    w.SetWheelCommands(0, tg.speeds);
+    w.Step();
+  }
+  EXPECT_NEAR(w.State(0).wheel_target[0] / tg.speeds[0], 1.0 - std::exp(-1.0), kLagFractionTol);
+}
+
+}  // namespace
+}  // namespace formsim::sim

@@ -2,6 +2,7 @@
 // masses, wheel radius and track against the figures in each file (and its SOURCE.md).
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 
 #include "formsim/core/diagnostics.hpp"
@@ -151,6 +152,47 @@ TEST(UrdfLoader, MissingNamedWheelNamesTheWorldFile) {
   opt.wheels_location = {"w.yaml", 12, 9, "robots[0].wheels"};
   const std::string err = LoadError(kModels + "formsim_diffbot.urdf", opt);
   EXPECT_NE(err.find("w.yaml:12:9: error: wheel joint 'no_such_joint' does not exist"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace formsim::sim
+
+namespace formsim::sim {
+namespace {
+
+TEST(UrdfLoader, StlCollisionMeshesBecomeConvexHullsThroughTheModelPath) {
+  ModelOptions opt;
+  opt.model_paths = {kShared + "husky_bullet3"};
+  const RobotModel m = LoadRobotModel(std::string(FORMSIM_SOURCE_DIR) + "/tests/data/mesh_collision_robot.urdf", opt);
+  ASSERT_EQ(m.drive.wheels.size(), 2u);
+  for (const auto& w : m.drive.wheels) {
+    const Body& b = m.bodies[m.joints[w.joint].child_body];
+    ASSERT_EQ(b.collisions.size(), 1u) << w.joint_name;
+    EXPECT_EQ(b.collisions[0].shape.type, ShapeType::kConvexHull);
+    EXPECT_GE(b.collisions[0].shape.points.size(), 8u);
+    // The Husky tyre mesh: radius 0.1778 m about its y axis (its URDF says 0.17775 for the cylinder).
+    EXPECT_NEAR(w.radius, 0.17775, 0.002) << w.joint_name;
+  }
+  EXPECT_TRUE(m.warnings.size() == 2u) << "only the two motor-limit defaults are expected";
+}
+
+TEST(UrdfLoader, PackageUrisResolveThroughTheEnvironmentVariable) {
+  // A copy away from its meshes, so that only the search path can find them.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "formsim_env_path_test";
+  std::filesystem::create_directories(dir);
+  const std::string urdf = (dir / "turtlebot3_burger.urdf").string();
+  std::filesystem::copy_file(kShared + "turtlebot3/turtlebot3_burger.urdf", urdf,
+                             std::filesystem::copy_options::overwrite_existing);
+  auto lds_hull = [](const RobotModel& m) {
+    for (const auto& v : m.visuals)
+      if (v.placed.link == "base_scan") return v.placed.shape.type == ShapeType::kConvexHull;
+    return false;
+  };
+  unsetenv("FORMSIM_MODEL_PATH");
+  EXPECT_FALSE(lds_hull(LoadRobotModel(urdf))) << "without a model path the LiDAR mesh cannot be found";
+  setenv("FORMSIM_MODEL_PATH", ("/nonexistent:" + kShared + "turtlebot3").c_str(), 1);
+  EXPECT_TRUE(lds_hull(LoadRobotModel(urdf)));
+  unsetenv("FORMSIM_MODEL_PATH");
 }
 
 }  // namespace
