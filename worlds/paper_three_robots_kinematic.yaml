@@ -7,6 +7,7 @@ name: paper_three_robots_kinematic
 seed: 1
 duration: 45.0
 plant: unicycle
+estimator: ground_truth   # the ideal model has no wheels to read; the controller sees the true pose
 physics:
   dt: 0.004166666666666667   # 1/240 s: the plant's integration step; the controller holds its command for T
 formation:

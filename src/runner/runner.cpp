@@ -19,6 +19,9 @@
 #include "formsim/sim/urdf_loader.hpp"
 #include "formsim/control/controller.hpp"
 #include "formsim/runner/metrics.hpp"
+#include "formsim/runner/distributed.hpp"
+#include "formsim/estimation/ekf.hpp"
+#include "formsim/sim/sensors.hpp"
 
 namespace formsim::runner {
 namespace {
@@ -28,6 +31,8 @@ using Json = nlohmann::ordered_json;
 
 // Slip statistics leave out the first second: spin-up from rest is grip-limited and slips by design.
 constexpr double kSlipSettleS = 1.0;
+// The EKF's initial uncertainty: the robot is placed at its start pose to within 2 cm and 0.02 rad.
+const Eigen::Matrix3d kInitialCovariance = Eigen::Vector3d(0.02 * 0.02, 0.02 * 0.02, 0.02 * 0.02).asDiagonal();
 // Format version of the run directory (docs/run-directory.md).
 constexpr int kRunFormatVersion = 1;
 
@@ -81,6 +86,40 @@ Eigen::Matrix2d Matrix2(const scenario::MatrixSpec& m) {
   for (int r = 0; r < 2; ++r)
     for (int c = 0; c < 2; ++c) out(r, c) = m(r, c);
   return out;
+}
+
+sim::SensorDef ToSensorDef(const scenario::SensorSpec& s) {
+  sim::SensorDef d;
+  d.odometry_rate_hz = s.odometry_rate;
+  d.encoder.ticks_per_rev = s.encoder_ticks_per_rev;
+  d.encoder.noise_ticks = s.encoder_noise_ticks;
+  d.gyro.enabled = s.gyro;
+  d.gyro.noise_density = s.gyro_noise_density;
+  d.gyro.bias_rw_density = s.gyro_bias_walk;
+  d.gyro.initial_bias = s.gyro_initial_bias;
+  d.gyro.initial_bias_std = s.gyro_initial_bias_std;
+  d.fix.enabled = s.fixes;
+  d.fix.rate_hz = s.fix_rate;
+  d.fix.pos_std = s.fix_position_noise;
+  d.fix.has_heading = s.fix_heading;
+  d.fix.yaw_std = s.fix_heading_noise;
+  d.fix.latency = s.fix_latency;
+  for (const auto& o : s.fix_outages) d.fix.outages.push_back({o[0], o[1]});
+  return d;
+}
+
+estimation::EkfConfig ToEkfConfig(const scenario::SensorSpec& s, const sim::DriveModel& drive) {
+  estimation::EkfConfig c;
+  c.wheel_radius = drive.wheel_radius;
+  c.track = drive.track;
+  c.encoder_ticks_per_rev = s.encoder_ticks_per_rev;
+  c.encoder_noise_ticks = s.encoder_noise_ticks;
+  c.wheel_slip_var_per_m = s.wheel_slip_var_per_m;
+  c.use_gyro = s.gyro;
+  c.gyro_noise_density = s.gyro_noise_density;
+  c.gyro_bias_rw_density = s.gyro_bias_walk;
+  c.initial_bias_std = std::max(s.gyro_initial_bias_std, std::abs(s.gyro_initial_bias));
+  return c;
 }
 
 const char* SideName(sim::WheelSide s) { return s == sim::WheelSide::kLeft ? "left" : "right"; }
@@ -147,6 +186,15 @@ PreparedWorld Prepare(const std::string& world_path) {
       diags.Error({sc.file, 0, 0, "controller.period"}, "controller.period (" + std::to_string(sc.controller.period) +
                                                           " s) must be a whole number of physics steps (dt = " +
                                                           std::to_string(sc.physics.dt) + " s)");
+    if (sc.comms.enabled && sc.formation.virtual_vehicle == "trajectory")
+      diags.Error({sc.file, 0, 0, "comms"}, "the message-based Nash rounds ('comms') support virtual_vehicle: path_following only");
+    if (sc.estimator == "ekf") {
+      try {
+        sim::ValidateSensorDef(ToSensorDef(sc.sensors), sc.physics.dt, "sensors");
+      } catch (const InputError& e) {
+        for (const auto& d : e.diagnostics()) diags.Error({sc.file, 0, 0, d.where.key}, d.message);
+      }
+    }
     const Diagnostics problems = control::ValidateParams(ControllerParams(sc), sc.file);
     for (const auto& d : problems.All()) diags.Error(d.where, "controller: " + d.message);
   }
@@ -271,6 +319,10 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
 
   // The controller: the paper's Nash DMPC for the whole team, in process.
   std::unique_ptr<control::DmpcController> controller;
+  std::unique_ptr<DistributedNash> distributed;
+  std::vector<std::unique_ptr<sim::RobotSensors>> sensors;
+  std::vector<std::unique_ptr<estimation::Estimator>> estimators;
+  std::vector<Pose2> truth_poses(n);
   long long control_every = 0;
   control::NashResult nash;
   bool have_nash = false;
@@ -285,6 +337,25 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
     for (std::size_t i = 0; i < n; ++i) belief[i] = truth[i].pose;
     controller = std::make_unique<control::DmpcController>(cfg, belief);
     control_every = std::llround(sc.controller.period / dt);
+    if (sc.comms.enabled) {
+      comms::LinkDef link;
+      link.latency = sc.comms.latency;
+      link.loss = sc.comms.loss;
+      if (sc.comms.range > 0) link.range = sc.comms.range;
+      distributed = std::make_unique<DistributedNash>(controller->problem(), controller->paths(), link, sc.seed, dt,
+                                                      control_every, std::llround(sc.comms.command_deadline / dt), belief);
+    }
+    // Sensors and estimators: each robot believes what its encoders, gyro and pose fixes tell its EKF.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (sc.estimator == "ekf") {
+        sensors.push_back(std::make_unique<sim::RobotSensors>(ToSensorDef(sc.sensors), world.models[i].drive, sc.seed,
+                                                              "robot" + std::to_string(i), dt));
+        estimators.push_back(std::make_unique<estimation::Ekf>(ToEkfConfig(sc.sensors, world.models[i].drive), 0,
+                                                               sc.robots[i].start, kInitialCovariance));
+      } else {
+        estimators.push_back(std::make_unique<estimation::GroundTruthEstimator>(0, sc.robots[i].start));
+      }
+    }
   }
 
   const long long total_ticks = std::llround(sc.duration / dt);
@@ -388,16 +459,42 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   for (;; ++tick) {
     const double t = tick * dt;
     update_truth_errors(t);
-    if (tick == total_ticks) break;
     if (options.stop && options.stop->load(std::memory_order_relaxed)) {
       interrupted = true;
       break;
     }
-    // 1. estimate, then command: the controller on control ticks (held in between), or the script.
-    for (std::size_t i = 0; controller && i < n; ++i) belief[i] = truth[i].pose;  // the estimator's output goes here
+    // 1. sense and estimate: what each robot believes (the controller sees nothing else).
+    for (std::size_t i = 0; controller && i < n; ++i) {
+      estimation::Estimator& est = *estimators[i];
+      if (!sensors.empty()) {
+        sim::RobotSensors& sen = *sensors[i];
+        sen.Sample(tick, truth[i].pose, truth[i].wheels->wheel_angle);
+        if (sen.has_odometry()) {
+          const sim::OdometryReading& o = sen.odometry();
+          est.Predict({o.tick, o.dt, o.d_left, o.d_right, o.has_gyro, o.gyro_rate});
+        }
+        for (const sim::PoseFixReading& f : sen.arrived_fixes())
+          est.Update({f.tick_measured, f.pose, f.has_heading, estimation::FixCovariance(f.pos_std, f.yaw_std)});
+      } else {
+        est.ObserveTruth(tick, truth[i].pose);
+      }
+      const Pose2 e = est.Estimate().pose;
+      const Pose2& b = sc.robots[i].estimate_bias;
+      belief[i] = {e.x + b.x, e.y + b.y, e.yaw + b.yaw};
+      truth_poses[i] = truth[i].pose;
+    }
+    if (tick == total_ticks) break;
+    // 2. control (on control ticks; the command is held in between) or the script.
     if (controller) {
-      if (tick % control_every == 0) {
+      bool stepped = false;
+      if (distributed) {
+        stepped = distributed->Tick_(tick, belief, truth_poses, cmd);
+        if (stepped) nash = distributed->last_result();
+      } else if (tick % control_every == 0) {
         nash = controller->Step(belief, t, cmd);
+        stepped = true;
+      }
+      if (stepped) {
         have_nash = true;
         ++nash_steps;
         nash_iter_sum += nash.iterations;
@@ -418,7 +515,8 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
                      : Twist2{a, b};
       }
     }
-    // 3. actuate (computed before recording so that the trace shows the wheel targets in force)
+    // 3. actuate: the command becomes wheel speed targets (computed before recording, so that the trace
+    //    shows the targets in force during this tick)
     if (physical) {
       for (std::size_t i = 0; i < n; ++i) {
         if (controller || sc.robots[i].script.kind != scenario::Script::Kind::kWheelSpeeds)
@@ -427,9 +525,9 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
         if (targets[i].saturated) ++result.robots[i].saturated_ticks;
       }
     }
-    // 2. record
+    // 4. record
     if (tick % record_every == 0) record(tick);
-    // 4. step
+    // 5. step
     if (physical) physics->Step();
     else kinematic->Step(cmd, dt);
     read_truth();
@@ -503,6 +601,21 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
                        {"iterations_max", nash_iter_max},
                        {"not_converged_steps", nash_not_converged},
                        {"spectral_radius", controller->problem().convergence().spectral_radius}};
+    summary["estimator"] = sc.estimator;
+    if (distributed) {
+      Json links = Json::array();
+      const auto& net = distributed->network();
+      for (int a = 0; a < net.size(); ++a) {
+        for (int b : controller->problem().local(a).neighbours()) {
+          const comms::LinkCounters& c = net.Counters(a, b);
+          links.push_back({{"from", sc.robots[static_cast<std::size_t>(a)].name}, {"to", sc.robots[static_cast<std::size_t>(b)].name},
+                           {"sent", c.sent}, {"delivered", c.delivered}, {"dropped", c.dropped_loss + c.dropped_range},
+                           {"dropped_range", c.dropped_range}, {"late", c.late}});
+        }
+      }
+      summary["links"] = links;
+      summary["rounds_per_period"] = distributed->schedule().rounds;
+    }
   }
   WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
 

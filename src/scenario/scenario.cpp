@@ -144,6 +144,11 @@ RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string
     r.phase = m.Number("phase", 0.0, {}, "rad");
     r.q = ReadMatrix(m, "Q", 3);
     r.s = ReadMatrix(m, "S", 2);
+    if (m.Has("estimate_bias")) {
+      YamlMap eb(m.Child("estimate_bias"), m.Path("estimate_bias"), file, diags);
+      r.estimate_bias = {eb.Number("x", 0.0, {}, "m"), eb.Number("y", 0.0, {}, "m"), eb.Number("yaw", 0.0, {}, "rad")};
+      eb.Finish();
+    }
     if (m.Has("command")) m.Error("command", "robot '" + r.name + "' is under formation control: a scripted 'command' is not allowed");
   }
   if (auto c = m.NumberList("color", 3, Range::Closed(0, 1), "")) r.color = std::array<double, 3>{(*c)[0], (*c)[1], (*c)[2]};
@@ -276,31 +281,51 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   if (top.Has("sensors")) {
     YamlMap se(top.Child("sensors"), "sensors", path, diags);
     SensorSpec& ss = sc.sensors;
-    ss.encoder_ticks_per_rev = static_cast<int>(se.Integer("encoder_ticks_per_rev", ss.encoder_ticks_per_rev, 1, 1 << 30));
-    ss.encoder_noise_ticks = se.Number("encoder_noise_ticks", ss.encoder_noise_ticks, Range::NonNegative(), "ticks");
-    ss.gyro_noise_density = se.Number("gyro_noise_density", ss.gyro_noise_density, Range::NonNegative(), "rad/s/sqrt(Hz)");
-    ss.gyro_bias_walk = se.Number("gyro_bias_walk", ss.gyro_bias_walk, Range::NonNegative(), "rad/s/sqrt(s)");
-    ss.gyro_initial_bias = se.Number("gyro_initial_bias", ss.gyro_initial_bias, Range::NonNegative(), "rad/s");
-    ss.fix_rate = se.Number("fix_rate", ss.fix_rate, Range::NonNegative(), "Hz");
-    ss.fix_position_noise = se.Number("fix_position_noise", ss.fix_position_noise, Range::NonNegative(), "m");
-    ss.fix_heading_noise = se.Number("fix_heading_noise", ss.fix_heading_noise, Range::NonNegative(), "rad");
-    ss.fix_latency = se.Number("fix_latency", ss.fix_latency, Range::NonNegative(), "s");
-    const YAML::Node outages = se.Child("fix_outages");
-    if (outages.IsDefined() && !outages.IsNull()) {
-      bool ok = outages.IsSequence();
-      for (std::size_t i = 0; ok && i < outages.size(); ++i) {
-        double a, b;
-        ok = outages[i].IsSequence() && outages[i].size() == 2 && ParseNumber(outages[i][0], a) && ParseNumber(outages[i][1], b) && a < b;
-        if (ok) ss.fix_outages.push_back({a, b});
-      }
-      if (!ok) se.Error("fix_outages", "expected 'fix_outages': a list of [start, end] pairs with start < end [s]");
+    ss.odometry_rate = se.Number("odometry_rate", ss.odometry_rate, Range::NonNegative(), "Hz");
+    if (se.Has("encoder")) {
+      YamlMap e(se.Child("encoder"), "sensors.encoder", path, diags);
+      ss.encoder_ticks_per_rev = static_cast<int>(e.Integer("ticks_per_rev", ss.encoder_ticks_per_rev, 1, 1 << 30));
+      ss.encoder_noise_ticks = e.Number("noise", ss.encoder_noise_ticks, Range::NonNegative(), "counts");
+      e.Finish();
     }
+    if (se.Has("gyro")) {
+      YamlMap g(se.Child("gyro"), "sensors.gyro", path, diags);
+      ss.gyro = g.Bool("enabled", ss.gyro);
+      ss.gyro_noise_density = g.Number("noise_density", ss.gyro_noise_density, Range::NonNegative(), "rad/s/sqrt(Hz)");
+      ss.gyro_bias_walk = g.Number("bias_walk", ss.gyro_bias_walk, Range::NonNegative(), "rad/s/sqrt(s)");
+      ss.gyro_initial_bias = g.Number("initial_bias", ss.gyro_initial_bias, {}, "rad/s");
+      ss.gyro_initial_bias_std = g.Number("initial_bias_std", ss.gyro_initial_bias_std, Range::NonNegative(), "rad/s");
+      g.Finish();
+    }
+    if (se.Has("fix")) {
+      YamlMap f(se.Child("fix"), "sensors.fix", path, diags);
+      ss.fixes = f.Bool("enabled", ss.fixes);
+      ss.fix_rate = f.Number("rate", ss.fix_rate, Range::Positive(), "Hz");
+      ss.fix_position_noise = f.Number("position_noise", ss.fix_position_noise, Range::Positive(), "m");
+      ss.fix_heading = f.Bool("heading", ss.fix_heading);
+      ss.fix_heading_noise = f.Number("heading_noise", ss.fix_heading_noise, Range::Positive(), "rad");
+      ss.fix_latency = f.Number("latency", ss.fix_latency, Range::NonNegative(), "s");
+      const YAML::Node outages = f.Child("outages");
+      if (outages.IsDefined() && !outages.IsNull()) {
+        bool ok = outages.IsSequence();
+        for (std::size_t i = 0; ok && i < outages.size(); ++i) {
+          double a, b;
+          ok = outages[i].IsSequence() && outages[i].size() == 2 && ParseNumber(outages[i][0], a) && ParseNumber(outages[i][1], b) && a < b;
+          if (ok) ss.fix_outages.push_back({a, b});
+        }
+        if (!ok) f.Error("outages", "expected 'outages': a list of [start, end] pairs with start < end [s]");
+      }
+      f.Finish();
+    }
+    ss.wheel_slip_var_per_m = se.Number("odometry_slip_variance", ss.wheel_slip_var_per_m, Range::NonNegative(), "m^2/m");
     se.Finish();
   }
   sc.estimator = top.String("estimator", sc.estimator, {"ekf", "ground_truth"});
   if (top.Has("comms")) {
     YamlMap co(top.Child("comms"), "comms", path, diags);
+    sc.comms.enabled = true;
     sc.comms.latency = co.Number("latency", sc.comms.latency, Range::NonNegative(), "s");
+    sc.comms.command_deadline = co.Number("command_deadline", sc.comms.command_deadline, Range::NonNegative(), "s");
     sc.comms.loss = co.Number("loss", sc.comms.loss, Range::Closed(0, 1), "");
     sc.comms.range = co.Number("range", sc.comms.range, Range::NonNegative(), "m");
     co.Finish();
@@ -344,6 +369,10 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
       if (edge.i >= 0 && edge.j >= 0) sc.formation.edges.push_back(edge);
     }
   }
+  if (sc.plant == "unicycle" && sc.estimator == "ekf" && top.Has("estimator"))
+    top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
+  if (sc.plant == "unicycle") sc.estimator = "ground_truth";
+  if (sc.comms.enabled && !sc.controller.enabled) diags.Error(top.Location("comms"), "'comms' carries the controller's messages: it needs a 'controller'");
   if (sc.plant == "unicycle" && !sc.controller.enabled) {
     for (const auto& r : sc.robots)
       if (r.script.kind == Script::Kind::kNone && !sc.formation.enabled)

@@ -1,12 +1,17 @@
 // The runner: wires the modules from a Scenario and runs the fixed-step loop on an integer tick.
 //
 // Phases of one tick k (t = k * dt), in this order:
-//   1. command   - each robot's command for tick k (scripted segment at t; later: the controller output,
-//                  refreshed on control ticks and held in between)
-//   2. record    - on record ticks, the state at t and the command in force go to the trace
-//   3. actuate   - the command becomes wheel joint speed targets (inverse kinematics, saturation)
-//   4. step      - physics advances from t to t + dt
-// After the last tick the final state is recorded (if it falls on a record tick).
+//   1. sense, estimate - each robot's sensors sample the ground truth at t (encoders, gyro; pose fixes
+//                  that arrive at k); its estimator predicts and updates; the belief is what it outputs
+//   2. control     - on control ticks (every T) the Nash DMPC runs on the beliefs: in process, or as
+//                  message rounds over the simulated network (src/comms; rounds fall on later ticks when
+//                  links have latency). A new command takes effect on the tick its step finishes and is
+//                  held until the next one. Scripted robots take their segment at t instead.
+//   3. actuate     - the command becomes wheel joint speed targets (inverse kinematics, saturation)
+//   4. record      - on record ticks, the state at t, the belief and the command in force go to the trace
+//   5. step        - physics (or the unicycle) advances from t to t + dt
+// The last tick runs phase 1 and 4 only. There is no hidden delay: a command computed at tick k drives
+// the wheels from tick k on.
 #pragma once
 #include <atomic>
 #include <functional>

@@ -91,23 +91,33 @@ struct ControllerSpec {
   int max_iter = 100;
 };
 
+// Sensors of every robot (defaults: a lab setup - 4096-count wheel encoders, a MEMS gyro, 10 Hz motion
+// capture over Wi-Fi). See worlds/README.md for each key.
 struct SensorSpec {
+  double odometry_rate = 0.0;            // [Hz], 0 = every physics tick
   int encoder_ticks_per_rev = 4096;
-  double encoder_noise_ticks = 0.0;     // [ticks] std. dev. of extra count noise
-  double gyro_noise_density = 0.005;    // [rad/s/sqrt(Hz)]
-  double gyro_bias_walk = 0.0002;       // [rad/s/sqrt(s)]
-  double gyro_initial_bias = 0.0;       // [rad/s] std. dev. of the initial bias
-  double fix_rate = 10.0;               // [Hz], 0 = no fixes
-  double fix_position_noise = 0.01;     // [m]
-  double fix_heading_noise = 0.01;      // [rad]
-  double fix_latency = 0.0;             // [s]
+  double encoder_noise_ticks = 0.0;      // [counts]
+  bool gyro = true;
+  double gyro_noise_density = 3.0e-4;    // [rad/s/sqrt(Hz)]
+  double gyro_bias_walk = 2.0e-5;        // [rad/s/sqrt(s)]
+  double gyro_initial_bias = 0.0;        // [rad/s]
+  double gyro_initial_bias_std = 2.0e-3; // [rad/s]
+  bool fixes = true;
+  double fix_rate = 10.0;                // [Hz]
+  double fix_position_noise = 0.003;     // [m]
+  bool fix_heading = true;
+  double fix_heading_noise = 0.005;      // [rad]
+  double fix_latency = 0.025;            // [s]
   std::vector<std::array<double, 2>> fix_outages;  // [start, end) [s]
+  double wheel_slip_var_per_m = 1.0e-4;  // the EKF's odometry slip noise [m^2/m]
 };
 
 struct CommsSpec {
+  bool enabled = false;  // false: the Nash rounds run in process (the paper's ideal exchange)
   double latency = 0.0;  // [s]
   double loss = 0.0;     // probability a message is lost
   double range = 0.0;    // [m], 0 = unlimited
+  double command_deadline = 0.03;  // [s] after the control tick by which the command must take effect
 };
 
 struct RobotSpec {
@@ -128,6 +138,7 @@ struct RobotSpec {
   double path_radius = 0.0;          // R_i of its reference circle [m] (formation worlds)
   double phase = 0.0;                // initial phase of its virtual vehicle [rad] (virtual_vehicle: trajectory)
   std::optional<MatrixSpec> q, s;    // per-robot Q_i, S_i overrides
+  Pose2 estimate_bias;               // constant offset added to the estimate the controller sees (ablations)
   SourceLocation location;          // the robot's entry in the world file
   SourceLocation wheels_location;   // its `wheels` key (or the entry)
   SourceLocation links_location;    // its `friction.links` key (or the entry)
