@@ -7,7 +7,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
 #include <map>
+#include <sstream>
 
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/runner/runner.hpp"
@@ -19,12 +21,27 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 const fs::path kSource = FORMSIM_SOURCE_DIR;
 
-// The paper's scenario in Bullet (own robot, defaults). Issue bounds: formation RMS < 0.02 m, settle < 35 s,
-// |y_e| RMS < 0.02 m over the last 10 s. Measured at the commit that set these: formation RMS 2.2 / 5.7 mm,
-// settle 19.0 / 27.2 s, y_e RMS 4.1-8.7 mm. Bounds are measured x ~1.7 (errors) and +5 s (settle).
+// The paper's scenario in Bullet (own robot, EKF on encoders + gyro + 10 Hz fixes, ideal links). Issue
+// bounds: formation RMS < 0.02 m, settle < 35 s, |y_e| RMS < 0.02 m over the last 10 s. Measured at the
+// commit that set these: formation RMS 2.9 / 2.0 mm, settle 12.2 / 16.2 s, y_e RMS 0.9-1.9 mm. Bounds:
+// errors x ~3, settle + 8 s (the 10-seed test below spreads the figures).
 constexpr double kPaperFormationRmsMaxM = 0.010;
-constexpr double kPaperSettleMaxS = 32.0;
-constexpr double kPaperYeRmsMaxM = 0.015;
+constexpr double kPaperSettleMaxS = 25.0;
+constexpr double kPaperYeRmsMaxM = 0.008;
+// Degraded cases (looser, measured): 20 % loss + 10 ms latency (worlds/lossy_links.yaml) measured formation
+// RMS 8.5 / 6.7 mm, settle 40.8 / 40.0 s of 45 s; a 5 s outage of pose fixes (20-25 s) measured 3.4 / 2.3 mm.
+constexpr double kLossyFormationRmsMaxM = 0.015;
+constexpr double kLossySettleMaxS = 44.0;
+constexpr double kOutageFormationRmsMaxM = 0.010;
+// Ten seeds of the paper's world: the r1-r2 edge's slow convergence tail differs by seed (measured RMS over
+// the last 10 s 2.9-8.8 mm, max 4.4-11.7 mm, y_e RMS <= 3.2 mm). Settling below 1 cm is within a few mm of
+// that tail for some seeds (two settle at 36-37 s, one keeps 1.1 cm peaks), so these bounds hold RMS and max.
+constexpr double kSeedsFormationRmsMaxM = 0.015;
+constexpr double kSeedsFormationMaxM = 0.020;
+// An estimate biased by 0.10 m in x must shift the true circle by -0.10 m (the controller sees only the
+// estimate); measured shift -0.1000 +- 0.001 m.
+constexpr double kBiasM = 0.10;
+constexpr double kBiasShiftTolM = 0.01;
 // Golden comparison: a figure may be worse than its golden by this fraction plus this absolute amount
 // (runs are deterministic on one machine kind; the slack covers other compilers and CPUs).
 constexpr double kGoldenRelTol = 0.10;
@@ -47,13 +64,28 @@ std::map<std::string, Json> Metrics(const Json& s) {
   return m;
 }
 
-Json RunWorld(const std::string& name, const std::string& out_name) {
-  const PreparedWorld w = Prepare((kSource / "worlds" / (name + ".yaml")).string());
+PreparedWorld World(const std::string& name) { return Prepare((kSource / "worlds" / (name + ".yaml")).string()); }
+
+fs::path RunPrepared(const PreparedWorld& w, const std::string& out_name) {
   const fs::path dir = fs::temp_directory_path() / ("formsim_regression_" + out_name);
   fs::remove_all(dir);
   const RunResult r = Run(w, {dir.string()});
   EXPECT_EQ(r.status, "complete");
-  return Json::parse(ReadFile((dir / "summary.json").string()));
+  return dir;
+}
+
+Json Summary(const fs::path& dir) { return Json::parse(ReadFile((dir / "summary.json").string())); }
+
+Json RunWorld(const std::string& name, const std::string& out_name) { return Summary(RunPrepared(World(name), out_name)); }
+
+void ExpectConverged(const Json& s, double rms_max, double settle_max) {
+  for (const auto& e : s["edges"]) {
+    const auto& f = e["formation_error_m"];
+    SCOPED_TRACE("edge " + e["i"].get<std::string>() + "-" + e["j"].get<std::string>());
+    EXPECT_LT(f["rms_last_10s"].get<double>(), rms_max);
+    ASSERT_FALSE(f["settle_time_s"].is_null()) << "the formation error never settled below 0.01 m";
+    EXPECT_LT(f["settle_time_s"].get<double>(), settle_max);
+  }
 }
 
 const Json& Goldens() {
@@ -76,6 +108,79 @@ TEST(PaperScenario, BulletConvergesAsThePaperShows) {
     EXPECT_FALSE(r["tipped"].get<bool>()) << r["name"];
   }
   EXPECT_EQ(s["nash"]["not_converged_steps"].get<long long>(), 0);
+}
+
+TEST(Degraded, LossyLateLinksStillConverge) {
+  const Json s = RunWorld("lossy_links", "lossy");
+  ExpectConverged(s, kLossyFormationRmsMaxM, kLossySettleMaxS);
+  long long dropped = 0, late = 0, sent = 0;
+  for (const auto& l : s["links"]) {
+    sent += l["sent"].get<long long>();
+    dropped += l["dropped"].get<long long>();
+    late += l["late"].get<long long>();
+  }
+  // 20 % loss: the dropped fraction is within 5 binomial standard deviations of 0.2.
+  const double frac = static_cast<double>(dropped) / static_cast<double>(sent);
+  EXPECT_NEAR(frac, 0.2, 5 * std::sqrt(0.2 * 0.8 / static_cast<double>(sent)));
+  EXPECT_GT(late, 0) << "10 ms links must make some plans arrive after their round";
+}
+
+TEST(Degraded, FiveSecondOutageOfPoseFixes) {
+  PreparedWorld w = World("paper_three_robots");
+  w.scenario.sensors.fix_outages = {{20.0, 25.0}};
+  ExpectConverged(Summary(RunPrepared(w, "outage")), kOutageFormationRmsMaxM, kPaperSettleMaxS);
+}
+
+TEST(Degraded, TenSeeds) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    PreparedWorld w = World("paper_three_robots");
+    w.scenario.seed = seed;
+    const Json s = Summary(RunPrepared(w, "seed"));
+    for (const auto& e : s["edges"]) {
+      EXPECT_LT(e["formation_error_m"]["rms_last_10s"].get<double>(), kSeedsFormationRmsMaxM) << e["i"] << "-" << e["j"];
+      EXPECT_LT(e["formation_error_m"]["max_last_10s"].get<double>(), kSeedsFormationMaxM) << e["i"] << "-" << e["j"];
+    }
+    for (const auto& r : s["robots"]) EXPECT_LT(r["y_e_m"]["rms_last_10s"].get<double>(), kPaperYeRmsMaxM) << r["name"];
+  }
+}
+
+TEST(Comms, IdealLinksGiveTheInProcessResultExactly) {
+  PreparedWorld ideal = World("paper_three_robots");
+  ideal.scenario.comms.enabled = true;  // latency 0, no loss: all rounds on the control tick
+  const std::string a = ReadFile((RunPrepared(World("paper_three_robots"), "inprocess") / "trace.csv").string());
+  const std::string b = ReadFile((RunPrepared(ideal, "ideal_links") / "trace.csv").string());
+  EXPECT_TRUE(a == b) << "message-based Nash rounds over ideal links must reproduce the in-process solver";
+}
+
+TEST(Estimation, TheControllerSeesOnlyTheEstimate) {
+  // Bias robot r2's estimate by +0.1 m in x: it keeps its *estimate* on the 1 m circle, so its true
+  // circle's centre moves to (-0.1, 0).
+  PreparedWorld w = World("paper_three_robots");
+  w.scenario.robots[1].estimate_bias = {kBiasM, 0.0, 0.0};
+  const fs::path dir = RunPrepared(w, "bias");
+  const std::string trace = ReadFile((dir / "trace.csv").string());
+  // Mean of robot 1's true x and y over the last 10 s (whole turns at 1.5 rad/s: 2.39 turns, close enough
+  // with the tolerance below) approximates its circle's centre.
+  std::istringstream in(trace);
+  std::string line;
+  std::getline(in, line);
+  double sx = 0, sy = 0;
+  int n = 0;
+  const double period = 2 * 3.141592653589793 / 1.5;
+  const double t0 = 45.0 - 2 * period;  // two whole turns
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) c.push_back(cell);
+    if (c[2] != "1" || std::stod(c[1]) < t0) continue;
+    sx += std::stod(c[3]);
+    sy += std::stod(c[4]);
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  EXPECT_NEAR(sx / n, -kBiasM, kBiasShiftTolM);
+  EXPECT_NEAR(sy / n, 0.0, kBiasShiftTolM);
 }
 
 TEST(Goldens, NoGoldenWorldGetsWorse) {
