@@ -34,6 +34,7 @@ void ValidateEkfConfig(const EkfConfig& c) {
   if (!(c.initial_bias_std >= 0.0)) err("initial_bias_std", "must be >= 0");
   if (!(c.gate_nis >= 0.0)) err("gate_nis", "must be >= 0 (0 = no gate)");
   if (c.history_length < 1) err("history_length", "must be >= 1");
+  if (!(c.wheel_rate_filter_tau >= 0.0)) err("wheel_rate_filter_tau", "must be >= 0 [s]");
   d.ThrowIfErrors();
 }
 
@@ -72,11 +73,26 @@ double Ekf::WheelIncrementVariance(double dphi) const {
   return v;
 }
 
-void Ekf::Propagate(const Vec4& x, const Mat4& p, const OdometrySample& u, Vec4& x_out, Mat4& p_out) const {
+double Ekf::NextWheelRate(double rate_in, const OdometrySample& u) const {
+  const double rate = 0.5 * (std::abs(u.d_left) + std::abs(u.d_right)) / u.dt;
+  if (rate_in < 0.0) return rate;  // first step: no past yet
+  const double a = u.dt / (config_.wheel_rate_filter_tau + u.dt);
+  return rate_in + a * (rate - rate_in);
+}
+
+void Ekf::Propagate(const Vec4& x, const Mat4& p, double rate_in, const OdometrySample& u, Vec4& x_out,
+                    Mat4& p_out) const {
+  if (rate_in < 0.0) rate_in = NextWheelRate(rate_in, u);
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
   const double r = config_.wheel_radius, b = config_.track;
-  const double vl = WheelIncrementVariance(u.d_left), vr = WheelIncrementVariance(u.d_right);
+  // Both wheels get one variance, from a low-passed mean wheel speed of the PAST steps (rate_in), not from
+  // this step's own readings: a variance computed from the measured increment correlates the noise model with
+  // the noise (a wheel that slipped forward reads larger and gets the larger variance, which through the gyro
+  // fusion biased ds by -slip_var_per_m / 2 per step: 0.36 m along-track over 30 s at 240 Hz), and a step whose
+  // wheels both read zero while the robot skids would claim an exact heading change and throw the bias off.
+  const double v_wheel = WheelIncrementVariance(rate_in * u.dt);
+  const double vl = v_wheel, vr = v_wheel;
   // Augmented Y = [x y yaw bias ds dth], odometry inputs independent of the state.
   Vec6 y;
   y.head<4>() = x;
@@ -169,7 +185,9 @@ void Ekf::Predict(const OdometrySample& u) {
   // prev may alias s only when n == 1 (no history): copy first.
   const Vec4 xp = prev.x_post;
   const Mat4 pp = prev.p_post;
-  Propagate(xp, pp, u, s.x_prior, s.p_prior);
+  const double rate_in = prev.wheel_rate;
+  Propagate(xp, pp, rate_in, u, s.x_prior, s.p_prior);
+  s.wheel_rate = NextWheelRate(rate_in, u);
   s.x_post = s.x_prior;
   s.p_post = s.p_prior;
   ++counters_.predictions;
@@ -201,7 +219,7 @@ FixResult Ekf::Update(const PoseFix& fix) {
   for (int a = age - 1; a >= 0; --a) {
     const Step& before = At(a + 1);
     Step& after = At(a);
-    Propagate(before.x_post, before.p_post, after.input, after.x_prior, after.p_prior);
+    Propagate(before.x_post, before.p_post, before.wheel_rate, after.input, after.x_prior, after.p_prior);
     ApplyStoredFixes(after);
   }
   res.replayed_steps = age;

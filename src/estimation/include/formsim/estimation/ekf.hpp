@@ -6,7 +6,8 @@
 //
 // Prediction (per odometry sample, the equations are in docs/estimation.md):
 //   wheel increments -> ds = r (dl + dr) / 2, dth_enc = r (dr - dl) / track with a per-wheel noise
-//   var(dphi) = slip_var_per_m |dphi| / r + quantization (q^2 / 6 when the wheel turned, q = 2 pi / ticks_per_rev);
+//   var(dphi) = slip_var_per_m |dphi| / r + quantization (q^2 / 6 when the wheel turned, q = 2 pi / ticks_per_rev),
+//   with |dphi| from a 0.1 s low-pass of the past mean wheel speed (not this step's reading, see ekf.cpp);
 //   the gyro's z = g dt = dth + b dt + v (var gyro_noise_density^2 dt) is fused with dth_enc exactly, as a
 //   linear measurement of the augmented vector [x y yaw b ds dth]; then x += ds cos(yaw + dth/2), ...,
 //   yaw += dth; the bias walks with var gyro_bias_rw_density^2 dt.
@@ -34,6 +35,7 @@ struct EkfConfig {
   double encoder_noise_ticks = 0.0;   // encoder read noise std [counts] (adds 2 sigma^2 q^2 per increment)
   double wheel_slip_var_per_m = 1.0e-4;  // ground-distance variance per metre rolled, per wheel [m^2/m]:
                                          // 1 cm std after 1 m (about 1 % slip noise), a hard lab floor
+  double wheel_rate_filter_tau = 0.1;    // [s] low-pass of the wheel speed the slip variance is computed from
   // Gyro noise model (match GyroDef)
   bool use_gyro = true;
   double gyro_noise_density = 3.0e-4;    // [rad/s/sqrt(Hz)]
@@ -81,8 +83,10 @@ class Ekf final : public Estimator {
     int n_fixes = 0;
     Vec4 x_post = Vec4::Zero();
     Mat4 p_post = Mat4::Zero();
+    double wheel_rate = -1.0;  // low-passed mean |wheel speed| after this step [rad/s]; < 0 = none yet
   };
-  void Propagate(const Vec4& x, const Mat4& p, const OdometrySample& u, Vec4& x_out, Mat4& p_out) const;
+  void Propagate(const Vec4& x, const Mat4& p, double rate_in, const OdometrySample& u, Vec4& x_out, Mat4& p_out) const;
+  double NextWheelRate(double rate_in, const OdometrySample& u) const;
   // Applies `fix` to (x, p) in place; returns false (and leaves them) when gated out.
   bool ApplyFix(const PoseFix& fix, Vec4& x, Mat4& p, double& nis) const;
   void ApplyStoredFixes(Step& s) const;
