@@ -1,0 +1,759 @@
+// Top view with OSMesa: all geometry is built on the CPU as coloured triangles in pixel coordinates
+// (x right, y down), drawn in painter's order into a multisampled framebuffer object, resolved into
+// the OSMesa buffer; then text is blended on top with FreeType.
+#define GL_GLEXT_PROTOTYPES 1
+#include "formsim/render/renderer.hpp"
+
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <cstdlib>
+#include <numbers>
+#include <stdexcept>
+
+#include "formsim/core/diagnostics.hpp"
+#include "text.hpp"
+
+namespace formsim::render {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// Miter joins longer than this many half-widths are clipped (sharp trail corners).
+constexpr double kMiterLimit = 3.0;
+// Largest distance between a circle and the polygon drawn for it [px].
+constexpr double kCircleSagittaPx = 0.05;
+
+const Rgba kBackground{0.965F, 0.969F, 0.976F, 1.0F};
+const Rgba kGridMinor{0.905F, 0.914F, 0.929F, 1.0F};
+const Rgba kGridMajor{0.82F, 0.835F, 0.86F, 1.0F};
+const Rgba kAxis{0.67F, 0.70F, 0.75F, 1.0F};
+const Rgba kInk{0.10F, 0.11F, 0.13F, 1.0F};
+const Rgba kMuted{0.38F, 0.40F, 0.44F, 1.0F};
+const Rgba kPanel{1.0F, 1.0F, 1.0F, 0.90F};
+const Rgba kPanelBorder{0.78F, 0.80F, 0.84F, 1.0F};
+const Rgba kWheel{0.17F, 0.17F, 0.19F, 1.0F};
+const Rgba kCaster{0.42F, 0.43F, 0.46F, 1.0F};
+const Rgba kHeading{1.0F, 1.0F, 1.0F, 0.95F};
+
+Rgba WithAlpha(Rgba c, float a) { return {c.r, c.g, c.b, a}; }
+Rgba Mix(Rgba a, Rgba b, float w) {
+  return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w, a.a + (b.a - a.a) * w};
+}
+Rgba Darker(Rgba c, float f) { return {c.r * f, c.g * f, c.b * f, c.a}; }
+
+Vec2 Add(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+Vec2 Sub(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+Vec2 Scale(Vec2 a, double s) { return {a.x * s, a.y * s}; }
+double Dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+double Len(Vec2 a) { return std::hypot(a.x, a.y); }
+Vec2 Unit(Vec2 a) {
+  const double l = Len(a);
+  return l > 0 ? Scale(a, 1.0 / l) : Vec2{1, 0};
+}
+Vec2 Perp(Vec2 a) { return {-a.y, a.x}; }
+
+// 1, 2 or 5 times a power of ten, the largest not above `x`.
+double NiceBelow(double x) {
+  const double p = std::pow(10.0, std::floor(std::log10(x)));
+  const double m = x / p;
+  return (m >= 5 ? 5 : m >= 2 ? 2 : 1) * p;
+}
+
+std::string LengthLabel(double m) {
+  char buf[32];
+  if (m < 0.01) std::snprintf(buf, sizeof buf, "%g mm", m * 1000.0);
+  else if (m < 1.0) std::snprintf(buf, sizeof buf, "%g cm", m * 100.0);
+  else std::snprintf(buf, sizeof buf, "%g m", m);
+  return buf;
+}
+
+// Triangles with a colour per vertex, in pixel coordinates.
+class Batch {
+ public:
+  // aa: anti-alias edges with a 1-px alpha fringe (used when the framebuffer is not multisampled).
+  void SetAntialias(bool aa) { aa_ = aa; }
+  void Clear() {
+    xy_.clear();
+    rgba_.clear();
+  }
+  void Vertex(Vec2 p, Rgba c) {
+    xy_.push_back(static_cast<float>(p.x));
+    xy_.push_back(static_cast<float>(p.y));
+    rgba_.insert(rgba_.end(), {c.r, c.g, c.b, c.a});
+  }
+  void Triangle(Vec2 a, Vec2 b, Vec2 c, Rgba col) { Triangle(a, b, c, col, col, col); }
+  void Triangle(Vec2 a, Vec2 b, Vec2 c, Rgba ca, Rgba cb, Rgba cc) {
+    Vertex(a, ca);
+    Vertex(b, cb);
+    Vertex(c, cc);
+  }
+  void Quad(Vec2 a, Vec2 b, Vec2 c, Vec2 d, Rgba ca, Rgba cb, Rgba cc, Rgba cd) {  // a b c d around
+    Triangle(a, b, c, ca, cb, cc);
+    Triangle(a, c, d, ca, cc, cd);
+  }
+  void Rect(double x0, double y0, double x1, double y1, Rgba col) {
+    FillPolygon({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, col);
+  }
+
+  // Fills a simple polygon (any orientation; concave allowed: ear clipping). With anti-aliasing the
+  // fill is inset by half a pixel and a fringe fades from the inset to half a pixel outside.
+  void FillPolygon(const std::vector<Vec2>& poly, Rgba col) {
+    if (poly.size() < 3) return;
+    if (!aa_) {
+      Triangulate(poly, col);
+      return;
+    }
+    const double sgn = SignedArea(poly) >= 0 ? 1.0 : -1.0;
+    const std::vector<Vec2> m = Miters(poly, true);  // offsets along the left normal
+    const std::size_t n = poly.size();
+    std::vector<Vec2> inner(n), outer(n);
+    // For a positive-area polygon the left normal points inward.
+    for (std::size_t i = 0; i < n; ++i) {
+      inner[i] = Add(poly[i], Scale(m[i], 0.5 * sgn));
+      outer[i] = Sub(poly[i], Scale(m[i], 0.5 * sgn));
+    }
+    Triangulate(inner, col);
+    const Rgba clear = WithAlpha(col, 0.0F);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t j = (i + 1) % n;
+      Quad(inner[i], inner[j], outer[j], outer[i], col, col, clear, clear);
+    }
+  }
+
+  // A polyline of `width` [px] with miter joins and a colour per point (no overlaps, so alpha is even).
+  // With anti-aliasing: a solid core and a 1-px fringe on each side; lines thinner than 1 px are
+  // drawn 1 px wide with their alpha scaled down.
+  void Stroke(const std::vector<Vec2>& pts, double width, const std::vector<Rgba>& cols_in, bool closed) {
+    const std::size_t n = pts.size();
+    if (n < 2) return;
+    std::vector<Rgba> cols = cols_in;
+    if (aa_ && width < 1.0) {
+      for (Rgba& c : cols) c.a *= static_cast<float>(width);
+      width = 1.0;
+    }
+    const std::vector<Vec2> m = Miters(pts, closed);
+    const double core = aa_ ? 0.5 * width - 0.5 : 0.5 * width, outer = aa_ ? 0.5 * width + 0.5 : core;
+    const std::size_t segs = closed ? n : n - 1;
+    auto col = [&](std::size_t i) { return cols.size() == 1 ? cols[0] : cols[i]; };
+    for (std::size_t i = 0; i < segs; ++i) {
+      const std::size_t j = (i + 1) % n;
+      const Rgba ci = col(i), cj = col(j);
+      const Vec2 li = Add(pts[i], Scale(m[i], core)), ri = Sub(pts[i], Scale(m[i], core));
+      const Vec2 lj = Add(pts[j], Scale(m[j], core)), rj = Sub(pts[j], Scale(m[j], core));
+      if (core > 0.0) Quad(li, ri, rj, lj, ci, ci, cj, cj);
+      if (aa_) {
+        const Rgba ci0 = WithAlpha(ci, 0.0F), cj0 = WithAlpha(cj, 0.0F);
+        const Vec2 loi = Add(pts[i], Scale(m[i], outer)), roi = Sub(pts[i], Scale(m[i], outer));
+        const Vec2 loj = Add(pts[j], Scale(m[j], outer)), roj = Sub(pts[j], Scale(m[j], outer));
+        Quad(loi, li, lj, loj, ci0, ci, cj, cj0);
+        Quad(ri, roi, roj, rj, ci, ci0, cj0, cj);
+      }
+    }
+  }
+  void Line(Vec2 a, Vec2 b, double width, Rgba col) { Stroke({a, b}, width, {col}, false); }
+
+  // Dashes along a polyline: `dash` on, `gap` off [px].
+  void Dashed(const std::vector<Vec2>& pts, bool closed, double width, double dash, double gap, Rgba col) {
+    std::vector<Vec2> p = pts;
+    if (closed && !pts.empty()) p.push_back(pts.front());
+    std::vector<Vec2> cur;
+    double phase = 0.0;  // position within the dash+gap period
+    bool on = true;
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      Vec2 a = p[i];
+      const Vec2 b = p[i + 1];
+      double remaining = Len(Sub(b, a));
+      const Vec2 d = Unit(Sub(b, a));
+      if (on && cur.empty()) cur.push_back(a);
+      while (remaining > 0) {
+        const double left = (on ? dash : gap) - phase;
+        if (left > remaining) {
+          phase += remaining;
+          a = b;
+          if (on) cur.push_back(b);
+          break;
+        }
+        a = Add(a, Scale(d, left));
+        remaining -= left;
+        phase = 0;
+        if (on) {
+          cur.push_back(a);
+          Stroke(cur, width, {col}, false);
+          cur.clear();
+        } else {
+          cur.push_back(a);
+        }
+        on = !on;
+      }
+    }
+    if (on && cur.size() > 1) Stroke(cur, width, {col}, false);
+  }
+
+  static std::vector<Vec2> CirclePoints(Vec2 c, double r, int min_segments = 16) {
+    // Segments so that the polygon is within kCircleSagittaPx of the true circle.
+    const double step = r > kCircleSagittaPx ? 2.0 * std::acos(1.0 - kCircleSagittaPx / r) : kPi / 4;
+    const int n = std::clamp(static_cast<int>(std::ceil(2.0 * kPi / step)), min_segments, 720);
+    std::vector<Vec2> pts(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const double a = 2.0 * kPi * i / n;
+      pts[static_cast<std::size_t>(i)] = {c.x + r * std::cos(a), c.y + r * std::sin(a)};
+    }
+    return pts;
+  }
+  static std::vector<Vec2> RoundedRect(double x0, double y0, double x1, double y1, double r) {
+    std::vector<Vec2> pts;
+    // Corners bottom-right, bottom-left, top-left, top-right (y down); angle a points (cos a, -sin a).
+    const double cx[4] = {x1 - r, x0 + r, x0 + r, x1 - r}, cy[4] = {y1 - r, y1 - r, y0 + r, y0 + r};
+    const double start[4] = {0.0, -0.5 * kPi, -kPi, -1.5 * kPi};
+    constexpr int kCorner = 6;
+    for (int c = 0; c < 4; ++c)
+      for (int k = 0; k <= kCorner; ++k) {
+        const double a = start[c] - 0.5 * kPi * k / kCorner;
+        pts.push_back({cx[c] + r * std::cos(a), cy[c] - r * std::sin(a)});
+      }
+    return pts;
+  }
+
+  void Draw() const {
+    if (xy_.empty()) return;
+    glVertexPointer(2, GL_FLOAT, 0, xy_.data());
+    glColorPointer(4, GL_FLOAT, 0, rgba_.data());
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(xy_.size() / 2));
+  }
+
+ private:
+  static double SignedArea(const std::vector<Vec2>& p) {
+    double area = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec2 &u = p[i], &v = p[(i + 1) % p.size()];
+      area += u.x * v.y - v.x * u.y;
+    }
+    return 0.5 * area;
+  }
+  // Per point: the left normal scaled for a miter join, so p + k * m is k px from both segments.
+  static std::vector<Vec2> Miters(const std::vector<Vec2>& pts, bool closed) {
+    const std::size_t n = pts.size();
+    std::vector<Vec2> out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool has_prev = closed || i > 0, has_next = closed || i + 1 < n;
+      const Vec2 prev = pts[(i + n - 1) % n], next = pts[(i + 1) % n];
+      const Vec2 d_in = has_prev ? Unit(Sub(pts[i], prev)) : Unit(Sub(next, pts[i]));
+      const Vec2 d_out = has_next ? Unit(Sub(next, pts[i])) : d_in;
+      const Vec2 n_in = Perp(d_in), n_out = Perp(d_out);
+      Vec2 m = Add(n_in, n_out);
+      const double ml = Len(m);
+      if (ml < 1e-9) {
+        out[i] = n_out;
+        continue;
+      }
+      m = Scale(m, 1.0 / ml);
+      out[i] = Scale(m, 1.0 / std::max(Dot(m, n_out), 1.0 / kMiterLimit));
+    }
+    return out;
+  }
+  void Triangulate(const std::vector<Vec2>& p, Rgba col) {
+    const double sgn = SignedArea(p) >= 0 ? 1.0 : -1.0;
+    auto cross = [&](Vec2 a, Vec2 b, Vec2 c) { return sgn * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)); };
+    bool convex = true;
+    for (std::size_t i = 0; i < p.size() && convex; ++i)
+      convex = cross(p[i], p[(i + 1) % p.size()], p[(i + 2) % p.size()]) >= 0;
+    if (convex) {
+      for (std::size_t i = 1; i + 1 < p.size(); ++i) Triangle(p[0], p[i], p[i + 1], col);
+      return;
+    }
+    std::vector<std::size_t> idx(p.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    while (idx.size() > 3) {
+      bool clipped = false;
+      for (std::size_t k = 0; k < idx.size(); ++k) {
+        const Vec2 a = p[idx[(k + idx.size() - 1) % idx.size()]], b = p[idx[k]], c = p[idx[(k + 1) % idx.size()]];
+        if (cross(a, b, c) <= 0) continue;
+        bool inside = false;
+        for (std::size_t q_i : idx) {
+          const Vec2 q = p[q_i];
+          if ((q.x == a.x && q.y == a.y) || (q.x == b.x && q.y == b.y) || (q.x == c.x && q.y == c.y)) continue;
+          if (cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0) {
+            inside = true;
+            break;
+          }
+        }
+        if (inside) continue;
+        Triangle(a, b, c, col);
+        idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(k));
+        clipped = true;
+        break;
+      }
+      if (!clipped) break;  // degenerate polygon: leave the rest
+    }
+    if (idx.size() == 3) Triangle(p[idx[0]], p[idx[1]], p[idx[2]], col);
+  }
+
+  bool aa_ = false;
+  std::vector<float> xy_;
+  std::vector<float> rgba_;
+};
+
+struct TextItem {
+  std::string text;
+  Vec2 pos;  // baseline start [px]
+  int px;
+  bool bold;
+  Rgba color;
+};
+
+}  // namespace
+
+ViewTransform::ViewTransform(const Camera& cam, int w, int h)
+    : px_per_m(static_cast<double>(w) / cam.width_m), camera(cam), width(w), height(h) {}
+
+Vec2 ViewTransform::ToPixel(Vec2 p) const {
+  return {0.5 * width + (p.x - camera.center.x) * px_per_m, 0.5 * height - (p.y - camera.center.y) * px_per_m};
+}
+
+struct Renderer::Impl {
+  OSMesaContext ctx = nullptr;
+  std::vector<std::uint8_t> buffer;  // the OSMesa colour buffer (RGBA, top row first)
+  GLuint fbo = 0, color_rb = 0;
+  int samples = 0;
+  Image image;
+  TextRasterizer text;
+  Batch batch;         // the frame's moving parts, overlays
+  Batch static_batch;  // ground, grid and paths: drawn once per camera into bg_fbo
+  std::vector<std::uint8_t> bg_pixels;  // the static layer, RGBA top row first
+  bool bg_valid = false;
+  Camera bg_camera;
+  bool bg_grid = false;
+  std::vector<CircleView> bg_paths;
+  std::vector<TextItem> texts;
+
+  bool StaticLayerIs(const Frame& f) const {
+    if (!bg_valid || f.grid != bg_grid || f.camera.center.x != bg_camera.center.x ||
+        f.camera.center.y != bg_camera.center.y || f.camera.width_m != bg_camera.width_m ||
+        f.paths.size() != bg_paths.size())
+      return false;
+    for (std::size_t i = 0; i < f.paths.size(); ++i) {
+      const CircleView &a = f.paths[i], &b = bg_paths[i];
+      if (a.center.x != b.center.x || a.center.y != b.center.y || a.radius != b.radius || a.color.r != b.color.r ||
+          a.color.g != b.color.g || a.color.b != b.color.b || a.color.a != b.color.a)
+        return false;
+    }
+    return true;
+  }
+
+  Impl(const std::string& font, const std::string& bold) : text(font, bold) {}
+  ~Impl() {
+    if (ctx) {
+      if (fbo) glDeleteFramebuffers(1, &fbo);
+      if (color_rb) glDeleteRenderbuffers(1, &color_rb);
+      OSMesaDestroyContext(ctx);
+    }
+  }
+};
+
+Renderer::Renderer(RendererOptions options) : options_(std::move(options)) {
+  if (options_.width < 16 || options_.height < 16 || options_.width > 8192 || options_.height > 8192 ||
+      options_.width % 2 != 0 || options_.height % 2 != 0)
+    throw InputError(SourceLocation{}, "image size " + std::to_string(options_.width) + "x" +
+                                           std::to_string(options_.height) +
+                                           " is not supported (even sizes from 16 to 8192 px)");
+  if (options_.ui_scale <= 0.0) options_.ui_scale = options_.height / 720.0;
+  impl_ = std::make_unique<Impl>(options_.font_path, options_.bold_font_path);
+  Impl& m = *impl_;
+  const int attribs[] = {OSMESA_FORMAT,     OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
+                         OSMESA_ACCUM_BITS, 0,           OSMESA_PROFILE,    OSMESA_COMPAT_PROFILE, 0};
+  m.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!m.ctx) throw std::runtime_error("OSMesa: cannot create an off-screen context");
+  m.buffer.assign(static_cast<std::size_t>(options_.width) * static_cast<std::size_t>(options_.height) * 4, 0);
+  if (!OSMesaMakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, options_.width, options_.height))
+    throw std::runtime_error("OSMesa: cannot make the context current");
+  OSMesaPixelStore(OSMESA_Y_UP, 0);
+  if (!glGetString(GL_VERSION))
+    throw std::runtime_error("OSMesa: no GL (is libGL linked as well as libOSMesa? link only `pkg-config osmesa`)");
+
+  GLint max_samples = 0;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  m.samples = std::clamp(options_.msaa_samples, 0, static_cast<int>(max_samples));
+  if (m.samples > 1) {
+    glGenRenderbuffers(1, &m.color_rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, m.color_rb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, m.samples, GL_RGBA8, options_.width, options_.height);
+    glGenFramebuffers(1, &m.fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m.color_rb);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("OSMesa: the multisampled framebuffer is incomplete");
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  }
+  m.batch.SetAntialias(m.samples <= 1);
+  m.static_batch.SetAntialias(m.samples <= 1);
+  m.image.width = options_.width;
+  m.image.height = options_.height;
+}
+
+Renderer::~Renderer() = default;
+
+const Image& Renderer::Draw(const Frame& frame) {
+  Impl& m = *impl_;
+  const int W = options_.width, H = options_.height;
+  const double s = options_.ui_scale;
+  OSMesaMakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, W, H);
+  const ViewTransform view(frame.camera, W, H);
+  const double ppm = view.px_per_m;
+  Batch& b = m.batch;
+  b.Clear();
+  m.texts.clear();
+  auto text = [&](std::string str, Vec2 pos, int px, bool bold, Rgba col) {
+    m.texts.push_back({std::move(str), pos, px, bold, col});
+  };
+  const int font_hud = static_cast<int>(std::lround(16 * s));
+  const int font_title = static_cast<int>(std::lround(19 * s));
+  const int font_small = static_cast<int>(std::lround(13 * s));
+  const int font_legend = static_cast<int>(std::lround(15 * s));
+
+  // Ground: grid lines, minor and major, and the axes.
+  const double major = NiceBelow(std::max(110.0 * s / ppm, 1e-6));
+  const double mantissa = major / std::pow(10.0, std::floor(std::log10(major)));
+  const double minor = major / (std::lround(mantissa) == 2 ? 4.0 : 5.0);
+  const double wx0 = frame.camera.center.x - 0.5 * W / ppm, wx1 = frame.camera.center.x + 0.5 * W / ppm;
+  const double wy0 = frame.camera.center.y - 0.5 * H / ppm, wy1 = frame.camera.center.y + 0.5 * H / ppm;
+  // Ground: grid lines, minor and major, and the axes; the reference paths. Built (and, without
+  // multisampling, drawn into the cached background) only when the camera or the paths change.
+  const bool cached = m.samples <= 1;
+  const bool rebuild_static = !cached || !m.StaticLayerIs(frame);
+  Batch& sb = cached ? m.static_batch : b;
+  if (cached && rebuild_static) sb.Clear();
+  if (rebuild_static) {
+    if (frame.grid) {
+      auto lines = [&](double step, double width, Rgba col, bool skip_major) {
+        for (long k = static_cast<long>(std::ceil(wx0 / step)); k * step <= wx1; ++k) {
+          if (skip_major && std::lround(k * step / major * 1e6) % 1000000 == 0) continue;
+          const double px = view.ToPixel({k * step, 0}).x;
+          sb.Rect(px - 0.5 * width, 0, px + 0.5 * width, H, col);
+        }
+        for (long k = static_cast<long>(std::ceil(wy0 / step)); k * step <= wy1; ++k) {
+          if (skip_major && std::lround(k * step / major * 1e6) % 1000000 == 0) continue;
+          const double py = view.ToPixel({0, k * step}).y;
+          sb.Rect(0, py - 0.5 * width, W, py + 0.5 * width, col);
+        }
+      };
+      if (minor * ppm >= 10.0) lines(minor, 1.0 * s, kGridMinor, true);
+      lines(major, 1.2 * s, kGridMajor, false);
+      const Vec2 o = view.ToPixel({0, 0});
+      if (o.x >= 0 && o.x <= W) sb.Rect(o.x - 0.8 * s, 0, o.x + 0.8 * s, H, kAxis);
+      if (o.y >= 0 && o.y <= H) sb.Rect(0, o.y - 0.8 * s, W, o.y + 0.8 * s, kAxis);
+    }
+
+    // Reference paths: each robot's circle in a light tint of its colour.
+    for (const CircleView& c : frame.paths) {
+      const auto pts = Batch::CirclePoints(view.ToPixel(c.center), c.radius * ppm, 48);
+      sb.Stroke(pts, 2.2 * s, {Mix(c.color, Rgba{1, 1, 1, 1}, 0.35F)}, true);
+    }
+  }
+
+  // Trails: fading from transparent (oldest) to the robot's colour.
+  for (const RobotView& r : frame.robots) {
+    if (r.trail.size() < 2) continue;
+    std::vector<Vec2> pts;
+    std::vector<Rgba> cols;
+    for (std::size_t i = 0; i < r.trail.size(); ++i) {
+      pts.push_back(view.ToPixel(r.trail[i]));
+      const float w = static_cast<float>(i) / static_cast<float>(r.trail.size() - 1);
+      cols.push_back(WithAlpha(Darker(r.color, 0.9F), 0.04F + 0.81F * w));
+    }
+    b.Stroke(pts, 4.5 * s, cols, false);
+  }
+
+  // Formation edges coloured by |error|, over a white halo.
+  const bool label_edges = true;
+  for (const EdgeView& e : frame.edges) {
+    const Vec2 a = view.ToPixel(e.a), c = view.ToPixel(e.b);
+    b.Line(a, c, 6.0 * s, Rgba{1, 1, 1, 0.75F});
+    b.Line(a, c, 3.0 * s, ErrorColor(std::abs(e.error_m) / frame.edge_error_scale_m));
+  }
+
+  // Robots: footprints at the true pose, heading chevron; the estimate as a dashed outline.
+  auto place = [&](const Pose& pose, Vec2 p) {
+    const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
+    return view.ToPixel({pose.x + c * p.x - sn * p.y, pose.y + sn * p.x + c * p.y});
+  };
+  auto outline_of = [&](const Pose& pose, const Footprint& f) {
+    std::vector<Vec2> pts;
+    if (f.is_circle) {
+      const Vec2 c = place(pose, f.center);
+      pts = Batch::CirclePoints(c, f.radius * ppm, 16);
+    } else {
+      for (const Vec2& p : f.polygon) pts.push_back(place(pose, p));
+    }
+    return pts;
+  };
+  for (const RobotView& r : frame.robots) {
+    const Rgba body = r.color, edge = Darker(r.color, 0.55F);
+    // Chassis extent along the robot's x (rear, front) and its half width, for the heading chevron.
+    double rear = 1e300, fwd = -1e300, half_w = 0.0, extent = 0.0;
+    bool has_chassis = false;
+    for (const Footprint& f : r.shapes) {
+      const auto pts = outline_of(r.pose, f);
+      switch (f.role) {
+        case ShapeRole::kChassis:
+        case ShapeRole::kOther:
+          b.FillPolygon(pts, body);
+          b.Stroke(pts, 1.4 * s, {edge}, true);
+          break;
+        case ShapeRole::kWheel:
+          b.FillPolygon(pts, kWheel);
+          break;
+        case ShapeRole::kCaster:
+          b.FillPolygon(pts, kCaster);
+          b.Stroke(pts, 1.0 * s, {kWheel}, true);
+          break;
+      }
+      if (f.role == ShapeRole::kChassis) {
+        has_chassis = true;
+        if (f.is_circle) {
+          rear = std::min(rear, f.center.x - f.radius);
+          fwd = std::max(fwd, f.center.x + f.radius);
+          half_w = std::max(half_w, f.radius);
+        }
+        for (const Vec2& p : f.polygon)
+          rear = std::min(rear, p.x), fwd = std::max(fwd, p.x), half_w = std::max(half_w, std::abs(p.y));
+      }
+      if (f.is_circle) extent = std::max(extent, Len(f.center) + f.radius);
+      for (const Vec2& p : f.polygon) extent = std::max(extent, Len(p));
+    }
+    if (!has_chassis) rear = -extent, fwd = extent, half_w = 0.6 * extent;
+    // Heading: an arrowhead from the chassis centre to near its front, pointing along the robot's +x.
+    const double len = fwd - rear, mid = 0.5 * (rear + fwd);
+    const double tip = fwd - 0.10 * len, back = mid - 0.12 * len, notch = back + 0.16 * len, wing = 0.62 * half_w;
+    b.FillPolygon({place(r.pose, {tip, 0}), place(r.pose, {back, wing}), place(r.pose, {notch, 0}),
+                   place(r.pose, {back, -wing})},
+                  kHeading);
+
+    if (r.has_ghost) {
+      for (const Footprint& f : r.shapes) {
+        if (f.role != ShapeRole::kChassis && !(f.role == ShapeRole::kOther && !has_chassis)) continue;
+        b.Dashed(outline_of(r.ghost, f), true, 1.6 * s, 5.0 * s, 3.5 * s, Darker(r.color, 0.45F));
+      }
+      b.Line(place(r.ghost, {0, 0}), place(r.ghost, {1.15 * fwd, 0}), 1.6 * s, Darker(r.color, 0.45F));
+    }
+    // Label to the upper right of the robot.
+    const Vec2 c = view.ToPixel({r.pose.x, r.pose.y});
+    const double off = extent * ppm + 4.0 * s;
+    const TextExtent te = m.text.Measure(r.label, font_small, true);
+    const Vec2 lp{c.x + 0.7 * off, c.y - 0.7 * off};
+    b.FillPolygon(Batch::RoundedRect(lp.x - 3 * s, lp.y - te.ascent, lp.x + te.width + 3 * s, lp.y + te.descent, 3 * s),
+                  Rgba{1, 1, 1, 0.70F});
+    text(r.label, lp, font_small, true, Darker(r.color, 0.7F));
+  }
+
+  // Edge labels at the midpoints.
+  if (label_edges)
+    for (const EdgeView& e : frame.edges) {
+      if (e.label.empty()) continue;
+      const Vec2 a = view.ToPixel(e.a), c = view.ToPixel(e.b);
+      const Vec2 mid = Scale(Add(a, c), 0.5);
+      const TextExtent te = m.text.Measure(e.label, font_small, false);
+      const Vec2 lp{mid.x - 0.5 * te.width, mid.y + 0.5 * (te.ascent - te.descent)};
+      b.FillPolygon(Batch::RoundedRect(lp.x - 4 * s, lp.y - te.ascent - 1 * s, lp.x + te.width + 4 * s,
+                                       lp.y + te.descent + 1 * s, 4 * s),
+                    Rgba{1, 1, 1, 0.85F});
+      b.Stroke(Batch::RoundedRect(lp.x - 4 * s, lp.y - te.ascent - 1 * s, lp.x + te.width + 4 * s,
+                                  lp.y + te.descent + 1 * s, 4 * s),
+               1.2 * s, {ErrorColor(std::abs(e.error_m) / frame.edge_error_scale_m)}, true);
+      text(e.label, lp, font_small, false, kInk);
+    }
+
+  const double margin = 14 * s, pad = 11 * s;
+  // HUD panel, top left.
+  if (!frame.hud.empty()) {
+    double w = 0, h = 0;
+    std::vector<double> heights;
+    for (std::size_t i = 0; i < frame.hud.size(); ++i) {
+      const int px = i == 0 ? font_title : font_hud;
+      const TextExtent te = m.text.Measure(frame.hud[i].text, px, frame.hud[i].bold);
+      w = std::max(w, te.width);
+      const double lh = std::round(px * 1.38) + (i > 0 && frame.hud[i].bold ? 5 * s : 0);
+      heights.push_back(lh);
+      h += lh;
+    }
+    const double x0 = margin, y0 = margin, x1 = x0 + w + 2 * pad, y1 = y0 + h + 2 * pad - 4 * s;
+    const auto rr = Batch::RoundedRect(x0, y0, x1, y1, 7 * s);
+    b.FillPolygon(rr, kPanel);
+    b.Stroke(rr, 1.0 * s, {kPanelBorder}, true);
+    double y = y0 + pad;
+    for (std::size_t i = 0; i < frame.hud.size(); ++i) {
+      const int px = i == 0 ? font_title : font_hud;
+      y += heights[i];
+      text(frame.hud[i].text, {x0 + pad, y - std::round(px * 0.38)}, px, frame.hud[i].bold, frame.hud[i].color);
+    }
+  }
+
+  // Legend panel, top right.
+  if (!frame.legend.empty()) {
+    const double sym = 28 * s, lh = std::round(font_legend * 1.55);
+    double w = 0;
+    std::string scale_text = "0 … " + LengthLabel(frame.edge_error_scale_m);
+    for (const LegendItem& it : frame.legend) w = std::max(w, m.text.Measure(it.text, font_legend, false).width);
+    const bool has_scale = std::any_of(frame.legend.begin(), frame.legend.end(),
+                                       [](const LegendItem& i) { return i.symbol == LegendSymbol::kEdgeScale; });
+    const double h = lh * static_cast<double>(frame.legend.size()) + (has_scale ? lh : 0);
+    const double x1 = W - margin, x0 = x1 - (w + sym + 3 * pad), y0 = margin, y1 = y0 + h + 2 * pad;
+    const auto rr = Batch::RoundedRect(x0, y0, x1, y1, 7 * s);
+    b.FillPolygon(rr, kPanel);
+    b.Stroke(rr, 1.0 * s, {kPanelBorder}, true);
+    double y = y0 + pad;
+    for (const LegendItem& it : frame.legend) {
+      const double cy = y + 0.5 * lh, sx0 = x0 + pad, sx1 = sx0 + sym;
+      switch (it.symbol) {
+        case LegendSymbol::kRobot: {
+          const auto sq = Batch::RoundedRect(sx0 + 6 * s, cy - 7 * s, sx1 - 6 * s, cy + 7 * s, 3 * s);
+          b.FillPolygon(sq, it.color);
+          b.Stroke(sq, 1.2 * s, {Darker(it.color, 0.55F)}, true);
+          break;
+        }
+        case LegendSymbol::kGhost:
+          b.Dashed(Batch::RoundedRect(sx0 + 6 * s, cy - 7 * s, sx1 - 6 * s, cy + 7 * s, 1 * s), true, 1.6 * s, 5 * s,
+                   3.5 * s, kInk);
+          break;
+        case LegendSymbol::kTrail: {
+          std::vector<Vec2> pts;
+          std::vector<Rgba> cols;
+          for (int k = 0; k <= 8; ++k) {
+            pts.push_back({sx0 + (sx1 - sx0) * k / 8.0, cy + 3 * s * std::sin(k * 0.8)});
+            cols.push_back(WithAlpha(kMuted, 0.04F + 0.81F * static_cast<float>(k) / 8.0F));
+          }
+          b.Stroke(pts, 4.5 * s, cols, false);
+          break;
+        }
+        case LegendSymbol::kPath:
+          b.Line({sx0, cy}, {sx1, cy}, 1.6 * s, Mix(kMuted, Rgba{1, 1, 1, 1}, 0.45F));
+          break;
+        case LegendSymbol::kEdgeScale: {
+          constexpr int kSteps = 16;
+          const double bx0 = sx0, bx1 = x1 - pad;
+          for (int k = 0; k < kSteps; ++k) {
+            const double u0 = static_cast<double>(k) / kSteps, u1 = static_cast<double>(k + 1) / kSteps;
+            const Rgba c0 = ErrorColor(u0), c1 = ErrorColor(u1);
+            const Vec2 a{bx0 + (bx1 - bx0) * u0, cy + lh - 5 * s}, bb{bx0 + (bx1 - bx0) * u1, cy + lh - 5 * s};
+            const Vec2 c{bb.x, cy + lh + 5 * s}, d{a.x, cy + lh + 5 * s};
+            b.Triangle(a, bb, c, c0, c1, c1);
+            b.Triangle(a, c, d, c0, c1, c0);
+          }
+          b.Line({sx0, cy}, {sx1, cy}, 3.0 * s, ErrorColor(0.0));
+          text(scale_text, {bx1 - m.text.Measure(scale_text, font_small, false).width, cy + lh + 5 * s + font_small},
+               font_small, false, kMuted);
+          break;
+        }
+      }
+      text(it.text, {sx1 + pad, cy + 0.36 * font_legend}, font_legend, false, kInk);
+      y += lh;
+    }
+  }
+
+  // Scale bar, bottom left.
+  if (frame.scale_bar) {
+    const double len_m = NiceBelow(160.0 * s / ppm), len_px = len_m * ppm;
+    const std::string label = LengthLabel(len_m);
+    const std::string grid_label = frame.grid ? "grid " + LengthLabel(major) : std::string();
+    const TextExtent te = m.text.Measure(label, font_hud, true);
+    const TextExtent tg = m.text.Measure(grid_label, font_small, false);
+    const double x0 = margin, y1 = H - margin;
+    const double pw = std::max(len_px, te.width) + std::max(tg.width + 3 * pad, 0.0) + 2 * pad;
+    const double ph = 2 * pad + te.ascent + 12 * s;
+    const auto rr = Batch::RoundedRect(x0, y1 - ph, x0 + pw, y1, 7 * s);
+    b.FillPolygon(rr, kPanel);
+    b.Stroke(rr, 1.0 * s, {kPanelBorder}, true);
+    const double bx = x0 + pad, by = y1 - pad - 4 * s;
+    b.Rect(bx, by - 2.5 * s, bx + len_px, by + 2.5 * s, kInk);
+    b.Rect(bx, by - 8 * s, bx + 2 * s, by + 2.5 * s, kInk);
+    b.Rect(bx + len_px - 2 * s, by - 8 * s, bx + len_px, by + 2.5 * s, kInk);
+    text(label, {bx + 0.5 * (len_px - te.width), by - 11 * s}, font_hud, true, kInk);
+    if (!grid_label.empty()) text(grid_label, {bx + std::max(len_px, te.width) + 2 * pad, by + 1 * s}, font_small, false, kMuted);
+  }
+
+  // GL: into the multisampled FBO (static layer included in the batch), or: the cached background
+  // blitted into the OSMesa framebuffer, then the batch with anti-aliased edges.
+  auto setup = [&](GLuint target) {
+    glBindFramebuffer(GL_FRAMEBUFFER, target);
+    glViewport(0, 0, W, H);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glOrtho(0.0, W, H, 0.0, -1.0, 1.0);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_COLOR_ARRAY);
+  };
+  if (cached) {
+    if (rebuild_static) {  // the static layer, once: drawn, then kept as pixels
+      setup(0);
+      glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
+      glClear(GL_COLOR_BUFFER_BIT);
+      sb.Draw();
+      glFinish();
+      m.bg_pixels = m.buffer;
+      m.bg_valid = true;
+      m.bg_camera = frame.camera;
+      m.bg_grid = frame.grid;
+      m.bg_paths = frame.paths;
+    }
+    // The moving parts over transparent black; with these blend factors the result is premultiplied
+    // colour and coverage, composited over the static layer on the CPU below.
+    setup(0);
+    glClearColor(0.0F, 0.0F, 0.0F, 0.0F);
+    glClear(GL_COLOR_BUFFER_BIT);
+    b.Draw();
+  } else {
+    setup(m.fbo);
+    glEnable(GL_MULTISAMPLE);
+    glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
+    glClear(GL_COLOR_BUFFER_BIT);
+    b.Draw();
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  glDisableClientState(GL_COLOR_ARRAY);
+  glDisableClientState(GL_VERTEX_ARRAY);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glFinish();
+  const GLenum err = glGetError();
+  if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + std::to_string(err) + " while drawing a frame");
+
+  if (cached) {  // out = layer + background * (1 - layer alpha)
+    m.image.rgba.resize(m.buffer.size());
+    const std::uint8_t* fg = m.buffer.data();
+    const std::uint8_t* bg = m.bg_pixels.data();
+    std::uint8_t* out = m.image.rgba.data();
+    for (std::size_t i = 0, n = m.buffer.size(); i < n; i += 4) {
+      const unsigned a = fg[i + 3];
+      if (a == 0) {
+        std::memcpy(out + i, bg + i, 4);
+      } else if (a == 255) {
+        std::memcpy(out + i, fg + i, 4);
+      } else {
+        const unsigned inv = 255 - a;
+        for (int c = 0; c < 3; ++c) {
+          const unsigned v = fg[i + c] + (bg[i + c] * inv + 127) / 255;
+          out[i + c] = static_cast<std::uint8_t>(v > 255 ? 255 : v);
+        }
+        out[i + 3] = 255;
+      }
+    }
+  } else {
+    m.image.rgba.assign(m.buffer.begin(), m.buffer.end());
+  }
+  for (const TextItem& t : m.texts) m.text.Draw(m.image, t.text, t.pos.x, t.pos.y, t.px, t.bold, t.color);
+  for (std::size_t i = 3; i < m.image.rgba.size(); i += 4) m.image.rgba[i] = 255;
+  return m.image;
+}
+
+}  // namespace formsim::render

@@ -1,0 +1,356 @@
+#include "formsim/render/run_data.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <charconv>
+#include <cstdio>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string_view>
+
+#include "formsim/core/diagnostics.hpp"
+
+namespace formsim::render {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+[[noreturn]] void Fail(const std::string& file, int line, const std::string& msg) {
+  throw InputError(SourceLocation{file, line, 0, {}}, msg);
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, 0, "cannot read file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+json ParseJson(const std::string& text, const std::string& file) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    Fail(file, 0, std::string("invalid JSON: ") + e.what());
+  }
+}
+
+// Reads `key` of `j` as T, with the file and key path in the error.
+template <typename T>
+T Get(const json& j, const char* key, const std::string& file, const std::string& where) {
+  if (!j.is_object() || !j.contains(key))
+    throw InputError(SourceLocation{file, 0, 0, where + key}, std::string("missing key '") + key + "'");
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception& e) {
+    throw InputError(SourceLocation{file, 0, 0, where + key}, std::string("wrong type: ") + e.what());
+  }
+}
+
+template <typename T>
+T GetOr(const json& j, const char* key, T fallback, const std::string& file, const std::string& where) {
+  if (!j.is_object() || !j.contains(key) || j.at(key).is_null()) return fallback;
+  return Get<T>(j, key, file, where);
+}
+
+void CheckVersion(const json& j, const std::string& file) {
+  const int v = Get<int>(j, "format_version", file, "");
+  if (v != kRunFormatVersion)
+    Fail(file, 0, "format_version " + std::to_string(v) + " is not supported (this formsim reads version " +
+                      std::to_string(kRunFormatVersion) + ")");
+}
+
+// A CSV table: header names → column index, rows as string_views into `text`.
+struct Csv {
+  std::string file;
+  std::string text;
+  std::map<std::string, int, std::less<>> columns;
+  std::vector<std::vector<std::string_view>> rows;
+  std::vector<int> lines;  // 1-based line number of each row
+
+  int Column(std::string_view name, bool required) const {
+    auto it = columns.find(name);
+    if (it == columns.end()) {
+      if (required) Fail(file, 1, "missing column '" + std::string(name) + "'");
+      return -1;
+    }
+    return it->second;
+  }
+};
+
+void SplitInto(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    if (comma == std::string_view::npos) {
+      out.push_back(line.substr(start));
+      return;
+    }
+    out.push_back(line.substr(start, comma - start));
+    start = comma + 1;
+  }
+}
+
+Csv ReadCsv(const std::string& path) {
+  Csv csv;
+  csv.file = path;
+  csv.text = ReadText(path);
+  std::string_view all(csv.text);
+  std::size_t pos = 0;
+  int line_no = 0;
+  std::vector<std::string_view> cells;
+  while (pos < all.size()) {
+    std::size_t end = all.find('\n', pos);
+    if (end == std::string_view::npos) end = all.size();
+    std::string_view line = all.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) continue;
+    SplitInto(line, cells);
+    if (csv.columns.empty()) {
+      for (std::size_t i = 0; i < cells.size(); ++i) csv.columns.emplace(std::string(cells[i]), static_cast<int>(i));
+      continue;
+    }
+    if (cells.size() != csv.columns.size())
+      Fail(path, line_no, "expected " + std::to_string(csv.columns.size()) + " cells, found " +
+                              std::to_string(cells.size()));
+    csv.rows.push_back(cells);
+    csv.lines.push_back(line_no);
+  }
+  if (csv.columns.empty()) Fail(path, 1, "empty file (no header row)");
+  return csv;
+}
+
+double Number(const Csv& csv, std::size_t row, int col, bool required) {
+  if (col < 0) return kNotAvailable;
+  const std::string_view cell = csv.rows[row][static_cast<std::size_t>(col)];
+  if (cell.empty()) {
+    if (required) Fail(csv.file, csv.lines[row], "empty cell in required column " + std::to_string(col + 1));
+    return kNotAvailable;
+  }
+  double v = 0.0;
+  const auto [p, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+  if (ec != std::errc() || p != cell.data() + cell.size())
+    Fail(csv.file, csv.lines[row], "not a number: '" + std::string(cell) + "'");
+  return v;
+}
+
+std::int64_t Integer(const Csv& csv, std::size_t row, int col) {
+  const std::string_view cell = csv.rows[row][static_cast<std::size_t>(col)];
+  std::int64_t v = 0;
+  const auto [p, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+  if (ec != std::errc() || p != cell.data() + cell.size())
+    Fail(csv.file, csv.lines[row], "not an integer: '" + std::string(cell) + "'");
+  return v;
+}
+
+// The finished file, or the `.partial` one of an interrupted run (with a warning); "" when neither.
+std::string FindData(const std::string& dir, const std::string& name) {
+  const fs::path p = fs::path(dir) / name;
+  if (fs::exists(p)) return p.string();
+  const fs::path partial = fs::path(dir) / (name + ".partial");
+  if (fs::exists(partial)) {
+    spdlog::warn("{}: reading the incomplete '{}' (the run did not finish)", dir, partial.string());
+    return partial.string();
+  }
+  return {};
+}
+
+// "r1", "r2", ... (snprintf: GCC 12 warns falsely about "r" + std::to_string).
+std::string DefaultName(std::size_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "r%zu", k + 1);
+  return buf;
+}
+
+}  // namespace
+
+Scene ParseScene(const std::string& text, const std::string& file) {
+  const json j = ParseJson(text, file);
+  CheckVersion(j, file);
+  Scene scene;
+  const json robots = j.contains("robots") ? j.at("robots") : json::array();
+  for (std::size_t k = 0; k < robots.size(); ++k) {
+    const json& r = robots[k];
+    const std::string where = "robots[" + std::to_string(k) + "].";
+    SceneRobot robot;
+    robot.id = Get<int>(r, "id", file, where);
+    if (robot.id != static_cast<int>(k))
+      throw InputError(SourceLocation{file, 0, 0, where + "id"}, "robot ids must be 0, 1, 2, ... in order");
+    robot.name = GetOr<std::string>(r, "name", DefaultName(k), file, where);
+    robot.color = GetOr<std::array<double, 3>>(r, "color", robot.color, file, where);
+    const json visuals = r.contains("visuals") ? r.at("visuals") : json::array();
+    for (std::size_t v = 0; v < visuals.size(); ++v) {
+      const json& vj = visuals[v];
+      const std::string vw = where + "visuals[" + std::to_string(v) + "].";
+      SceneVisual vis;
+      vis.role = GetOr<std::string>(vj, "role", "other", file, vw);
+      const auto type = Get<std::string>(vj, "type", file, vw);
+      vis.pose = GetOr<std::array<double, 6>>(vj, "pose", vis.pose, file, vw);
+      if (type == "box") {
+        vis.type = SceneVisual::Type::kBox;
+        vis.size = Get<std::array<double, 3>>(vj, "size", file, vw);
+      } else if (type == "cylinder") {
+        vis.type = SceneVisual::Type::kCylinder;
+        vis.radius = Get<double>(vj, "radius", file, vw);
+        vis.length = Get<double>(vj, "length", file, vw);
+      } else if (type == "sphere") {
+        vis.type = SceneVisual::Type::kSphere;
+        vis.radius = Get<double>(vj, "radius", file, vw);
+      } else if (type == "polygon") {
+        vis.type = SceneVisual::Type::kPolygon;
+        vis.points = Get<std::vector<std::array<double, 2>>>(vj, "points", file, vw);
+        vis.z_min = GetOr<double>(vj, "z_min", 0.0, file, vw);
+        vis.z_max = GetOr<double>(vj, "z_max", 0.0, file, vw);
+        if (vis.points.size() < 3)
+          throw InputError(SourceLocation{file, 0, 0, vw + "points"}, "a polygon needs at least 3 points");
+      } else {
+        throw InputError(SourceLocation{file, 0, 0, vw + "type"},
+                         "unknown visual type '" + type + "' (expected box, cylinder, sphere or polygon)");
+      }
+      robot.visuals.push_back(std::move(vis));
+    }
+    scene.robots.push_back(std::move(robot));
+  }
+  const int n = static_cast<int>(scene.robots.size());
+  if (j.contains("paths")) {
+    for (std::size_t k = 0; k < j.at("paths").size(); ++k) {
+      const json& p = j.at("paths")[k];
+      const std::string where = "paths[" + std::to_string(k) + "].";
+      const auto type = Get<std::string>(p, "type", file, where);
+      if (type != "circle") {
+        spdlog::warn("{}: {}type '{}' is not drawn (only circles are)", file, where, type);
+        continue;
+      }
+      ScenePath path;
+      path.robot = GetOr<int>(p, "robot", -1, file, where);
+      path.center = Get<std::array<double, 2>>(p, "center", file, where);
+      path.radius = Get<double>(p, "radius", file, where);
+      scene.paths.push_back(path);
+    }
+  }
+  if (j.contains("edges")) {
+    for (std::size_t k = 0; k < j.at("edges").size(); ++k) {
+      const json& e = j.at("edges")[k];
+      const std::string where = "edges[" + std::to_string(k) + "].";
+      SceneEdge edge{Get<int>(e, "i", file, where), Get<int>(e, "j", file, where),
+                     GetOr<double>(e, "desired_m", 0.0, file, where)};
+      if (edge.i < 0 || edge.i >= n || edge.j < 0 || edge.j >= n)
+        throw InputError(SourceLocation{file, 0, 0, where + "i"}, "edge names a robot that does not exist");
+      scene.edges.push_back(edge);
+    }
+  }
+  if (j.contains("bounds")) {
+    scene.bounds_min = Get<std::array<double, 2>>(j.at("bounds"), "min", file, "bounds.");
+    scene.bounds_max = Get<std::array<double, 2>>(j.at("bounds"), "max", file, "bounds.");
+  }
+  return scene;
+}
+
+RunInfo ReadRunInfo(const std::string& dir) {
+  if (!fs::is_directory(dir)) Fail(dir, 0, "no such run directory");
+  const std::string run_json = (fs::path(dir) / "run.json").string();
+  if (!fs::exists(run_json)) Fail(run_json, 0, "missing: not a formsim run directory");
+  const json rj = ParseJson(ReadText(run_json), run_json);
+  CheckVersion(rj, run_json);
+  RunInfo info;
+  info.format_version = kRunFormatVersion;
+  info.status = GetOr<std::string>(rj, "status", "complete", run_json, "");
+  info.dt_s = GetOr<double>(rj, "dt_s", 0.0, run_json, "");
+  info.world_file = GetOr<std::string>(rj, "world_file", "", run_json, "");
+  if (info.status != "complete") spdlog::warn("{}: the run's status is '{}'", run_json, info.status);
+  return info;
+}
+
+RunData LoadRunDirectory(const std::string& dir) {
+  RunData run;
+  run.dir = dir;
+  run.info = ReadRunInfo(dir);
+
+  const std::string scene_json = FindData(dir, "scene.json");
+  if (scene_json.empty()) Fail((fs::path(dir) / "scene.json").string(), 0, "missing");
+  run.scene = ParseScene(ReadText(scene_json), scene_json);
+  const std::size_t n_robots = run.scene.robots.size();
+  const std::size_t n_edges = run.scene.edges.size();
+
+  const std::string trace_csv = FindData(dir, "trace.csv");
+  if (trace_csv.empty()) Fail((fs::path(dir) / "trace.csv").string(), 0, "missing");
+  const Csv trace = ReadCsv(trace_csv);
+  const int c_tick = trace.Column("tick", true), c_t = trace.Column("t", true), c_robot = trace.Column("robot", true);
+  const int c_x = trace.Column("x", true), c_y = trace.Column("y", true), c_yaw = trace.Column("yaw", true);
+  const int c_ex = trace.Column("est_x", false), c_ey = trace.Column("est_y", false),
+            c_eyaw = trace.Column("est_yaw", false);
+  const int c_xe = trace.Column("x_e", false), c_ye = trace.Column("y_e", false),
+            c_ae = trace.Column("alpha_e", false), c_nash = trace.Column("nash_iter", false);
+
+  std::map<std::int64_t, std::size_t> index_of_tick;
+  for (std::size_t r = 0; r < trace.rows.size(); ++r) {
+    const std::int64_t tick = Integer(trace, r, c_tick);
+    const std::int64_t robot = Integer(trace, r, c_robot);
+    if (robot < 0 || static_cast<std::size_t>(robot) >= n_robots)
+      Fail(trace_csv, trace.lines[r], "robot " + std::to_string(robot) + " is not in scene.json (" +
+                                          std::to_string(n_robots) + " robots)");
+    if (run.samples.empty() || run.samples.back().tick != tick) {
+      if (!run.samples.empty() && tick < run.samples.back().tick)
+        Fail(trace_csv, trace.lines[r], "rows are not sorted by tick");
+      TickSample s;
+      s.tick = tick;
+      s.t = Number(trace, r, c_t, true);
+      s.robots.assign(n_robots, RobotSample{kNotAvailable, kNotAvailable, kNotAvailable});
+      s.edges.assign(n_edges, EdgeSample{});
+      index_of_tick.emplace(tick, run.samples.size());
+      run.samples.push_back(std::move(s));
+    }
+    RobotSample& rs = run.samples.back().robots[static_cast<std::size_t>(robot)];
+    rs.x = Number(trace, r, c_x, true);
+    rs.y = Number(trace, r, c_y, true);
+    rs.yaw = Number(trace, r, c_yaw, true);
+    rs.est_x = Number(trace, r, c_ex, false);
+    rs.est_y = Number(trace, r, c_ey, false);
+    rs.est_yaw = Number(trace, r, c_eyaw, false);
+    rs.x_e = Number(trace, r, c_xe, false);
+    rs.y_e = Number(trace, r, c_ye, false);
+    rs.alpha_e = Number(trace, r, c_ae, false);
+    const double nash = Number(trace, r, c_nash, false);
+    rs.nash_iter = std::isnan(nash) ? -1 : static_cast<int>(nash);
+  }
+  if (run.samples.empty()) Fail(trace_csv, 0, "no rows");
+  for (const TickSample& s : run.samples)
+    for (std::size_t k = 0; k < n_robots; ++k)
+      if (std::isnan(s.robots[k].x))
+        Fail(trace_csv, 0, "tick " + std::to_string(s.tick) + " has no row for robot " + std::to_string(k));
+
+  if (n_edges > 0) {
+    const std::string formation_csv = FindData(dir, "formation.csv");
+    if (formation_csv.empty()) {
+      spdlog::warn("{}: scene.json lists {} edges but there is no formation.csv", dir, n_edges);
+    } else {
+      const Csv f = ReadCsv(formation_csv);
+      const int c_ftick = f.Column("tick", true), c_edge = f.Column("edge", true);
+      const int c_s = f.Column("s_ij", true), c_des = f.Column("desired", false), c_err = f.Column("error", true);
+      for (std::size_t r = 0; r < f.rows.size(); ++r) {
+        const std::int64_t tick = Integer(f, r, c_ftick);
+        const std::int64_t edge = Integer(f, r, c_edge);
+        if (edge < 0 || static_cast<std::size_t>(edge) >= n_edges)
+          Fail(formation_csv, f.lines[r], "edge " + std::to_string(edge) + " is not in scene.json");
+        auto it = index_of_tick.find(tick);
+        if (it == index_of_tick.end())
+          Fail(formation_csv, f.lines[r], "tick " + std::to_string(tick) + " is not in trace.csv");
+        EdgeSample& es = run.samples[it->second].edges[static_cast<std::size_t>(edge)];
+        es.s_ij = Number(f, r, c_s, false);
+        es.desired = Number(f, r, c_des, false);
+        es.error = Number(f, r, c_err, false);
+      }
+    }
+  }
+  return run;
+}
+
+}  // namespace formsim::render

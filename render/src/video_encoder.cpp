@@ -1,0 +1,181 @@
+#include "formsim/render/video_encoder.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "formsim/core/diagnostics.hpp"
+
+extern char** environ;
+
+namespace formsim::render {
+namespace {
+constexpr int kPipeBytes = 1 << 20;  // a bigger pipe lets drawing and encoding overlap
+constexpr std::size_t kMaxStderrBytes = 16 * 1024;
+}  // namespace
+
+struct VideoEncoder::Impl {
+  pid_t pid = -1;
+  int in_fd = -1;   // our end of ffmpeg's stdin
+  int err_fd = -1;  // our end of ffmpeg's stderr
+  std::thread err_reader;
+  std::mutex err_mutex;
+  std::string err_text;
+  struct sigaction old_pipe {};
+  bool finished = false;
+
+  std::string Stderr() {
+    std::lock_guard<std::mutex> lock(err_mutex);
+    std::string s = err_text;
+    while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+    return s;
+  }
+  // Closes the pipe, waits for ffmpeg; returns its exit status (or -1 when killed by a signal).
+  int Wait() {
+    if (in_fd >= 0) close(in_fd), in_fd = -1;
+    int status = 0;
+    if (pid > 0) {
+      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      pid = -1;
+    }
+    if (err_reader.joinable()) err_reader.join();
+    if (err_fd >= 0) close(err_fd), err_fd = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+};
+
+VideoEncoder::VideoEncoder(VideoOptions options) : options_(std::move(options)), impl_(std::make_unique<Impl>()) {
+  namespace fs = std::filesystem;
+  const std::string partial = partial_path();
+  if (options_.width % 2 != 0 || options_.height % 2 != 0 || options_.width <= 0 || options_.height <= 0)
+    throw InputError(SourceLocation{options_.path, 0, 0, {}}, "H.264 yuv420p needs an even, positive image size");
+  if (!(options_.fps > 0.0)) throw InputError(SourceLocation{options_.path, 0, 0, {}}, "frame rate must be positive");
+  if (fs::is_directory(options_.path))
+    throw InputError(SourceLocation{options_.path, 0, 0, {}}, "cannot write the video: this is a directory");
+  {
+    const int fd = open(partial.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0)
+      throw InputError(SourceLocation{options_.path, 0, 0, {}},
+                       "cannot write the video ('" + partial + "': " + std::strerror(errno) + ")");
+    close(fd);
+  }
+
+  int in_pipe[2], err_pipe[2];
+  if (pipe2(in_pipe, O_CLOEXEC) != 0 || pipe2(err_pipe, O_CLOEXEC) != 0)
+    throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  fcntl(in_pipe[1], F_SETPIPE_SZ, kPipeBytes);
+
+  char size[32], fps[32], crf[16];
+  std::snprintf(size, sizeof size, "%dx%d", options_.width, options_.height);
+  std::snprintf(fps, sizeof fps, "%.10g", options_.fps);
+  std::snprintf(crf, sizeof crf, "%d", options_.crf);
+  std::vector<std::string> args = {options_.ffmpeg, "-hide_banner", "-loglevel", "error", "-y",
+                                   "-f", "rawvideo", "-pix_fmt", "rgba", "-video_size", size,
+                                   "-framerate", fps, "-i", "pipe:0", "-an",
+                                   "-c:v", "libx264", "-preset", options_.preset, "-crf", crf,
+                                   "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", partial};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, in_pipe[0], 0);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&fa, err_pipe[1], 2);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, options_.ffmpeg.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  close(in_pipe[0]);
+  close(err_pipe[1]);
+  if (rc != 0) {
+    close(in_pipe[1]);
+    close(err_pipe[0]);
+    std::remove(partial.c_str());
+    throw InputError(SourceLocation{options_.ffmpeg, 0, 0, {}},
+                     std::string("cannot start ffmpeg (") + std::strerror(rc) +
+                         "): install the Debian package ffmpeg, or name the program with --ffmpeg");
+  }
+  Impl& m = *impl_;
+  m.pid = pid;
+  m.in_fd = in_pipe[1];
+  m.err_fd = err_pipe[0];
+  // Writing to a pipe whose reader died must give EPIPE (reported with ffmpeg's message), not kill us.
+  struct sigaction ign {};
+  ign.sa_handler = SIG_IGN;
+  sigaction(SIGPIPE, &ign, &m.old_pipe);
+  m.err_reader = std::thread([&m] {
+    char buf[4096];
+    while (true) {
+      const ssize_t n = read(m.err_fd, buf, sizeof buf);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      std::lock_guard<std::mutex> lock(m.err_mutex);
+      if (m.err_text.size() < kMaxStderrBytes) m.err_text.append(buf, static_cast<std::size_t>(n));
+    }
+  });
+}
+
+VideoEncoder::~VideoEncoder() {
+  Impl& m = *impl_;
+  if (!m.finished) {
+    if (m.pid > 0) kill(m.pid, SIGTERM);
+    m.Wait();
+    std::remove(partial_path().c_str());
+  }
+  sigaction(SIGPIPE, &m.old_pipe, nullptr);
+}
+
+void VideoEncoder::AddFrame(const Image& image) {
+  Impl& m = *impl_;
+  if (m.in_fd < 0) throw std::runtime_error("video encoder already finished");
+  if (image.width != options_.width || image.height != options_.height)
+    throw std::runtime_error("video frame has the wrong size");
+  const std::uint8_t* p = image.rgba.data();
+  std::size_t left = image.rgba.size();
+  while (left > 0) {
+    const ssize_t n = write(m.in_fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int status = m.Wait();
+      std::remove(partial_path().c_str());
+      m.finished = true;
+      throw std::runtime_error("ffmpeg stopped while encoding '" + options_.path + "' (exit status " +
+                               std::to_string(status) + "): " + m.Stderr());
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  ++frames_;
+}
+
+void VideoEncoder::Finish() {
+  Impl& m = *impl_;
+  if (m.finished) return;
+  const int status = m.Wait();
+  m.finished = true;
+  if (status != 0) {
+    std::remove(partial_path().c_str());
+    throw std::runtime_error("ffmpeg failed on '" + options_.path + "' (exit status " + std::to_string(status) +
+                             "): " + m.Stderr());
+  }
+  if (std::rename(partial_path().c_str(), options_.path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(partial_path().c_str());
+    throw std::runtime_error("cannot finish '" + options_.path + "': " + why);
+  }
+}
+
+}  // namespace formsim::render
