@@ -541,6 +541,7 @@ const Image& Renderer::Draw(const Frame& frame) {
       b.Line(place(r.ghost, {0, 0}), place(r.ghost, {1.15 * fwd, 0}), 1.6 * s, Darker(r.color, 0.45F));
     }
     // Label to the upper right of the robot.
+    if (r.label.empty()) continue;
     const Vec2 c = view.ToPixel({r.pose.x, r.pose.y});
     const double off = extent * ppm + 4.0 * s;
     const TextExtent te = m.text.Measure(r.label, font_small, true);
