@@ -17,6 +17,7 @@ constexpr double kTimeEpsS = 1e-9;
 constexpr double kVerticalAxisTol = 1e-6;
 constexpr int kCylinderSegments = 32;
 constexpr std::size_t kMaxLabelledEdges = 12;
+constexpr std::size_t kMaxLabelledRobots = 24;  // beyond this, names would hide the robots
 
 using Mat3 = std::array<std::array<double, 3>, 3>;
 struct Vec3 {
@@ -270,7 +271,7 @@ Frame FrameBuilder::Build() const {
     const RobotSample& rs = s.robots[k];
     RobotView rv;
     rv.id = sr.id;
-    rv.label = sr.name;
+    rv.label = scene_.robots.size() <= kMaxLabelledRobots ? sr.name : std::string();
     rv.color = {static_cast<float>(sr.color[0]), static_cast<float>(sr.color[1]), static_cast<float>(sr.color[2]), 1.0F};
     rv.shapes = footprints_[k];
     rv.pose = {rs.x, rs.y, rs.yaw};
@@ -359,7 +360,7 @@ Frame FrameBuilder::Build() const {
   const int shown_robots = std::min<int>(static_cast<int>(f.robots.size()), options_.max_legend_robots);
   for (int k = 0; k < shown_robots; ++k)
     f.legend.push_back({LegendSymbol::kRobot, f.robots[static_cast<std::size_t>(k)].color,
-                        f.robots[static_cast<std::size_t>(k)].label});
+                        scene_.robots[static_cast<std::size_t>(k)].name});
   if (static_cast<int>(f.robots.size()) > shown_robots)
     f.legend.push_back({LegendSymbol::kRobot, Rgba{0.6F, 0.6F, 0.6F, 1.0F},
                         "… " + std::to_string(f.robots.size() - static_cast<std::size_t>(shown_robots)) + " more"});

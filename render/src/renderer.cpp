@@ -5,6 +5,7 @@
 #include "formsim/render/renderer.hpp"
 
 #include <GL/osmesa.h>
+#include <malloc.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
 
@@ -25,6 +26,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 // Miter joins longer than this many half-widths are clipped (sharp trail corners).
 constexpr double kMiterLimit = 3.0;
+// Trail points closer than this to the simplified trail are dropped [px].
+constexpr double kTrailSimplifyPx = 0.25;
 // Largest distance between a circle and the polygon drawn for it [px].
 constexpr double kCircleSagittaPx = 0.05;
 
@@ -80,21 +83,23 @@ class Batch {
   void Clear() {
     xy_.clear();
     rgba_.clear();
+    idx_.clear();
   }
-  void Vertex(Vec2 p, Rgba c) {
+  // Adds a vertex; returns its index.
+  std::uint32_t V(Vec2 p, Rgba c) {
     xy_.push_back(static_cast<float>(p.x));
     xy_.push_back(static_cast<float>(p.y));
-    rgba_.insert(rgba_.end(), {c.r, c.g, c.b, c.a});
+    auto byte = [](float v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0F, 1.0F) * 255.0F)); };
+    rgba_.insert(rgba_.end(), {byte(c.r), byte(c.g), byte(c.b), byte(c.a)});
+    return static_cast<std::uint32_t>(xy_.size() / 2 - 1);
   }
+  void Tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) { idx_.insert(idx_.end(), {a, b, c}); }
   void Triangle(Vec2 a, Vec2 b, Vec2 c, Rgba col) { Triangle(a, b, c, col, col, col); }
-  void Triangle(Vec2 a, Vec2 b, Vec2 c, Rgba ca, Rgba cb, Rgba cc) {
-    Vertex(a, ca);
-    Vertex(b, cb);
-    Vertex(c, cc);
-  }
+  void Triangle(Vec2 a, Vec2 b, Vec2 c, Rgba ca, Rgba cb, Rgba cc) { Tri(V(a, ca), V(b, cb), V(c, cc)); }
   void Quad(Vec2 a, Vec2 b, Vec2 c, Vec2 d, Rgba ca, Rgba cb, Rgba cc, Rgba cd) {  // a b c d around
-    Triangle(a, b, c, ca, cb, cc);
-    Triangle(a, c, d, ca, cc, cd);
+    const std::uint32_t ia = V(a, ca), ib = V(b, cb), ic = V(c, cc), id = V(d, cd);
+    Tri(ia, ib, ic);
+    Tri(ia, ic, id);
   }
   void Rect(double x0, double y0, double x1, double y1, Rgba col) {
     FillPolygon({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, col);
@@ -103,25 +108,29 @@ class Batch {
   // Fills a simple polygon (any orientation; concave allowed: ear clipping). With anti-aliasing the
   // fill is inset by half a pixel and a fringe fades from the inset to half a pixel outside.
   void FillPolygon(const std::vector<Vec2>& poly, Rgba col) {
-    if (poly.size() < 3) return;
+    const std::size_t n = poly.size();
+    if (n < 3) return;
     if (!aa_) {
-      Triangulate(poly, col);
+      const std::uint32_t base = static_cast<std::uint32_t>(xy_.size() / 2);
+      for (const Vec2& p : poly) V(p, col);
+      Triangulate(poly, base);
       return;
     }
     const double sgn = SignedArea(poly) >= 0 ? 1.0 : -1.0;
     const std::vector<Vec2> m = Miters(poly, true);  // offsets along the left normal
-    const std::size_t n = poly.size();
-    std::vector<Vec2> inner(n), outer(n);
+    std::vector<Vec2> inner(n);
     // For a positive-area polygon the left normal points inward.
-    for (std::size_t i = 0; i < n; ++i) {
-      inner[i] = Add(poly[i], Scale(m[i], 0.5 * sgn));
-      outer[i] = Sub(poly[i], Scale(m[i], 0.5 * sgn));
-    }
-    Triangulate(inner, col);
+    for (std::size_t i = 0; i < n; ++i) inner[i] = Add(poly[i], Scale(m[i], 0.5 * sgn));
+    const std::uint32_t base = static_cast<std::uint32_t>(xy_.size() / 2);
+    for (const Vec2& p : inner) V(p, col);
     const Rgba clear = WithAlpha(col, 0.0F);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t j = (i + 1) % n;
-      Quad(inner[i], inner[j], outer[j], outer[i], col, col, clear, clear);
+    for (std::size_t i = 0; i < n; ++i) V(Sub(poly[i], Scale(m[i], 0.5 * sgn)), clear);
+    Triangulate(inner, base);
+    const auto N = static_cast<std::uint32_t>(n);
+    for (std::uint32_t i = 0; i < N; ++i) {
+      const std::uint32_t j = (i + 1) % N;
+      Tri(base + i, base + j, base + N + j);
+      Tri(base + i, base + N + j, base + N + i);
     }
   }
 
@@ -137,21 +146,26 @@ class Batch {
       width = 1.0;
     }
     const std::vector<Vec2> m = Miters(pts, closed);
-    const double core = aa_ ? 0.5 * width - 0.5 : 0.5 * width, outer = aa_ ? 0.5 * width + 0.5 : core;
-    const std::size_t segs = closed ? n : n - 1;
+    const double core = aa_ ? 0.5 * width - 0.5 : 0.5 * width, outer = 0.5 * width + 0.5;
     auto col = [&](std::size_t i) { return cols.size() == 1 ? cols[0] : cols[i]; };
+    // Per point: [outer left,] core left, core right[, outer right].
+    const std::uint32_t per = aa_ ? 4 : 2;
+    const std::uint32_t base = static_cast<std::uint32_t>(xy_.size() / 2);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Rgba c = col(i), c0 = WithAlpha(c, 0.0F);
+      if (aa_) V(Add(pts[i], Scale(m[i], outer)), c0);
+      V(Add(pts[i], Scale(m[i], core)), c);
+      V(Sub(pts[i], Scale(m[i], core)), c);
+      if (aa_) V(Sub(pts[i], Scale(m[i], outer)), c0);
+    }
+    const std::size_t segs = closed ? n : n - 1;
     for (std::size_t i = 0; i < segs; ++i) {
-      const std::size_t j = (i + 1) % n;
-      const Rgba ci = col(i), cj = col(j);
-      const Vec2 li = Add(pts[i], Scale(m[i], core)), ri = Sub(pts[i], Scale(m[i], core));
-      const Vec2 lj = Add(pts[j], Scale(m[j], core)), rj = Sub(pts[j], Scale(m[j], core));
-      if (core > 0.0) Quad(li, ri, rj, lj, ci, ci, cj, cj);
-      if (aa_) {
-        const Rgba ci0 = WithAlpha(ci, 0.0F), cj0 = WithAlpha(cj, 0.0F);
-        const Vec2 loi = Add(pts[i], Scale(m[i], outer)), roi = Sub(pts[i], Scale(m[i], outer));
-        const Vec2 loj = Add(pts[j], Scale(m[j], outer)), roj = Sub(pts[j], Scale(m[j], outer));
-        Quad(loi, li, lj, loj, ci0, ci, cj, cj0);
-        Quad(ri, roi, roj, rj, ci, ci0, cj0, cj);
+      const std::uint32_t a = base + per * static_cast<std::uint32_t>(i);
+      const std::uint32_t b = base + per * static_cast<std::uint32_t>((i + 1) % n);
+      for (std::uint32_t k = 0; k + 1 < per; ++k) {
+        if (aa_ && k == 1 && core <= 0.0) continue;  // no core for a 1-px line
+        Tri(a + k, a + k + 1, b + k + 1);
+        Tri(a + k, b + k + 1, b + k);
       }
     }
   }
@@ -220,10 +234,10 @@ class Batch {
   }
 
   void Draw() const {
-    if (xy_.empty()) return;
+    if (idx_.empty()) return;
     glVertexPointer(2, GL_FLOAT, 0, xy_.data());
-    glColorPointer(4, GL_FLOAT, 0, rgba_.data());
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(xy_.size() / 2));
+    glColorPointer(4, GL_UNSIGNED_BYTE, 0, rgba_.data());
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(idx_.size()), GL_UNSIGNED_INT, idx_.data());
   }
 
  private:
@@ -256,47 +270,75 @@ class Batch {
     }
     return out;
   }
-  void Triangulate(const std::vector<Vec2>& p, Rgba col) {
+  // Triangles over `p`, whose vertices are already stored from index `base` on.
+  void Triangulate(const std::vector<Vec2>& p, std::uint32_t base) {
     const double sgn = SignedArea(p) >= 0 ? 1.0 : -1.0;
     auto cross = [&](Vec2 a, Vec2 b, Vec2 c) { return sgn * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)); };
+    const std::size_t n = p.size();
     bool convex = true;
-    for (std::size_t i = 0; i < p.size() && convex; ++i)
-      convex = cross(p[i], p[(i + 1) % p.size()], p[(i + 2) % p.size()]) >= 0;
+    for (std::size_t i = 0; i < n && convex; ++i) convex = cross(p[i], p[(i + 1) % n], p[(i + 2) % n]) >= 0;
     if (convex) {
-      for (std::size_t i = 1; i + 1 < p.size(); ++i) Triangle(p[0], p[i], p[i + 1], col);
+      for (std::uint32_t i = 1; i + 1 < n; ++i) Tri(base, base + i, base + i + 1);
       return;
     }
-    std::vector<std::size_t> idx(p.size());
-    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    std::vector<std::uint32_t> idx(n);
+    for (std::uint32_t i = 0; i < n; ++i) idx[i] = i;
     while (idx.size() > 3) {
       bool clipped = false;
       for (std::size_t k = 0; k < idx.size(); ++k) {
-        const Vec2 a = p[idx[(k + idx.size() - 1) % idx.size()]], b = p[idx[k]], c = p[idx[(k + 1) % idx.size()]];
+        const std::uint32_t ia = idx[(k + idx.size() - 1) % idx.size()], ib = idx[k], ic = idx[(k + 1) % idx.size()];
+        const Vec2 a = p[ia], b = p[ib], c = p[ic];
         if (cross(a, b, c) <= 0) continue;
         bool inside = false;
-        for (std::size_t q_i : idx) {
+        for (std::uint32_t q_i : idx) {
+          if (q_i == ia || q_i == ib || q_i == ic) continue;
           const Vec2 q = p[q_i];
-          if ((q.x == a.x && q.y == a.y) || (q.x == b.x && q.y == b.y) || (q.x == c.x && q.y == c.y)) continue;
           if (cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0) {
             inside = true;
             break;
           }
         }
         if (inside) continue;
-        Triangle(a, b, c, col);
+        Tri(base + ia, base + ib, base + ic);
         idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(k));
         clipped = true;
         break;
       }
       if (!clipped) break;  // degenerate polygon: leave the rest
     }
-    if (idx.size() == 3) Triangle(p[idx[0]], p[idx[1]], p[idx[2]], col);
+    if (idx.size() == 3) Tri(base + idx[0], base + idx[1], base + idx[2]);
   }
 
   bool aa_ = false;
   std::vector<float> xy_;
-  std::vector<float> rgba_;
+  std::vector<std::uint8_t> rgba_;
+  std::vector<std::uint32_t> idx_;
 };
+
+// Indices of the points of `p` to keep so that no dropped point is farther than `tol` [px] from the
+// kept polyline (greedy: extend each kept segment while every skipped point stays within tol).
+std::vector<std::size_t> SimplifyPolyline(const std::vector<Vec2>& p, double tol) {
+  std::vector<std::size_t> keep;
+  if (p.empty()) return keep;
+  keep.push_back(0);
+  std::size_t anchor = 0;
+  for (std::size_t i = 2; i < p.size(); ++i) {
+    const Vec2 d = Sub(p[i], p[anchor]);
+    const double len = Len(d);
+    bool ok = true;
+    for (std::size_t k = anchor + 1; k < i && ok; ++k) {
+      const Vec2 q = Sub(p[k], p[anchor]);
+      const double dist = len > 1e-9 ? std::abs(q.x * d.y - q.y * d.x) / len : Len(q);
+      ok = dist <= tol;
+    }
+    if (!ok) {
+      anchor = i - 1;
+      keep.push_back(anchor);
+    }
+  }
+  if (p.size() > 1) keep.push_back(p.size() - 1);
+  return keep;
+}
 
 struct TextItem {
   std::string text;
@@ -362,6 +404,12 @@ Renderer::Renderer(RendererOptions options) : options_(std::move(options)) {
                                            std::to_string(options_.height) +
                                            " is not supported (even sizes from 16 to 8192 px)");
   if (options_.ui_scale <= 0.0) options_.ui_scale = options_.height / 720.0;
+  // llvmpipe allocates and frees several MB of bins per frame. With glibc's default thresholds each
+  // frame maps and unmaps them and page faults took about 40 % of a 3-robot frame; keeping them in
+  // the heap avoids that. Process-wide, but it only changes where glibc takes memory from.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_TOP_PAD, 64 << 20);
   impl_ = std::make_unique<Impl>(options_.font_path, options_.bold_font_path);
   Impl& m = *impl_;
   const int attribs[] = {OSMESA_FORMAT,     OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
@@ -455,13 +503,17 @@ const Image& Renderer::Draw(const Frame& frame) {
     }
   }
 
-  // Trails: fading from transparent (oldest) to the robot's colour.
+  // Trails: fading from transparent (oldest) to the robot's colour; simplified in pixel space first.
   for (const RobotView& r : frame.robots) {
     if (r.trail.size() < 2) continue;
+    std::vector<Vec2> all;
+    all.reserve(r.trail.size());
+    for (const Vec2& p : r.trail) all.push_back(view.ToPixel(p));
+    const std::vector<std::size_t> keep = SimplifyPolyline(all, kTrailSimplifyPx);
     std::vector<Vec2> pts;
     std::vector<Rgba> cols;
-    for (std::size_t i = 0; i < r.trail.size(); ++i) {
-      pts.push_back(view.ToPixel(r.trail[i]));
+    for (std::size_t i : keep) {
+      pts.push_back(all[i]);
       const float w = static_cast<float>(i) / static_cast<float>(r.trail.size() - 1);
       cols.push_back(WithAlpha(Darker(r.color, 0.9F), 0.04F + 0.81F * w));
     }
