@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <condition_variable>
+#include <deque>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -23,6 +25,7 @@ namespace formsim::render {
 namespace {
 constexpr int kPipeBytes = 1 << 20;  // a bigger pipe lets drawing and encoding overlap
 constexpr std::size_t kMaxStderrBytes = 16 * 1024;
+constexpr std::size_t kQueuedFrames = 2;  // frames buffered between drawing and ffmpeg
 }  // namespace
 
 struct VideoEncoder::Impl {
@@ -35,6 +38,57 @@ struct VideoEncoder::Impl {
   struct sigaction old_pipe {};
   bool finished = false;
 
+  // A writer thread feeds the pipe, so drawing the next frame overlaps with ffmpeg reading this one.
+  std::thread writer;
+  std::mutex q_mutex;
+  std::condition_variable q_cv;
+  std::deque<std::vector<std::uint8_t>> queue;  // frames waiting for the pipe
+  std::vector<std::vector<std::uint8_t>> spare;  // recycled buffers
+  bool closing = false;
+  int write_errno = 0;  // set by the writer when the pipe broke
+
+  void WriterLoop() {
+    while (true) {
+      std::vector<std::uint8_t> frame;
+      {
+        std::unique_lock<std::mutex> lock(q_mutex);
+        q_cv.wait(lock, [&] { return !queue.empty() || closing; });
+        if (queue.empty()) return;
+        frame = std::move(queue.front());
+        queue.pop_front();
+      }
+      const std::uint8_t* p = frame.data();
+      std::size_t left = frame.size();
+      int err = 0;
+      while (left > 0) {
+        const ssize_t n = write(in_fd, p, left);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) {
+          err = errno;
+          break;
+        }
+        p += n;
+        left -= static_cast<std::size_t>(n);
+      }
+      std::lock_guard<std::mutex> lock(q_mutex);
+      spare.push_back(std::move(frame));
+      if (err != 0) {
+        write_errno = err;
+        queue.clear();
+      }
+      q_cv.notify_all();
+      if (err != 0) return;
+    }
+  }
+  void StopWriter() {
+    {
+      std::lock_guard<std::mutex> lock(q_mutex);
+      closing = true;
+    }
+    q_cv.notify_all();
+    if (writer.joinable()) writer.join();
+  }
+
   std::string Stderr() {
     std::lock_guard<std::mutex> lock(err_mutex);
     std::string s = err_text;
@@ -43,6 +97,7 @@ struct VideoEncoder::Impl {
   }
   // Closes the pipe, waits for ffmpeg; returns its exit status (or -1 when killed by a signal).
   int Wait() {
+    StopWriter();
     if (in_fd >= 0) close(in_fd), in_fd = -1;
     int status = 0;
     if (pid > 0) {
@@ -116,6 +171,7 @@ VideoEncoder::VideoEncoder(VideoOptions options) : options_(std::move(options)),
   struct sigaction ign {};
   ign.sa_handler = SIG_IGN;
   sigaction(SIGPIPE, &ign, &m.old_pipe);
+  m.writer = std::thread([&m] { m.WriterLoop(); });
   m.err_reader = std::thread([&m] {
     char buf[4096];
     while (true) {
@@ -132,6 +188,10 @@ VideoEncoder::~VideoEncoder() {
   Impl& m = *impl_;
   if (!m.finished) {
     if (m.pid > 0) kill(m.pid, SIGTERM);
+    {
+      std::lock_guard<std::mutex> lock(m.q_mutex);
+      m.queue.clear();
+    }
     m.Wait();
     std::remove(partial_path().c_str());
   }
@@ -143,21 +203,27 @@ void VideoEncoder::AddFrame(const Image& image) {
   if (m.in_fd < 0) throw std::runtime_error("video encoder already finished");
   if (image.width != options_.width || image.height != options_.height)
     throw std::runtime_error("video frame has the wrong size");
-  const std::uint8_t* p = image.rgba.data();
-  std::size_t left = image.rgba.size();
-  while (left > 0) {
-    const ssize_t n = write(m.in_fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int status = m.Wait();
-      std::remove(partial_path().c_str());
-      m.finished = true;
-      throw std::runtime_error("ffmpeg stopped while encoding '" + options_.path + "' (exit status " +
-                               std::to_string(status) + "): " + m.Stderr());
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
+  std::unique_lock<std::mutex> lock(m.q_mutex);
+  m.q_cv.wait(lock, [&] { return m.queue.size() < kQueuedFrames || m.write_errno != 0; });
+  if (m.write_errno != 0) {
+    lock.unlock();
+    const int status = m.Wait();
+    std::remove(partial_path().c_str());
+    m.finished = true;
+    throw std::runtime_error("ffmpeg stopped while encoding '" + options_.path + "' (exit status " +
+                             std::to_string(status) + "): " + m.Stderr());
   }
+  std::vector<std::uint8_t> buf;
+  if (!m.spare.empty()) {
+    buf = std::move(m.spare.back());
+    m.spare.pop_back();
+  }
+  lock.unlock();
+  buf.assign(image.rgba.begin(), image.rgba.end());
+  lock.lock();
+  m.queue.push_back(std::move(buf));
+  lock.unlock();
+  m.q_cv.notify_all();
   ++frames_;
 }
 
