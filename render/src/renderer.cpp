@@ -26,6 +26,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 // Miter joins longer than this many half-widths are clipped (sharp trail corners).
 constexpr double kMiterLimit = 3.0;
+// Minor grid lines are drawn only when at least this far apart [px at 720 p].
+constexpr double kMinorGridMinPx = 15.0;
 // Trail points closer than this to the simplified trail are dropped [px].
 constexpr double kTrailSimplifyPx = 0.25;
 // Largest distance between a circle and the polygon drawn for it [px].
@@ -489,7 +491,7 @@ const Image& Renderer::Draw(const Frame& frame) {
           sb.Rect(0, py - 0.5 * width, W, py + 0.5 * width, col);
         }
       };
-      if (minor * ppm >= 10.0) lines(minor, 1.0 * s, kGridMinor, true);
+      if (minor * ppm >= kMinorGridMinPx * s) lines(minor, 1.0 * s, kGridMinor, true);
       lines(major, 1.2 * s, kGridMajor, false);
       const Vec2 o = view.ToPixel({0, 0});
       if (o.x >= 0 && o.x <= W) sb.Rect(o.x - 0.8 * s, 0, o.x + 0.8 * s, H, kAxis);
