@@ -84,6 +84,31 @@ void BM_DrawEncode(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// Baseline for BM_DrawEncode: the same frames, drawn beforehand, through ffmpeg alone.
+void BM_EncodeOnly(benchmark::State& state) {
+  const int robots = static_cast<int>(state.range(0)), w = static_cast<int>(state.range(1)),
+            h = static_cast<int>(state.range(2));
+  const auto frames = Frames(robots, w, h, 60);
+  fr::RendererOptions ro;
+  ro.width = w;
+  ro.height = h;
+  fr::Renderer renderer(ro);
+  std::vector<fr::Image> images;
+  for (const fr::Frame& f : frames) images.push_back(renderer.Draw(f));
+  const std::string path = (std::filesystem::temp_directory_path() / "formsim_bench_encode.mp4").string();
+  fr::VideoOptions vo;
+  vo.path = path;
+  vo.width = w;
+  vo.height = h;
+  vo.fps = kFps;
+  auto encoder = std::make_unique<fr::VideoEncoder>(vo);
+  std::size_t k = 0;
+  for (auto _ : state) encoder->AddFrame(images[k++ % images.size()]);
+  encoder->Finish();
+  std::filesystem::remove(path);
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 // The paper scenario (3 robots, 45 s, dt = 1/240 s, every tick recorded) from its run directory to
 // an MP4 at 1280x720, 30 fps: load, build, draw, encode. Reports the real-time factor.
 void BM_PaperVideoEndToEnd(benchmark::State& state) {
@@ -112,8 +137,9 @@ void BM_PaperVideoEndToEnd(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Draw)->ArgNames({"robots", "w", "h", "msaa"})->Args({3, 1280, 720, -1})->Args({100, 1280, 720, -1})->Args({3, 1920, 1080, -1})->Args({100, 1920, 1080, -1})->Args({3, 1280, 720, 0})->Args({3, 1280, 720, 2})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Draw)->ArgNames({"robots", "w", "h", "msaa"})->Args({3, 1280, 720, -1})->Args({100, 1280, 720, -1})->Args({3, 1920, 1080, -1})->Args({100, 1920, 1080, -1})->Args({3, 1280, 720, 4})->Args({100, 1280, 720, 4})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_DrawEncode)->ArgNames({"robots", "w", "h"})->Args({3, 1280, 720})->Args({100, 1280, 720})->Args({3, 1920, 1080})->Args({100, 1920, 1080})->Unit(benchmark::kMillisecond)->MinTime(4.0)->UseRealTime();
+BENCHMARK(BM_EncodeOnly)->ArgNames({"robots", "w", "h"})->Args({3, 1280, 720})->Args({3, 1920, 1080})->Unit(benchmark::kMillisecond)->MinTime(4.0)->UseRealTime();
 BENCHMARK(BM_PaperVideoEndToEnd)->Unit(benchmark::kSecond)->Iterations(1);
 
 BENCHMARK_MAIN();

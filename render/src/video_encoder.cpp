@@ -28,7 +28,40 @@ constexpr std::size_t kMaxStderrBytes = 16 * 1024;
 constexpr std::size_t kQueuedFrames = 2;  // frames buffered between drawing and ffmpeg
 }  // namespace
 
+// RGBA (top row first) -> planar yuv420p, BT.709 limited range (Y 16..235, Cb/Cr 16..240), chroma from
+// the mean of each 2x2 block. 8-bit fixed-point coefficients; the rows of each matrix sum so that grey
+// maps to Cb = Cr = 128 exactly.
+void RgbaToYuv420(const std::uint8_t* rgba, int w, int h, std::uint8_t* out) {
+  std::uint8_t* y_plane = out;
+  std::uint8_t* u_plane = out + static_cast<std::size_t>(w) * h;
+  std::uint8_t* v_plane = u_plane + static_cast<std::size_t>(w / 2) * (h / 2);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* row = rgba + static_cast<std::size_t>(y) * w * 4;
+    std::uint8_t* yo = y_plane + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const int r = row[4 * x], g = row[4 * x + 1], b = row[4 * x + 2];
+      yo[x] = static_cast<std::uint8_t>(((47 * r + 157 * g + 16 * b + 128) >> 8) + 16);
+    }
+  }
+  for (int y = 0; y < h / 2; ++y) {
+    const std::uint8_t* r0 = rgba + static_cast<std::size_t>(2 * y) * w * 4;
+    const std::uint8_t* r1 = r0 + static_cast<std::size_t>(w) * 4;
+    std::uint8_t* uo = u_plane + static_cast<std::size_t>(y) * (w / 2);
+    std::uint8_t* vo = v_plane + static_cast<std::size_t>(y) * (w / 2);
+    for (int x = 0; x < w / 2; ++x) {
+      const int i = 8 * x;
+      const int r = r0[i] + r0[i + 4] + r1[i] + r1[i + 4];
+      const int g = r0[i + 1] + r0[i + 5] + r1[i + 1] + r1[i + 5];
+      const int b = r0[i + 2] + r0[i + 6] + r1[i + 2] + r1[i + 6];
+      uo[x] = static_cast<std::uint8_t>(((-26 * r - 86 * g + 112 * b + 512) >> 10) + 128);
+      vo[x] = static_cast<std::uint8_t>(((112 * r - 102 * g - 10 * b + 512) >> 10) + 128);
+    }
+  }
+}
+
 struct VideoEncoder::Impl {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> yuv;  // the writer's conversion buffer
   pid_t pid = -1;
   int in_fd = -1;   // our end of ffmpeg's stdin
   int err_fd = -1;  // our end of ffmpeg's stderr
@@ -57,8 +90,10 @@ struct VideoEncoder::Impl {
         frame = std::move(queue.front());
         queue.pop_front();
       }
-      const std::uint8_t* p = frame.data();
-      std::size_t left = frame.size();
+      yuv.resize(static_cast<std::size_t>(width) * height * 3 / 2);
+      RgbaToYuv420(frame.data(), width, height, yuv.data());
+      const std::uint8_t* p = yuv.data();
+      std::size_t left = yuv.size();
       int err = 0;
       while (left > 0) {
         const ssize_t n = write(in_fd, p, left);
@@ -137,10 +172,12 @@ VideoEncoder::VideoEncoder(VideoOptions options) : options_(std::move(options)),
   std::snprintf(fps, sizeof fps, "%.10g", options_.fps);
   std::snprintf(crf, sizeof crf, "%d", options_.crf);
   std::vector<std::string> args = {options_.ffmpeg, "-hide_banner", "-loglevel", "error", "-y",
-                                   "-f", "rawvideo", "-pix_fmt", "rgba", "-video_size", size,
+                                   "-f", "rawvideo", "-pix_fmt", "yuv420p", "-video_size", size,
                                    "-framerate", fps, "-i", "pipe:0", "-an",
                                    "-c:v", "libx264", "-preset", options_.preset, "-crf", crf,
-                                   "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", partial};
+                                   "-pix_fmt", "yuv420p", "-color_range", "tv", "-colorspace", "bt709",
+                                   "-color_primaries", "bt709", "-color_trc", "bt709",
+                                   "-movflags", "+faststart", "-f", "mp4", partial};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -164,6 +201,8 @@ VideoEncoder::VideoEncoder(VideoOptions options) : options_(std::move(options)),
                          "): install the Debian package ffmpeg, or name the program with --ffmpeg");
   }
   Impl& m = *impl_;
+  m.width = options_.width;
+  m.height = options_.height;
   m.pid = pid;
   m.in_fd = in_pipe[1];
   m.err_fd = err_pipe[0];

@@ -5,7 +5,8 @@ foreach(m scenario sim runner control render)
     target_link_libraries(formsim PRIVATE formsim::${m})
   endif()
 endforeach()
-# The plotting script is found next to the executable's share dir, else in this source tree.
+# The plotting script is found in the executable's share dir (installed), else in this source tree.
+include(GNUInstallDirs)
 target_compile_definitions(formsim PRIVATE FORMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/plot_run.py DESTINATION ${CMAKE_INSTALL_DATADIR}/formsim)
 if(TARGET formsim_render)

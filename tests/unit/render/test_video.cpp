@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "formsim/core/atomic_file.hpp"
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/render/pipeline.hpp"
 #include "synthetic_run.hpp"
@@ -121,6 +122,46 @@ TEST(Video, AnAbandonedEncodeLeavesNoCompleteLookingVideo) {
     for (const TickSample& s : run.samples) p.OnSample(s);
   }  // no Finish(): as when an exception unwinds a render
   EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace formsim::render
+
+namespace formsim::render {
+namespace {
+
+constexpr double kDecodedMeanAbsTol = 3.0;  // mean |decoded - drawn| over all RGB samples [8-bit levels]
+constexpr int kDecodedFlatTol = 6;          // inside a flat area [8-bit levels]
+
+// The decoded video shows the drawn colours: the colour conversion and its tags agree.
+TEST(Video, DecodedFrameMatchesTheDrawnImage) {
+  test::TempDir tmp("video_colour");
+  const std::string out = tmp / "out.mp4";
+  const RunData run = testing::MakeSyntheticRun({.robots = 3, .duration_s = 0.2, .record_every = 8});
+  Image first;
+  RenderSettings s = SmallVideo(out);
+  s.crf = 10;
+  RenderPipeline p(run.scene, s, [&](std::int64_t k, double, const Image& img) {
+    if (k == 0) first = img;
+  });
+  for (const TickSample& t : run.samples) p.OnSample(t);
+  p.Finish();
+  const std::string raw = tmp / "f0.rgb";
+  const auto r = test::RunCommand("ffmpeg -v error -y -i '" + out + "' -frames:v 1 -f rawvideo -pix_fmt rgb24 '" + raw + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string bytes = ReadFile(raw);
+  ASSERT_EQ(bytes.size(), static_cast<std::size_t>(kW * kH * 3));
+  double sum = 0.0;
+  for (int i = 0; i < kW * kH; ++i)
+    for (int c = 0; c < 3; ++c)
+      sum += std::abs(static_cast<int>(static_cast<std::uint8_t>(bytes[static_cast<std::size_t>(3 * i + c)])) -
+                      static_cast<int>(first.rgba[static_cast<std::size_t>(4 * i + c)]));
+  EXPECT_LT(sum / (kW * kH * 3.0), kDecodedMeanAbsTol);
+  // A flat patch of ground near the bottom right corner.
+  const int x = kW - 8, y = kH - 8;
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(static_cast<std::uint8_t>(bytes[static_cast<std::size_t>(3 * (y * kW + x) + c)]),
+                first.rgba[static_cast<std::size_t>(4 * (y * kW + x) + c)], kDecodedFlatTol);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// MP4 (H.264, yuv420p, +faststart) through Debian's ffmpeg CLI, fed raw RGBA frames through a pipe.
+// MP4 (H.264, yuv420p, BT.709, +faststart) through Debian's ffmpeg CLI. Frames are converted to
+// yuv420p on a writer thread and fed to ffmpeg through a pipe.
 // The video is written to "<path>.partial" and renamed to <path> only when ffmpeg has finished
 // successfully, so a failed or interrupted encode never leaves a complete-looking .mp4.
 #pragma once
