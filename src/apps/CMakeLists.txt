@@ -5,6 +5,12 @@ foreach(m scenario sim runner control render)
     target_link_libraries(formsim PRIVATE formsim::${m})
   endif()
 endforeach()
+# The plotting script and the worlds are found in the installed share dir, else in this source tree.
 include(GNUInstallDirs)
 target_compile_definitions(formsim PRIVATE FORMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FORMSIM_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/formsim")
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/plot_run.py DESTINATION ${CMAKE_INSTALL_DATADIR}/formsim)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/worlds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/formsim/worlds)
+if(TARGET formsim_render)
+  target_compile_definitions(formsim PRIVATE FORMSIM_HAVE_RENDER=1)
+endif()
