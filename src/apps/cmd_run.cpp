@@ -1,13 +1,22 @@
-// formsim run [WORLD] [--out DIR]: runs a world headless and writes the run directory.
+// formsim run [WORLD] [--out DIR] [--video FILE] [--frames DIR]: runs a world headless and writes the run
+// directory; optionally renders while simulating (the same frames `formsim render DIR` makes later).
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "command.hpp"
 #include "formsim/runner/runner.hpp"
+#include "formsim/runner/scene.hpp"
+#include "progress.hpp"
+#include "render_options.hpp"
+#ifdef FORMSIM_HAVE_RENDER
+#include "formsim/render/run_data.hpp"
+#endif
 
 namespace formsim::apps {
 namespace {
@@ -18,42 +27,107 @@ std::atomic<bool> g_stop{false};  // set by SIGINT; the runner polls it once per
 static_assert(std::atomic<bool>::is_always_lock_free, "signal handler needs a lock-free flag");
 void OnSigint(int) { g_stop.store(true); }
 
+struct RunArgs {
+  std::string world, out, progress = "auto";
+#ifdef FORMSIM_HAVE_RENDER
+  RenderArgs render;
+#endif
+};
+
+#ifdef FORMSIM_HAVE_RENDER
+render::TickSample ToSample(const runner::RecordedTick& r) {
+  render::TickSample s;
+  s.tick = r.tick;
+  s.t = r.t;
+  for (const auto& x : r.robots) s.robots.push_back({x.x, x.y, x.yaw, x.est_x, x.est_y, x.est_yaw, x.x_e, x.y_e, x.alpha_e, x.nash_iter});
+  for (std::size_t k = 0; k < r.s_ij.size(); ++k) s.edges.push_back({r.s_ij[k], r.desired[k], r.error[k]});
+  return s;
+}
+#endif
+
+int RunCommand(RunArgs a, CLI::App* cmd) {
+  const std::string path = a.world.empty() ? DefaultWorld() : a.world;
+  runner::PreparedWorld pw = runner::Prepare(path);
+  const std::string dir = a.out.empty() ? (fs::path("runs") / pw.scenario.name).string() : a.out;
+  for (const auto& m : pw.models)
+    for (const auto& w : m.warnings) spdlog::warn("{}", w);
+
+  runner::RunOptions opt;
+  opt.out_dir = dir;
+  opt.stop = &g_stop;
+#ifdef FORMSIM_HAVE_RENDER
+  // Render while simulating: set up (and check the outputs, fonts, ffmpeg) before anything runs.
+  std::unique_ptr<render::RenderPipeline> pipeline;
+  if (!a.render.video.empty() || !a.render.frames_dir.empty()) {
+    const scenario::RenderSpec& ws = pw.scenario.render;  // the world's settings, unless a flag says otherwise
+    auto from_world = [&](const char* flag) { return cmd->count(flag) == 0; };
+    if (ws.width && from_world("--width")) a.render.width = *ws.width;
+    if (ws.height && from_world("--height")) a.render.height = *ws.height;
+    if (ws.fps && from_world("--fps")) a.render.fps = *ws.fps;
+    if (ws.trail && from_world("--trail")) a.render.trail_s = *ws.trail;
+    if (ws.camera_width && from_world("--camera-width")) a.render.camera_width = *ws.camera_width;
+    if (ws.camera_center && from_world("--camera-center")) a.render.camera_center = {(*ws.camera_center)[0], (*ws.camera_center)[1]};
+    CheckRenderArgs(a.render, "formsim run");
+    render::RenderSettings settings = SettingsFrom(a.render);
+    settings.video_path = a.render.video;
+    settings.frames_dir = a.render.frames_dir;
+    pipeline = std::make_unique<render::RenderPipeline>(render::ParseScene(runner::SceneJson(pw), dir + "/scene.json"), settings);
+    opt.on_record = [&pipeline](const runner::RecordedTick& r) { pipeline->OnSample(ToSample(r)); };
+  }
+#endif
+  const long long total_steps = std::llround(pw.scenario.duration / pw.scenario.physics.dt);
+  Progress progress("run", total_steps, "steps", ProgressMode(a.progress));
+  opt.progress = [&](double f) { progress.Update(std::llround(f * static_cast<double>(total_steps))); };
+
+  g_stop.store(false);
+  auto previous = std::signal(SIGINT, OnSigint);
+  const runner::RunResult r = runner::Run(pw, opt);
+  std::signal(SIGINT, previous);
+  progress.Finish();
+#ifdef FORMSIM_HAVE_RENDER
+  if (pipeline && r.status == "complete") {
+    pipeline->Finish();
+    if (!a.render.video.empty()) spdlog::info("wrote {} ({} frames)", a.render.video, pipeline->frames_drawn());
+  }
+  // An interrupted run leaves its video unfinished: the pipeline's destructor discards it.
+#endif
+  spdlog::info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({:.0f}x real time) -> {}", path, r.status, r.steps,
+               r.sim_time, r.wall_time, r.real_time_factor, dir);
+  return r.status == "complete" ? kExitOk : kExitInterrupted;
+}
+
 }  // namespace
 
 // The world `formsim run` runs without an argument: the paper's scenario, from the source tree or the
 // installed share folder.
 std::string DefaultWorld() {
   for (const fs::path& p : {fs::path(FORMSIM_SOURCE_DIR) / "worlds" / kDefaultWorldName,
-                           fs::path(FORMSIM_INSTALL_DATADIR) / "worlds" / kDefaultWorldName})
+                            fs::path(FORMSIM_INSTALL_DATADIR) / "worlds" / kDefaultWorldName})
     if (fs::exists(p)) return p.string();
   return (fs::path("worlds") / kDefaultWorldName).string();
 }
 
 void AddRunCommand(CLI::App& app, CommandContext& ctx) {
-  auto* cmd = app.add_subcommand("run", "Run a world file headless: trace.csv, run.json, scene.json in the output folder");
-  auto world = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  cmd->add_option("WORLD", *world, std::string("World file (default: ") + kDefaultWorldName + ")")->check(CLI::ExistingFile);
-  cmd->add_option("--out", *out, "Output folder (default: runs/<world name>)");
+  auto* cmd = app.add_subcommand("run", "Run a world file headless: trace.csv, formation.csv, summary.json, run.json, "
+                                        "scene.json in the output folder");
+  auto args = std::make_shared<RunArgs>();
+  cmd->add_option("WORLD", args->world, std::string("World file (default: worlds/") + kDefaultWorldName + ")")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "Output folder (default: runs/<world name>)");
+#ifdef FORMSIM_HAVE_RENDER
+  AddRenderOptions(cmd, args->render);
+  args->render.progress = "off";  // the run's own progress bar covers rendering
+  cmd->remove_option(cmd->get_option("--progress"));
+#endif
+  cmd->add_option("--progress", args->progress, "auto (bar on a terminal), bar, lines or off")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
+      ->capture_default_str();
   cmd->footer(
-      "Exit codes: 0 complete, 1 runtime failure, 2 bad world file or URDF (nothing was run),\n"
-      "130 interrupted by Ctrl-C (files written so far are kept as *.partial; run.json says \"interrupted\").");
-  cmd->callback([&ctx, world, out] {
-    const std::string path = world->empty() ? DefaultWorld() : *world;
-    runner::PreparedWorld pw = runner::Prepare(path);
-    const std::string dir = out->empty() ? (fs::path("runs") / pw.scenario.name).string() : *out;
-    for (const auto& m : pw.models)
-      for (const auto& w : m.warnings) spdlog::warn("{}", w);
-    runner::RunOptions opt;
-    opt.out_dir = dir;
-    opt.stop = &g_stop;
-    auto previous = std::signal(SIGINT, OnSigint);
-    const runner::RunResult r = runner::Run(pw, opt);
-    std::signal(SIGINT, previous);
-    spdlog::info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({:.0f}x real time) -> {}", path, r.status, r.steps,
-                 r.sim_time, r.wall_time, r.real_time_factor, dir);
-    ctx.exit_code = r.status == "complete" ? kExitOk : kExitInterrupted;
-  });
+      "Render settings may also come from the world file's 'render' section; flags override them.\n"
+      "Exit codes: 0 complete, 1 runtime failure, 2 bad world file, URDF or flags (nothing was run),\n"
+      "130 interrupted by Ctrl-C (files written so far are kept as *.partial; run.json says \"interrupted\";\n"
+      "a video being rendered is not left looking complete).");
+  cmd->callback([&ctx, args, cmd] { ctx.exit_code = RunCommand(*args, cmd); });
 }
 
 }  // namespace formsim::apps

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/core/hash.hpp"
@@ -384,9 +385,24 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   long long nash_steps = 0, nash_iter_sum = 0, nash_iter_max = 0, nash_not_converged = 0;
 
   std::string line;
+  RecordedTick recorded;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   auto record = [&](long long tick) {
     const double t = tick * dt;
     line.clear();
+    recorded.tick = tick;
+    recorded.t = t;
+    recorded.robots.clear();
+    recorded.s_ij.clear();
+    recorded.desired.clear();
+    recorded.error.clear();
+    for (std::size_t i = 0; options.on_record && i < n; ++i) {
+      const Pose2& p = truth[i].pose;
+      const control::ErrorState& e = truth_err[i];
+      recorded.robots.push_back({p.x, p.y, p.yaw, controller ? belief[i].x : kNaN, controller ? belief[i].y : kNaN,
+                                 controller ? belief[i].yaw : kNaN, formation ? e.x(0) : kNaN, formation ? e.x(1) : kNaN,
+                                 formation ? e.x(2) : kNaN, have_nash ? nash.iterations : -1});
+    }
     for (std::size_t i = 0; i < n; ++i) {
       const Truth& tr = truth[i];
       AppendNumber(line, tick);
@@ -447,9 +463,13 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
         }
         AppendCells(line, {s_ij, e.separation, err});
         line += '\n';
+        recorded.s_ij.push_back(s_ij);
+        recorded.desired.push_back(e.separation);
+        recorded.error.push_back(err);
       }
       formation_csv->Write(line);
     }
+    if (options.on_record) options.on_record(recorded);
   };
 
   const auto wall0 = std::chrono::steady_clock::now();

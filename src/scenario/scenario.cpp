@@ -385,6 +385,20 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
       out.Error("trace_rate", "'trace_rate' is faster than the physics step (1/dt = " + std::to_string(1.0 / sc.physics.dt) + " Hz)");
     out.Finish();
   }
+  if (top.Has("render")) {
+    YamlMap r(top.Child("render"), "render", path, diags);
+    RenderSpec& rs = sc.render;
+    if (r.Has("width")) rs.width = static_cast<int>(r.Integer("width", 1280, 2, 16384));
+    if (r.Has("height")) rs.height = static_cast<int>(r.Integer("height", 720, 2, 16384));
+    if ((rs.width && *rs.width % 2) || (rs.height && *rs.height % 2))
+      diags.Error(r.MapLocation(), "render width and height must be even (H.264 yuv420p)");
+    rs.fps = r.OptionalNumber("fps", Range::Positive(), "frames/s");
+    rs.trail = r.OptionalNumber("trail", Range::NonNegative(), "s");
+    rs.camera_width = r.OptionalNumber("camera_width", Range::Positive(), "m");
+    if (auto c = r.NumberList("camera_center", 2, {}, "m")) rs.camera_center = std::array<double, 2>{(*c)[0], (*c)[1]};
+    if (rs.camera_center && !rs.camera_width) r.Error("camera_center", "'camera_center' needs 'camera_width'");
+    r.Finish();
+  }
   top.Finish();
   diags.ThrowIfErrors();
   return sc;

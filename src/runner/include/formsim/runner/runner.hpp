@@ -37,10 +37,27 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc);
 // Parses and validates the world file and loads its URDFs. Throws InputError with every problem.
 PreparedWorld Prepare(const std::string& world_path);
 
+// What a record tick holds, as plain data, for observers such as a live renderer. The same values go to
+// trace.csv and formation.csv (printed exactly), so an observer sees what a reader of the run directory
+// will. NaN = not available (no estimator, no formation); nash_iter -1 = no controller.
+struct RecordedRobot {
+  double x, y, yaw;              // ground truth [m, m, rad]
+  double est_x, est_y, est_yaw;  // the belief its controller sees
+  double x_e, y_e, alpha_e;      // path errors from ground truth
+  int nash_iter;
+};
+struct RecordedTick {
+  long long tick = 0;
+  double t = 0.0;
+  std::vector<RecordedRobot> robots;
+  std::vector<double> s_ij, desired, error;  // per formation edge [m]
+};
+
 struct RunOptions {
   std::string out_dir;                              // created if missing
   const std::atomic<bool>* stop = nullptr;          // set (e.g. by SIGINT) to end the run early
   std::function<void(double fraction)> progress;    // called about every 1 % of the run
+  std::function<void(const RecordedTick&)> on_record;  // called on every record tick, in order
 };
 
 struct RobotRunStats {

@@ -144,6 +144,15 @@ struct RobotSpec {
   SourceLocation links_location;    // its `friction.links` key (or the entry)
 };
 
+// Rendering defaults for `formsim run --video` (flags override them). Unset = the renderer's default.
+struct RenderSpec {
+  std::optional<int> width, height;           // [px]
+  std::optional<double> fps;                  // [frames/s]
+  std::optional<double> trail;                // [s]
+  std::optional<double> camera_width;         // [m]
+  std::optional<std::array<double, 2>> camera_center;  // [m]
+};
+
 struct OutputSpec {
   double trace_rate = 60.0;  // [Hz]; 0 = every physics step
 };
@@ -159,6 +168,7 @@ struct Scenario {
   GroundSpec ground;
   std::vector<RobotSpec> robots;
   OutputSpec output;
+  RenderSpec render;
   std::string plant = "bullet";        // "bullet" (physics) | "unicycle" (the paper's ideal model, eq. 1)
   FormationSpec formation;
   ControllerSpec controller;
