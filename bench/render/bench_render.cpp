@@ -45,15 +45,28 @@ std::vector<fr::Frame> Frames(int robots, int width, int height, int count) {
   return frames;
 }
 
+fr::Renderer MakeRenderer(int w, int h, int msaa = 0) {
+  fr::RendererOptions ro;
+  ro.width = w;
+  ro.height = h;
+  ro.msaa_samples = msaa;
+  return fr::Renderer(ro);
+}
+
+std::unique_ptr<fr::VideoEncoder> StartEncoder(int w, int h, const std::string& path) {
+  fr::VideoOptions vo;
+  vo.path = path;
+  vo.width = w;
+  vo.height = h;
+  vo.fps = kFps;
+  return std::make_unique<fr::VideoEncoder>(vo);
+}
+
 void BM_Draw(benchmark::State& state) {
   const int robots = static_cast<int>(state.range(0)), w = static_cast<int>(state.range(1)),
             h = static_cast<int>(state.range(2));
   const auto frames = Frames(robots, w, h, 60);
-  fr::RendererOptions ro;
-  ro.width = w;
-  ro.height = h;
-  if (state.range(3) >= 0) ro.msaa_samples = static_cast<int>(state.range(3));
-  fr::Renderer renderer(ro);
+  fr::Renderer renderer = MakeRenderer(w, h, state.range(3) >= 0 ? static_cast<int>(state.range(3)) : 0);
   std::size_t k = 0;
   for (auto _ : state) {
     const fr::Image& img = renderer.Draw(frames[k++ % frames.size()]);
@@ -62,52 +75,28 @@ void BM_Draw(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_DrawEncode(benchmark::State& state) {
+// Draw + encode (encode_only: the same frames drawn beforehand, through ffmpeg alone: the baseline).
+void DrawEncode(benchmark::State& state, bool encode_only) {
   const int robots = static_cast<int>(state.range(0)), w = static_cast<int>(state.range(1)),
             h = static_cast<int>(state.range(2));
   const auto frames = Frames(robots, w, h, 60);
-  fr::RendererOptions ro;
-  ro.width = w;
-  ro.height = h;
-  fr::Renderer renderer(ro);
+  fr::Renderer renderer = MakeRenderer(w, h);
+  std::vector<fr::Image> drawn;
+  if (encode_only)
+    for (const fr::Frame& f : frames) drawn.push_back(renderer.Draw(f));
   const std::string path = (std::filesystem::temp_directory_path() / "formsim_bench_render.mp4").string();
-  fr::VideoOptions vo;
-  vo.path = path;
-  vo.width = w;
-  vo.height = h;
-  vo.fps = kFps;
-  auto encoder = std::make_unique<fr::VideoEncoder>(vo);
+  auto encoder = StartEncoder(w, h, path);
   std::size_t k = 0;
-  for (auto _ : state) encoder->AddFrame(renderer.Draw(frames[k++ % frames.size()]));
+  for (auto _ : state) {
+    const std::size_t i = k++ % frames.size();
+    encoder->AddFrame(encode_only ? drawn[i] : renderer.Draw(frames[i]));
+  }
   encoder->Finish();  // the encoder's tail is part of the cost
   std::filesystem::remove(path);
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-
-// Baseline for BM_DrawEncode: the same frames, drawn beforehand, through ffmpeg alone.
-void BM_EncodeOnly(benchmark::State& state) {
-  const int robots = static_cast<int>(state.range(0)), w = static_cast<int>(state.range(1)),
-            h = static_cast<int>(state.range(2));
-  const auto frames = Frames(robots, w, h, 60);
-  fr::RendererOptions ro;
-  ro.width = w;
-  ro.height = h;
-  fr::Renderer renderer(ro);
-  std::vector<fr::Image> images;
-  for (const fr::Frame& f : frames) images.push_back(renderer.Draw(f));
-  const std::string path = (std::filesystem::temp_directory_path() / "formsim_bench_encode.mp4").string();
-  fr::VideoOptions vo;
-  vo.path = path;
-  vo.width = w;
-  vo.height = h;
-  vo.fps = kFps;
-  auto encoder = std::make_unique<fr::VideoEncoder>(vo);
-  std::size_t k = 0;
-  for (auto _ : state) encoder->AddFrame(images[k++ % images.size()]);
-  encoder->Finish();
-  std::filesystem::remove(path);
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-}
+void BM_DrawEncode(benchmark::State& state) { DrawEncode(state, false); }
+void BM_EncodeOnly(benchmark::State& state) { DrawEncode(state, true); }
 
 // The paper scenario (3 robots, 45 s, dt = 1/240 s, every tick recorded) from its run directory to
 // an MP4 at 1280x720, 30 fps: load, build, draw, encode. Reports the real-time factor.

@@ -52,6 +52,12 @@ bool Near(Px p, Rgba c, int tol) {
 }
 bool IsWhitish(Px p) { return p.r > 235 && p.g > 235 && p.b > 235; }
 
+// The robot of OneRobot({1.0, 0.5, 0.0}): its colour in the rear half, the white arrowhead in front.
+void ExpectRobotFacingPlusX(const Image& img, const ViewTransform& v) {
+  EXPECT_TRUE(Near(At(img, v, {1.0 - 0.12, 0.5}), kRobotColor, kFillTol));
+  EXPECT_TRUE(IsWhitish(At(img, v, {1.0 + 0.10, 0.5})));
+}
+
 RendererOptions Small() {
   RendererOptions o;
   o.width = kW;
@@ -73,9 +79,7 @@ TEST(Renderer, RobotAppearsAtItsPoseInItsColourWithTheHeadingMarkerInFront) {
   f.robots.push_back(OneRobot({1.0, 0.5, 0.0}));
   const Image& img = r.Draw(f);
   const ViewTransform v(f.camera, kW, kH);
-  // The rear half of the chassis is the robot's colour, the front half holds the white arrowhead.
-  EXPECT_TRUE(Near(At(img, v, {1.0 - 0.12, 0.5}), kRobotColor, kFillTol));
-  EXPECT_TRUE(IsWhitish(At(img, v, {1.0 + 0.10, 0.5})));
+  ExpectRobotFacingPlusX(img, v);
   // Outside the chassis: the ground.
   EXPECT_FALSE(Near(At(img, v, {1.0 + 0.30, 0.5}), kRobotColor, 40));
 }
@@ -146,9 +150,7 @@ TEST(Renderer, MultisampledModeDrawsTheSameScene) {
   Frame f = BareFrame();
   f.robots.push_back(OneRobot({1.0, 0.5, 0.0}));
   const Image& img = r.Draw(f);
-  const ViewTransform v(f.camera, kW, kH);
-  EXPECT_TRUE(Near(At(img, v, {1.0 - 0.12, 0.5}), kRobotColor, kFillTol));
-  EXPECT_TRUE(IsWhitish(At(img, v, {1.0 + 0.10, 0.5})));
+  ExpectRobotFacingPlusX(img, ViewTransform(f.camera, kW, kH));
 }
 
 TEST(Renderer, MissingFontIsAClearError) {

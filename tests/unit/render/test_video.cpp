@@ -28,6 +28,15 @@ std::string Probe(const std::string& file, const std::string& entry) {
   return out;
 }
 
+VideoOptions SmallEncoder(const std::string& path, const std::string& ffmpeg = "ffmpeg") {
+  VideoOptions o;
+  o.path = path;
+  o.width = kW;
+  o.height = kH;
+  o.ffmpeg = ffmpeg;
+  return o;
+}
+
 RenderSettings SmallVideo(const std::string& path) {
   RenderSettings s;
   s.renderer.width = kW;
@@ -62,11 +71,7 @@ TEST(Video, FfprobeSeesH264AtTheConfiguredSizeAndFrameCount) {
 TEST(Video, MissingFfmpegIsAClearErrorAndLeavesNoFile) {
   TempDir tmp("video_noffmpeg");
   const std::string out = tmp / "out.mp4";
-  VideoOptions o;
-  o.path = out;
-  o.width = kW;
-  o.height = kH;
-  o.ffmpeg = "/nonexistent/bin/ffmpeg";
+  const VideoOptions o = SmallEncoder(out, "/nonexistent/bin/ffmpeg");
   try {
     VideoEncoder e(o);
     FAIL() << "no error";
@@ -78,10 +83,7 @@ TEST(Video, MissingFfmpegIsAClearErrorAndLeavesNoFile) {
 }
 
 TEST(Video, UnwritableOutputIsNamed) {
-  VideoOptions o;
-  o.path = "/nonexistent/dir/out.mp4";
-  o.width = kW;
-  o.height = kH;
+  const VideoOptions o = SmallEncoder("/nonexistent/dir/out.mp4");
   try {
     VideoEncoder e(o);
     FAIL() << "no error";
@@ -93,11 +95,7 @@ TEST(Video, UnwritableOutputIsNamed) {
 TEST(Video, FfmpegFailingMidwayLeavesNoCompleteLookingVideo) {
   TempDir tmp("video_fail");
   const std::string out = tmp / "out.mp4";
-  VideoOptions o;
-  o.path = out;
-  o.width = kW;
-  o.height = kH;
-  o.ffmpeg = "false";  // starts, reads nothing, exits 1
+  const VideoOptions o = SmallEncoder(out, "false");  // starts, reads nothing, exits 1
   Image img;
   img.width = kW;
   img.height = kH;

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "formsim/core/types.hpp"
+
 namespace formsim::render {
 
 struct Vec2 {
@@ -11,12 +13,8 @@ struct Vec2 {
   double y = 0.0;
 };
 
-// Planar pose in the world frame: position [m], heading [rad] counter-clockwise from +x.
-struct Pose {
-  double x = 0.0;
-  double y = 0.0;
-  double yaw = 0.0;
-};
+// Planar pose in the world frame: position [m], heading yaw [rad] counter-clockwise from +x.
+using Pose = ::formsim::Pose2;
 
 // Colour, components in [0, 1].
 struct Rgba {
