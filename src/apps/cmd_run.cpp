@@ -115,9 +115,7 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "Output folder (default: runs/<world name>)");
 #ifdef FORMSIM_HAVE_RENDER
-  AddRenderOptions(cmd, args->render);
-  args->render.progress = "off";  // the run's own progress bar covers rendering
-  cmd->remove_option(cmd->get_option("--progress"));
+  AddRenderOptions(cmd, args->render, /*with_progress=*/false);  // the run's own progress bar covers rendering
 #endif
   cmd->add_option("--progress", args->progress, "auto (bar on a terminal), bar, lines or off")
       ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))

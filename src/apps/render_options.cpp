@@ -3,7 +3,7 @@
 
 namespace formsim::apps {
 
-void AddRenderOptions(CLI::App* cmd, RenderArgs& a) {
+void AddRenderOptions(CLI::App* cmd, RenderArgs& a, bool with_progress) {
   cmd->add_option("--video", a.video, "Write an MP4 video (H.264, yuv420p, written to a temporary name and moved into place when complete)");
   cmd->add_option("--frames", a.frames_dir, "Write every frame as DIR/frame_NNNNNN.png");
   cmd->add_option("--width", a.width, "Image width [px], even")->capture_default_str();
@@ -23,9 +23,7 @@ void AddRenderOptions(CLI::App* cmd, RenderArgs& a) {
   cmd->add_option("--crf", a.crf, "libx264 quality, lower is better (0..51)")->capture_default_str()->check(CLI::Range(0, 51));
   cmd->add_option("--font", a.font, "Regular TrueType font")->capture_default_str();
   cmd->add_option("--bold-font", a.bold_font, "Bold TrueType font")->capture_default_str();
-  cmd->add_option("--progress", a.progress, "auto (bar on a terminal), bar, lines or off")
-      ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
-      ->capture_default_str();
+  if (!with_progress) return;
   cmd->add_option("--progress", a.progress, "auto (bar on a terminal), bar, lines or off")
       ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
       ->capture_default_str();

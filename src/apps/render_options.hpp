@@ -62,7 +62,7 @@ inline render::RenderSettings SettingsFrom(const RenderArgs& a) {
 }
 
 // Adds --video, --frames, --width, --height, --fps, --msaa, camera, trail, HUD, ffmpeg and font options.
-void AddRenderOptions(CLI::App* cmd, RenderArgs& a);
+void AddRenderOptions(CLI::App* cmd, RenderArgs& a, bool with_progress = true);
 // Throws InputError (exit 2) for a bad combination of flags; `who` names the command in the message.
 void CheckRenderArgs(const RenderArgs& a, const std::string& who);
 Progress::Mode ProgressMode(const std::string& name);

@@ -49,6 +49,14 @@ expect_exit "run bad world" 2 "$bin" run "$src/tests/data/bad_worlds/unknown_key
 expect_exit "run scripted world" 0 "$bin" run "$src/worlds/scripted_drive.yaml" --out "$tmp/ok"
 [ -s "$tmp/ok/trace.csv" ] && [ -s "$tmp/ok/run.json" ] && [ -s "$tmp/ok/scene.json" ]; check "run writes trace, run.json, scene.json" $?
 
+# Rendering during a run gives the same frames as re-rendering the run directory afterwards.
+expect_exit "run with live frames" 0 "$bin" --log-level warn run "$src/worlds/scripted_drive.yaml" --out "$tmp/live" --frames "$tmp/live_frames" --width 160 --height 90 --progress off
+expect_exit "re-render frames" 0 "$bin" --log-level warn render "$tmp/live" --frames "$tmp/re_frames" --width 160 --height 90 --progress off
+[ "$(ls "$tmp/live_frames" | wc -l)" -eq 361 ]; check "12 s at 30 fps gives 361 frames" $?
+diff -rq "$tmp/live_frames" "$tmp/re_frames" >/dev/null; check "live frames == re-rendered frames" $?
+expect_exit "run with an unwritable video" 2 "$bin" run "$src/worlds/scripted_drive.yaml" --out "$tmp/nv" --video /proc/nope/video.mp4
+[ ! -e "$tmp/nv/trace.csv" ]; check "a bad video path stops the run before it starts" $?
+
 # SIGINT in the middle of a long run: exit 130, files marked incomplete, still readable.
 cat > "$tmp/long.yaml" <<YAML
 duration: 3600
