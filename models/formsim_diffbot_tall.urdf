@@ -12,17 +12,17 @@
 
   <link name="base_link">
     <visual>
-      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <origin xyz="0 0 0.03" rpy="0 0 0"/>
       <geometry><box size="0.30 0.25 0.10"/></geometry>
       <material name="shell"><color rgba="0.85 0.85 0.85 1"/></material>
     </visual>
     <collision>
-      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <origin xyz="0 0 0.03" rpy="0 0 0"/>
       <geometry><box size="0.30 0.25 0.10"/></geometry>
     </collision>
     <inertial>
       <!-- 5.4 kg shell, battery and electronics; COM 0.01 m behind the axle so the rear caster carries ~8 % -->
-      <origin xyz="-0.01 0 0.02" rpy="0 0 0"/>
+      <origin xyz="-0.01 0 0.03" rpy="0 0 0"/>
       <mass value="5.4"/>
       <!-- box 0.30 x 0.25 x 0.10 m: m (b^2 + c^2) / 12 -->
       <inertia ixx="0.032625" ixy="0" ixz="0" iyy="0.045" iyz="0" izz="0.068625"/>

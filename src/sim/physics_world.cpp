@@ -292,7 +292,12 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
       r->shapes.push_back(std::move(shape));
     }
     btCollisionShape* used;
-    const bool identity = parts.size() == 1 && (Eig(parts[0].second).matrix() - Eigen::Matrix4d::Identity()).norm() < 1e-9;
+    // A single shape at the COM is used directly (a sphere's orientation does not matter): a one-child
+    // compound costs an extra collision-algorithm indirection and a less accurate contact.
+    const bool is_sphere = parts.size() == 1 && parts[0].first->getShapeType() == SPHERE_SHAPE_PROXYTYPE;
+    const bool identity = parts.size() == 1 &&
+                          (is_sphere ? Eig(parts[0].second).translation().norm() < 1e-9
+                                     : (Eig(parts[0].second).matrix() - Eigen::Matrix4d::Identity()).norm() < 1e-9);
     if (identity) {
       used = parts[0].first;
     } else {

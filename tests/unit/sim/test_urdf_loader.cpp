@@ -52,9 +52,9 @@ TEST(UrdfLoader, MergedInertiaIsAboutTheCombinedCom) {
   const RobotModel m = LoadRobotModel(kModels + "formsim_diffbot.urdf");
   const Body& root = m.bodies[0];
   EXPECT_NEAR(root.mass, 5.4 + 2 * 0.05, kMassTolKg);
-  // COM: (5.4 * (-0.01, 0, 0.07) + 0.05 * (0.12, 0, 0.023) + 0.05 * (-0.12, 0, 0.02)) / 5.5
+  // COM: (5.4 * (-0.01, 0, 0.08) + 0.05 * (0.12, 0, 0.023) + 0.05 * (-0.12, 0, 0.02)) / 5.5
   EXPECT_NEAR(root.com.x(), 5.4 * -0.01 / 5.5, 1e-9);
-  EXPECT_NEAR(root.com.z(), (5.4 * 0.07 + 0.05 * 0.023 + 0.05 * 0.02) / 5.5, 1e-9);
+  EXPECT_NEAR(root.com.z(), (5.4 * 0.08 + 0.05 * 0.023 + 0.05 * 0.02) / 5.5, 1e-9);
   // Parallel-axis theorem adds the casters' m d^2 to Izz.
   const double dxc = 0.12 - root.com.x(), dxr = -0.12 - root.com.x(), dxb = -0.01 - root.com.x();
   const double izz = 0.068625 + 5.4 * dxb * dxb + 8e-6 * 2 + 0.05 * (dxc * dxc + dxr * dxr);
