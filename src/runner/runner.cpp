@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -196,8 +197,22 @@ PreparedWorld Prepare(const std::string& world_path) {
         for (const auto& d : e.diagnostics()) diags.Error({sc.file, 0, 0, d.where.key}, d.message);
       }
     }
+    // The controller's own validation names parameters (Q[1], radii[0], ...): point each at the world's place.
     const Diagnostics problems = control::ValidateParams(ControllerParams(sc), sc.file);
-    for (const auto& d : problems.All()) diags.Error(d.where, "controller: " + d.message);
+    for (const auto& d : problems.All()) {
+      const std::string& key = d.where.key;
+      SourceLocation where{sc.file, 0, 0, "controller." + key};
+      const auto open = key.find('['), close = key.find(']');
+      if (open != std::string::npos && close != std::string::npos) {
+        const std::string name = key.substr(0, open);
+        const std::size_t i = std::strtoul(key.c_str() + open + 1, nullptr, 10);
+        if (i < sc.robots.size() && (name == "Q" || name == "S" || name == "radii")) {
+          where = sc.robots[i].location;
+          where.key = "robots[" + std::to_string(i) + "]." + (name == "radii" ? "path_radius" : name);
+        }
+      }
+      diags.Error(where, "controller: " + d.message);
+    }
   }
   diags.ThrowIfErrors();
   return pw;

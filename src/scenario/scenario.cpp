@@ -373,6 +373,8 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
   if (sc.plant == "unicycle") sc.estimator = "ground_truth";
   if (sc.comms.enabled && !sc.controller.enabled) diags.Error(top.Location("comms"), "'comms' carries the controller's messages: it needs a 'controller'");
+  if (sc.formation.enabled && !sc.controller.enabled)
+    diags.Error(top.Location("formation"), "a 'formation' needs a 'controller' to drive its robots (they take no scripted commands)");
   if (sc.plant == "unicycle" && !sc.controller.enabled) {
     for (const auto& r : sc.robots)
       if (r.script.kind == Script::Kind::kNone && !sc.formation.enabled)
