@@ -23,13 +23,13 @@ const fs::path kSource = FORMSIM_SOURCE_DIR;
 
 // The paper's scenario in Bullet (own robot, EKF on encoders + gyro + 10 Hz fixes, ideal links). Issue
 // bounds: formation RMS < 0.02 m, settle < 35 s, |y_e| RMS < 0.02 m over the last 10 s. Measured at the
-// commit that set these: formation RMS 2.9 / 2.0 mm, settle 12.2 / 16.2 s, y_e RMS 0.9-1.9 mm. Bounds:
+// commit that set these: formation RMS 3.0 / 1.9 mm, settle 12.2 / 16.4 s, y_e RMS 0.9-1.9 mm. Bounds:
 // errors x ~3, settle + 8 s (the 10-seed test below spreads the figures).
 constexpr double kPaperFormationRmsMaxM = 0.010;
 constexpr double kPaperSettleMaxS = 25.0;
 constexpr double kPaperYeRmsMaxM = 0.008;
 // Degraded cases (looser, measured): 20 % loss + 10 ms latency (worlds/lossy_links.yaml) measured formation
-// RMS 8.5 / 6.7 mm, settle 40.8 / 40.0 s of 45 s; a 5 s outage of pose fixes (20-25 s) measured 3.4 / 2.3 mm.
+// RMS 8.6 / 6.6 mm, settle 40.8 / 40.0 s of 45 s; a 5 s outage of pose fixes (20-25 s) measured 3.4 / 2.3 mm.
 constexpr double kLossyFormationRmsMaxM = 0.015;
 constexpr double kLossySettleMaxS = 44.0;
 constexpr double kOutageFormationRmsMaxM = 0.010;
