@@ -1,5 +1,7 @@
 #include "formsim/render/frame_builder.hpp"
 
+#include "formsim/core/geometry.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -37,26 +39,6 @@ Vec3 Apply(const Mat3& r, const std::array<double, 6>& pose, Vec3 p) {
   return {r[0][0] * p.x + r[0][1] * p.y + r[0][2] * p.z + pose[0],
           r[1][0] * p.x + r[1][1] * p.y + r[1][2] * p.z + pose[1],
           r[2][0] * p.x + r[2][1] * p.y + r[2][2] * p.z + pose[2]};
-}
-
-double Cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
-
-// Convex hull, counter-clockwise (Andrew's monotone chain).
-std::vector<Vec2> ConvexHull(std::vector<Vec2> pts) {
-  std::sort(pts.begin(), pts.end(), [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
-  if (pts.size() < 3) return pts;
-  std::vector<Vec2> hull(2 * pts.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && Cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && Cross(hull[k - 2], hull[k - 1], pts[i - 1]) <= 0) --k;
-    hull[k++] = pts[i - 1];
-  }
-  hull.resize(k - 1);
-  return hull;
 }
 
 double SignedArea(const std::vector<Vec2>& p) {
@@ -134,7 +116,7 @@ Footprint FootprintOf(const SceneVisual& v) {
     flat.push_back({w.x, w.y});
     f.z_top = std::max(f.z_top, w.z);
   }
-  f.polygon = ConvexHull(std::move(flat));
+  f.polygon = ConvexHull2D(std::move(flat));
   return f;
 }
 

@@ -77,16 +77,12 @@ void ScriptAt(const scenario::Script& script, double t, double& a, double& b) {
   }
 }
 
-Eigen::Matrix3d Matrix3(const scenario::MatrixSpec& m) {
-  Eigen::Matrix3d out;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) out(r, c) = m(r, c);
-  return out;
-}
-Eigen::Matrix2d Matrix2(const scenario::MatrixSpec& m) {
-  Eigen::Matrix2d out;
-  for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 2; ++c) out(r, c) = m(r, c);
+// A world-file weight matrix as an N x N Eigen matrix (the scenario has checked its size).
+template <int N>
+Eigen::Matrix<double, N, N> ToMatrix(const scenario::MatrixSpec& m) {
+  Eigen::Matrix<double, N, N> out;
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) out(r, c) = m(r, c);
   return out;
 }
 
@@ -134,8 +130,8 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc) {
   p.N = static_cast<int>(sc.robots.size());
   for (const auto& r : sc.robots) {
     p.radii.push_back(r.path_radius);
-    p.Q.push_back(Matrix3(r.q.value_or(c.q)));
-    p.S.push_back(Matrix2(r.s.value_or(c.s)));
+    p.Q.push_back(ToMatrix<3>(r.q.value_or(c.q)));
+    p.S.push_back(ToMatrix<2>(r.s.value_or(c.s)));
   }
   p.R_base = sc.formation.base_radius;
   p.omega_r = sc.formation.omega_r;

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "formsim/core/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -18,26 +20,9 @@ Json PoseJson(const Eigen::Isometry3d& t) {
   return {t.translation().x(), t.translation().y(), t.translation().z(), roll, pitch, yaw};
 }
 
-// 2-D convex hull (Andrew's monotone chain), counter-clockwise, no repeated first point.
-std::vector<Eigen::Vector2d> Hull2D(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
+struct Point2 {
+  double x, y;
+};
 
 Json VisualJson(const sim::VisualShape& v, const Eigen::Isometry3d& robot_from_root) {
   const sim::Shape& s = v.placed.shape;
@@ -61,16 +46,16 @@ Json VisualJson(const sim::VisualShape& v, const Eigen::Isometry3d& robot_from_r
       break;
     case sim::ShapeType::kConvexHull: {
       // A footprint: the hull's vertices in the robot frame, projected on the ground plane.
-      std::vector<Eigen::Vector2d> pts;
+      std::vector<Point2> pts;
       double zmin = 1e300, zmax = -1e300;
       for (const auto& p : s.points) {
         const Eigen::Vector3d q = pose * p;
-        pts.emplace_back(q.x(), q.y());
+        pts.push_back({q.x(), q.y()});
         zmin = std::min(zmin, q.z());
         zmax = std::max(zmax, q.z());
       }
       Json poly = Json::array();
-      for (const auto& p : Hull2D(pts)) poly.push_back({p.x(), p.y()});
+      for (const auto& p : ConvexHull2D(pts)) poly.push_back({p.x, p.y});
       j["type"] = "polygon";
       j["points"] = poly;
       j["z_min"] = zmin;

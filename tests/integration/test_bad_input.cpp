@@ -72,3 +72,21 @@ TEST(BadInput, UrdfFiles) {
 
 }  // namespace
 }  // namespace formsim
+
+namespace formsim {
+namespace {
+
+// Every world shipped in worlds/ validates (and loads its URDFs) as a run would.
+TEST(ShippedWorlds, AllValidate) {
+  int n = 0;
+  for (const auto& f : Files(fs::path(FORMSIM_SOURCE_DIR) / "worlds")) {
+    if (f.extension() != ".yaml") continue;
+    SCOPED_TRACE(f.string());
+    EXPECT_NO_THROW(runner::Prepare(f.string()));
+    ++n;
+  }
+  EXPECT_GE(n, 7);  // the seven worlds listed in worlds/README.md
+}
+
+}  // namespace
+}  // namespace formsim

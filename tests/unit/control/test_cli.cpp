@@ -25,7 +25,9 @@ struct CliRun {
 };
 
 CliRun RunFormsim(const std::string& args) {
-  const std::string err_path = std::string(FORMSIM_BINARY_DIR) + "/test_cli_stderr.txt";
+  // One stderr file per test: CTest runs the tests of this binary in parallel processes.
+  const std::string err_path = std::string(FORMSIM_BINARY_DIR) + "/test_cli_stderr_" +
+                               ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
   const std::string cmd = std::string(FORMSIM_EXE) + " " + args + " 2>" + err_path;
   CliRun r;
   FILE* f = popen(cmd.c_str(), "r");
