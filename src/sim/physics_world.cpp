@@ -25,6 +25,9 @@ namespace {
 // Collision margin of boxes, cylinders and hulls [m]. Bullet's default 0.04 m would round every box
 // corner by 4 cm and float hulls 4 cm above the ground.
 constexpr double kShapeMarginM = 0.001;
+// A hull's margin lies outside its vertices (boxes and cylinders embed theirs): keep it small so that a mesh
+// wheel rolls on the radius the kinematics use (0.1 mm on a 0.18 m tyre: 0.06 %).
+constexpr double kHullMarginM = 1e-4;
 // Robots start this far above the ground [m] so that no contact starts in penetration.
 constexpr double kStartClearanceM = 1e-4;
 // Hulls with more vertices than this are reduced with btShapeHull before use.
@@ -147,33 +150,35 @@ PhysicsWorld::~PhysicsWorld() {
 
 namespace {
 
-// A Bullet shape for a model shape; `sphere_wheel` replaces a wheel cylinder by a sphere of its radius.
-std::unique_ptr<btCollisionShape> MakeShape(const Shape& s, bool sphere_wheel) {
+// A Bullet shape for a model shape.
+std::unique_ptr<btCollisionShape> MakeShape(const Shape& s) {
   std::unique_ptr<btCollisionShape> out;
   switch (s.type) {
     case ShapeType::kBox:
       out = std::make_unique<btBoxShape>(Bt(Eigen::Vector3d(0.5 * s.box_size)));
       break;
     case ShapeType::kCylinder:
-      if (sphere_wheel) return std::make_unique<btSphereShape>(btScalar(s.radius));
       out = std::make_unique<btCylinderShapeZ>(btVector3(btScalar(s.radius), btScalar(s.radius), btScalar(0.5 * s.length)));
       break;
     case ShapeType::kSphere:
       return std::make_unique<btSphereShape>(btScalar(s.radius));
     case ShapeType::kConvexHull: {
+      // Margins: Bullet's default 0.04 m would push every reduced vertex (and the AABB) 4 cm outwards.
       auto hull = std::make_unique<btConvexHullShape>();
+      hull->setMargin(0);
       for (const auto& p : s.points) hull->addPoint(Bt(p), false);
       hull->recalcLocalAabb();
       if (hull->getNumPoints() > kMaxHullVertices) {
         btShapeHull reducer(hull.get());
-        reducer.buildHull(hull->getMargin());
+        reducer.buildHull(0);
         auto reduced = std::make_unique<btConvexHullShape>();
+        reduced->setMargin(0);
         for (int i = 0; i < reducer.numVertices(); ++i) reduced->addPoint(reducer.getVertexPointer()[i], false);
-        reduced->recalcLocalAabb();
         hull = std::move(reduced);
       }
-      out = std::move(hull);
-      break;
+      hull->setMargin(btScalar(kHullMarginM));
+      hull->recalcLocalAabb();
+      return hull;
     }
   }
   out->setMargin(btScalar(kShapeMarginM));
@@ -193,6 +198,35 @@ Eigen::Isometry3d PrincipalFrame(const Body& b, Eigen::Vector3d& principal) {
 }
 
 void ReadState(RobotSim& r, double dt, double tip_angle, bool after_step);
+
+// The collision shapes formsim gives a body: as in the model, except that with sphere_wheels a drive
+// wheel's cylinder or mesh hull becomes a sphere of the wheel's radius (the one the kinematics use),
+// centred on the joint axis where the shape is (a cylinder or a polygonal hull touches the ground on an
+// edge: slip and erratic turning in Bullet).
+std::vector<PlacedShape> CollisionShapes(const RobotModel& m, int body, bool sphere_wheels) {
+  std::vector<PlacedShape> out = m.bodies[body].collisions;
+  if (!sphere_wheels) return out;
+  for (const auto& w : m.drive.wheels) {
+    const Joint& j = m.joints[w.joint];
+    if (j.child_body != body) continue;
+    for (auto& ps : out) {
+      if (ps.shape.type != ShapeType::kCylinder && ps.shape.type != ShapeType::kConvexHull) continue;
+      Eigen::Vector3d centre = ps.pose.translation();
+      if (ps.shape.type == ShapeType::kConvexHull && !ps.shape.points.empty()) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (const auto& p : ps.shape.points) mean += p;
+        centre = ps.pose * Eigen::Vector3d(mean / static_cast<double>(ps.shape.points.size()));
+      }
+      Shape sphere;
+      sphere.type = ShapeType::kSphere;
+      sphere.radius = m.drive.wheel_radius;
+      ps.shape = sphere;
+      ps.pose = Eigen::Isometry3d::Identity();
+      ps.pose.translation() = centre.dot(j.axis) * j.axis;  // on the axis through the wheel frame's origin
+    }
+  }
+  return out;
+}
 
 const SurfaceMaterial& MaterialFor(const PlacedShape& ps, const RobotSurfaces& surf) {
   const auto it = surf.per_link.find(ps.link);
@@ -214,28 +248,17 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
   std::vector<Eigen::Vector3d> principal(model.bodies.size());
   for (std::size_t b = 0; b < model.bodies.size(); ++b) r->com_in_body.push_back(PrincipalFrame(model.bodies[b], principal[b]));
 
-  // Wheel bodies (by body index) that get sphere colliders.
-  std::vector<bool> is_wheel(model.bodies.size(), false);
-  for (const auto& wh : model.drive.wheels) is_wheel[model.joints[wh.joint].child_body] = true;
+  std::vector<std::vector<PlacedShape>> collisions;
+  for (std::size_t b = 0; b < model.bodies.size(); ++b)
+    collisions.push_back(CollisionShapes(model, static_cast<int>(b), settings_.sphere_wheels));
 
-  // Lowest collision point at q = 0 in the robot frame (after the sphere-wheel substitution), to stand on it.
+  // Lowest collision point at q = 0 in the robot frame, to stand on it.
   const Eigen::Isometry3d robot_from_root = model.drive.root_to_robot.inverse();
   double lowest = 0.0;
   bool any = false;
   for (std::size_t b = 0; b < model.bodies.size(); ++b) {
-    for (const auto& ps : model.bodies[b].collisions) {
-      const Eigen::Isometry3d t = robot_from_root * model.body_in_root[b] * ps.pose;
-      double z;
-      if (ps.shape.type == ShapeType::kSphere || (is_wheel[b] && settings_.sphere_wheels && ps.shape.type == ShapeType::kCylinder)) {
-        z = t.translation().z() - ps.shape.radius;
-      } else {
-        // Conservative: the lowest vertex of the shape's bounding box in this pose.
-        btTransform bt = Bt(t);
-        auto shape = MakeShape(ps.shape, false);
-        btVector3 mn, mx;
-        shape->getAabb(bt, mn, mx);
-        z = mn.z() + kShapeMarginM;
-      }
+    for (const auto& ps : collisions[b]) {
+      const double z = LowestPointZ(ps.shape, robot_from_root * model.body_in_root[b] * ps.pose);
       lowest = any ? std::min(lowest, z) : z;
       any = true;
     }
@@ -279,13 +302,13 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
 
   // Colliders: one per body; a single centred shape is used directly, several go into a compound.
   for (int b = 0; b <= n_links; ++b) {
-    const Body& body = model.bodies[b];
-    if (body.collisions.empty()) continue;
+    const std::vector<PlacedShape>& shapes = collisions[static_cast<std::size_t>(b)];
+    if (shapes.empty()) continue;
     const Eigen::Isometry3d ccom_body = r->com_in_body[b].inverse();
     auto collider = std::make_unique<btMultiBodyLinkCollider>(r->mb, b - 1);
     std::vector<std::pair<btCollisionShape*, btTransform>> parts;
-    for (const auto& ps : body.collisions) {
-      auto shape = MakeShape(ps.shape, is_wheel[b] && settings_.sphere_wheels && ps.shape.type == ShapeType::kCylinder);
+    for (const auto& ps : shapes) {
+      auto shape = MakeShape(ps.shape);
       r->materials.push_back(MaterialFor(ps, surfaces));
       shape->setUserPointer(&r->materials.back());
       parts.push_back({shape.get(), Bt(ccom_body * ps.pose)});
@@ -308,7 +331,7 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
     }
     collider->setCollisionShape(used);
     collider->setCollisionFlags(collider->getCollisionFlags() | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
-    collider->setFriction(btScalar(MaterialFor(body.collisions[0], surfaces).lateral_friction));
+    collider->setFriction(btScalar(MaterialFor(shapes[0], surfaces).lateral_friction));
     w.world->addCollisionObject(collider.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
     if (b == 0) r->mb->setBaseCollider(collider.get());
     else r->mb->getLink(b - 1).m_collider = collider.get();
@@ -336,7 +359,7 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
       w.world->addMultiBodyConstraint(fr.get());
       r->constraints.push_back(std::move(fr));
     }
-    if (j.type != JointType::kContinuous && j.upper > j.lower) {
+    if (!driven[ji] && j.type != JointType::kContinuous && j.upper > j.lower) {  // a drive wheel turns freely
       auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(r->mb, link, btScalar(j.lower), btScalar(j.upper));
       w.world->addMultiBodyConstraint(lim.get());
       r->constraints.push_back(std::move(lim));

@@ -166,31 +166,6 @@ bool LoadMeshHull(const std::string& path, const Eigen::Vector3d& scale, std::ve
   return out.size() >= 4;
 }
 
-// Lowest z of a placed shape after transform `t` (shape frame -> target frame).
-double LowestZ(const Shape& s, const Eigen::Isometry3d& t) {
-  double zmin = 1e300;
-  auto take = [&](const Eigen::Vector3d& p) { zmin = std::min(zmin, (t * p).z()); };
-  switch (s.type) {
-    case ShapeType::kSphere: return t.translation().z() - s.radius;
-    case ShapeType::kBox:
-      for (int i = 0; i < 8; ++i)
-        take(Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * s.box_size.x(), (i & 2 ? 0.5 : -0.5) * s.box_size.y(),
-                             (i & 4 ? 0.5 : -0.5) * s.box_size.z()));
-      return zmin;
-    case ShapeType::kCylinder: {
-      // The lowest point of a circle of radius r in a plane with normal n: centre - r * |n x z| ...
-      const Eigen::Vector3d n = t.linear() * Eigen::Vector3d::UnitZ();
-      const double horiz = std::sqrt(std::max(0.0, 1.0 - n.z() * n.z()));
-      for (double h : {-0.5 * s.length, 0.5 * s.length}) zmin = std::min(zmin, (t * Eigen::Vector3d(0, 0, h)).z() - s.radius * horiz);
-      return zmin;
-    }
-    case ShapeType::kConvexHull:
-      for (const auto& p : s.points) take(p);
-      return zmin;
-  }
-  return zmin;
-}
-
 // Rolling radius of a wheel about `axis` (unit, body frame) from its collision shapes placed in the body frame.
 double WheelRadius(const std::vector<PlacedShape>& shapes, const Eigen::Vector3d& axis) {
   double r = 0.0;
@@ -498,6 +473,14 @@ class Loader {
             errors.Error(WheelsLocation(), "wheel joint '" + name + "' is prismatic");
             continue;
           }
+          const Joint& jt = model_.joints[found];
+          const Eigen::Vector3d axis_root = model_.body_in_root[jt.child_body].linear() * jt.axis;
+          if (std::abs(axis_root.y()) < kLateralAxisCos) {
+            errors.Error(WheelsLocation(), "wheel joint '" + name + "' turns about (" + Fmt(axis_root.x()) + ", " +
+                                               Fmt(axis_root.y()) + ", " + Fmt(axis_root.z()) +
+                                               ") in the root frame: a drive wheel's axis must be lateral (within 15 deg of y)");
+            continue;
+          }
           d.wheels.push_back(make_wheel(found, s == 0 ? WheelSide::kLeft : WheelSide::kRight));
         }
       }
@@ -543,7 +526,7 @@ class Loader {
               std::abs(w->center_in_root.z() - ws[0]->center_in_root.z()) > kWheelHeightAgreementM) {
             std::string names;
             for (const auto& x : d.wheels) names += (names.empty() ? "" : ", ") + x.joint_name;
-            throw InputError(WheelsLocation(),
+            throw InputError(LocateElement(path_, text_, "joint", w->joint_name),
                              "ambiguous drive in " + path_ + ": the wheel candidates (" + names +
                                  ") differ in radius or height; name the drive joints in the world file "
                                  "(robots[].wheels.left / .right)");
@@ -657,7 +640,7 @@ class Loader {
       const Eigen::Isometry3d to_robot = robot_from_root * model_.body_in_root[b];
       for (auto& ps : body.collisions) {
         ps.role = b == 0 ? BodyRole::kChassis : BodyRole::kOther;
-        if (LowestZ(ps.shape, to_robot * ps.pose) < kCasterClearanceM) caster_links_.push_back(ps.link);
+        if (LowestPointZ(ps.shape, to_robot * ps.pose) < kCasterClearanceM) caster_links_.push_back(ps.link);
       }
     }
     for (auto& body : model_.bodies) {
@@ -742,6 +725,31 @@ class Loader {
 };
 
 }  // namespace
+
+// Lowest z of a placed shape after transform `t` (shape frame -> target frame).
+double LowestPointZ(const Shape& s, const Eigen::Isometry3d& t) {
+  double zmin = 1e300;
+  auto take = [&](const Eigen::Vector3d& p) { zmin = std::min(zmin, (t * p).z()); };
+  switch (s.type) {
+    case ShapeType::kSphere: return t.translation().z() - s.radius;
+    case ShapeType::kBox:
+      for (int i = 0; i < 8; ++i)
+        take(Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * s.box_size.x(), (i & 2 ? 0.5 : -0.5) * s.box_size.y(),
+                             (i & 4 ? 0.5 : -0.5) * s.box_size.z()));
+      return zmin;
+    case ShapeType::kCylinder: {
+      // The lowest point of a circle of radius r in a plane with normal n: centre - r * |n x z| ...
+      const Eigen::Vector3d n = t.linear() * Eigen::Vector3d::UnitZ();
+      const double horiz = std::sqrt(std::max(0.0, 1.0 - n.z() * n.z()));
+      for (double h : {-0.5 * s.length, 0.5 * s.length}) zmin = std::min(zmin, (t * Eigen::Vector3d(0, 0, h)).z() - s.radius * horiz);
+      return zmin;
+    }
+    case ShapeType::kConvexHull:
+      for (const auto& p : s.points) take(p);
+      return zmin;
+  }
+  return zmin;
+}
 
 std::vector<std::string> ModelPathFromEnvironment() {
   std::vector<std::string> out;

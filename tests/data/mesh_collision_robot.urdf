@@ -1,10 +1,11 @@
 <?xml version="1.0"?>
 <!-- A test robot whose wheels collide as convex hulls of the Husky's wheel.stl, found through the model
-     path (the test passes ../shared/models/thirdparty/husky_bullet3 as a model path). -->
+     path (the test passes ../shared/models/thirdparty/husky_bullet3 as a model path). Its COM is 0.1 m
+     behind the axle, so it rests on the wheels and the rear caster. -->
 <robot name="mesh_collision_robot">
   <link name="base_link">
     <collision><origin xyz="0 0 0.25"/><geometry><box size="0.8 0.5 0.2"/></geometry></collision>
-    <inertial><origin xyz="0 0 0.25"/><mass value="30"/><inertia ixx="0.7" ixy="0" ixz="0" iyy="1.7" iyz="0" izz="2.2"/></inertial>
+    <inertial><origin xyz="-0.1 0 0.25"/><mass value="30"/><inertia ixx="0.7" ixy="0" ixz="0" iyy="1.7" iyz="0" izz="2.2"/></inertial>
   </link>
   <link name="left_wheel">
     <collision><geometry><mesh filename="meshes/wheel.stl"/></geometry></collision>

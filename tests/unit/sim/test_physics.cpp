@@ -27,6 +27,7 @@ constexpr double kSpinRateRelTol = 0.01;
 constexpr double kSpinDriftM = 0.005;
 // At rest for 10 s: less than 1 mm of motion (issue bound; measured ~1e-7 m).
 constexpr double kRestDriftM = 0.001;
+constexpr double kRestYawRad = 0.001;  // and less than 1 mrad of turning (measured ~1e-7 rad)
 // The torque limit may be exceeded by float rounding of the impulse only.
 constexpr double kTorqueRelTol = 1e-4;
 
@@ -117,7 +118,7 @@ TEST_F(OwnModel, StaysAtRest) {
   const auto samples = Drive(model(), {0.0, 0.0}, 10.0, {}, {1.0, 2.0, 0.5});
   const auto& p = samples.back().s.pose;
   EXPECT_LT(std::hypot(p.x - 1.0, p.y - 2.0), kRestDriftM);
-  EXPECT_NEAR(p.yaw, 0.5, kRestDriftM);
+  EXPECT_NEAR(p.yaw, 0.5, kRestYawRad);
 }
 
 TEST_F(OwnModel, TorqueLimitHoldsAndLimitsAcceleration) {
@@ -193,7 +194,8 @@ namespace {
 TEST_F(OwnModel, MotorLagIsFirstOrder) {
   // With tau = 0.2 s the motor target reaches 1 - e^-1 = 63.2 % of a step command after tau.
   constexpr double kTauS = 0.2;
-  constexpr double kLagFractionTol = 0.005;  // the discrete first-order response is exact up to rounding
+  constexpr double kLagFractionTol = 1e-9;   // the discrete first-order filter is exact up to rounding
+  constexpr double kWheelFollowsTol = 0.02;  // wheel speed vs filter output: measured within 0.5 %
   RobotModel lagged = model();
   lagged.drive.motor_lag = kTauS;
   PhysicsSettings ps;
@@ -206,6 +208,48 @@ TEST_F(OwnModel, MotorLagIsFirstOrder) {
     w.Step();
   }
   EXPECT_NEAR(w.State(0).wheel_target[0] / tg.speeds[0], 1.0 - std::exp(-1.0), kLagFractionTol);
+  // ... and the wheel itself follows the lagged target (the motor has torque to spare at 5 rad/s per 0.2 s).
+  EXPECT_NEAR(w.State(0).wheel_speed[0] / tg.speeds[0], 1.0 - std::exp(-1.0), kWheelFollowsTol);
+}
+
+}  // namespace
+}  // namespace formsim::sim
+
+namespace formsim::sim {
+namespace {
+
+TEST(MeshWheels, ConvexHullWheelsRollOnTheirRadius) {
+  // Wheels that collide as convex hulls of the Husky's tyre STL (3781 vertices, reduced for Bullet): the
+  // robot starts on the ground and drives at the commanded speed (within 1 %; measured -0.1 %).
+  constexpr double kHullSpeedRelTol = 0.01;
+  constexpr double kStartHeightTolM = 0.001;
+  ModelOptions opt;
+  opt.model_paths = {kShared + "husky_bullet3"};
+  const RobotModel m = LoadRobotModel(std::string(FORMSIM_SOURCE_DIR) + "/tests/data/mesh_collision_robot.urdf", opt);
+  PhysicsWorld w0({}, {});
+  w0.AddRobot(m, {}, {});
+  EXPECT_NEAR(w0.State(0).robot_in_world.translation().z(), 0.0, kStartHeightTolM) << "the robot must start on its wheels";
+  const auto samples = Drive(m, {0.5, 0.0}, 6.0);
+  double sum = 0;
+  int n = 0;
+  for (const auto& s : samples)
+    if (s.t >= 4.0) sum += s.s.twist.v, ++n;
+  EXPECT_NEAR(sum / n, 0.5, kHullSpeedRelTol * 0.5) << "steady speed " << sum / n << " m/s";
+  // Without the sphere substitution the hulls themselves touch the ground: the robot must still start on
+  // them (no 4 cm margin below the mesh) and roll at about the commanded speed (a reduced hull is a
+  // polygon: measured 0.4937 m/s, -1.3 %).
+  constexpr double kPolygonSpeedRelTol = 0.05;
+  PhysicsSettings hulls;
+  hulls.sphere_wheels = false;
+  PhysicsWorld w1(hulls, {});
+  w1.AddRobot(m, {}, {});
+  EXPECT_NEAR(w1.State(0).robot_in_world.translation().z(), 0.0, kStartHeightTolM);
+  const auto poly = Drive(m, {0.5, 0.0}, 6.0, {}, {}, hulls);
+  sum = 0;
+  n = 0;
+  for (const auto& s : poly)
+    if (s.t >= 4.0) sum += s.s.twist.v, ++n;
+  EXPECT_NEAR(sum / n, 0.5, kPolygonSpeedRelTol * 0.5) << "steady speed on hull wheels " << sum / n << " m/s";
 }
 
 }  // namespace

@@ -38,6 +38,9 @@ struct PlacedShape {
   BodyRole role = BodyRole::kOther;                        // role of that link
 };
 
+// Lowest z [m] of shape `s` placed by `pose` (shape frame -> target frame), exact for every shape type.
+double LowestPointZ(const Shape& s, const Eigen::Isometry3d& pose);
+
 enum class JointType { kRevolute, kContinuous, kPrismatic };
 
 // A movable joint between two bodies (fixed joints are merged away).
