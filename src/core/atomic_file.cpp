@@ -28,8 +28,8 @@ void AtomicFile::Flush() {
 
 void AtomicFile::Commit() {
   if (!f_) return;
-  const bool ok = std::fflush(f_) == 0;
-  std::fclose(f_);
+  bool ok = std::fflush(f_) == 0;
+  ok = std::fclose(f_) == 0 && ok;  // a full disk can surface only here
   f_ = nullptr;
   if (!ok || std::rename(partial_path().c_str(), path_.c_str()) != 0)
     throw std::runtime_error("cannot finish '" + path_ + "': " + std::strerror(errno));

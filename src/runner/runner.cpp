@@ -61,7 +61,7 @@ sim::RobotSurfaces ToSurfaces(const scenario::RobotSpec& r) {
   s.wheel = ToMaterial(r.wheel_surface);
   s.caster = ToMaterial(r.caster_surface);
   s.body = ToMaterial(r.body_surface);
-  for (const auto& [link, spec] : r.link_surfaces) s.per_link[link] = ToMaterial(spec);
+  for (const auto& [link, o] : r.link_surfaces) s.per_link[link] = {o.lateral, o.rolling, o.spinning, o.restitution};
   return s;
 }
 
@@ -179,32 +179,36 @@ PreparedWorld Prepare(const std::string& world_path) {
   }
   const auto& sc = pw.scenario;
   if (sc.controller.enabled) {
-    const double ratio = sc.controller.period / sc.physics.dt;
-    if (std::abs(ratio - std::round(ratio)) > 1e-6)
-      diags.Error({sc.file, 0, 0, "controller.period"}, "controller.period (" + std::to_string(sc.controller.period) +
-                                                          " s) must be a whole number of physics steps (dt = " +
-                                                          std::to_string(sc.physics.dt) + " s)");
     if (sc.comms.enabled && sc.formation.virtual_vehicle == "trajectory")
-      diags.Error({sc.file, 0, 0, "comms"}, "the message-based Nash rounds ('comms') support virtual_vehicle: path_following only");
+      diags.Error(sc.comms_location, "the message-based Nash rounds ('comms') support virtual_vehicle: path_following only");
     if (sc.estimator == "ekf") {
       try {
         sim::ValidateSensorDef(ToSensorDef(sc.sensors), sc.physics.dt, "sensors");
       } catch (const InputError& e) {
-        for (const auto& d : e.diagnostics()) diags.Error({sc.file, 0, 0, d.where.key}, d.message);
+        for (const auto& d : e.diagnostics()) {
+          SourceLocation where = sc.sensors_location;
+          where.key = d.where.key;
+          diags.Error(where, d.message);
+        }
       }
     }
     // The controller's own validation names parameters (Q[1], radii[0], ...): point each at the world's place.
     const Diagnostics problems = control::ValidateParams(ControllerParams(sc), sc.file);
     for (const auto& d : problems.All()) {
       const std::string& key = d.where.key;
-      SourceLocation where{sc.file, 0, 0, "controller." + key};
+      SourceLocation where = sc.controller_location;
+      where.key = "controller." + key;
       const auto open = key.find('['), close = key.find(']');
       if (open != std::string::npos && close != std::string::npos) {
         const std::string name = key.substr(0, open);
         const std::size_t i = std::strtoul(key.c_str() + open + 1, nullptr, 10);
-        if (i < sc.robots.size() && (name == "Q" || name == "S" || name == "radii")) {
+        const bool per_robot = i < sc.robots.size() && ((name == "Q" && sc.robots[i].q) || (name == "S" && sc.robots[i].s) || name == "radii");
+        if (per_robot) {
           where = sc.robots[i].location;
           where.key = "robots[" + std::to_string(i) + "]." + (name == "radii" ? "path_radius" : name);
+        } else if (name == "Q" || name == "S") {
+          where = name == "Q" ? sc.controller_q_location : sc.controller_s_location;
+          where.key = "controller." + name;
         }
       }
       diags.Error(where, "controller: " + d.message);
@@ -260,6 +264,12 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   for (const auto& m : world.models)
     for (const auto& w : m.warnings) result.warnings.push_back(w);
 
+  // Outputs of an earlier run in this folder must not pose as this run's: remove them first.
+  for (const char* f : {"run.json", "world.yaml", "scene.json", "trace.csv", "formation.csv", "summary.json"}) {
+    std::error_code ec;
+    fs::remove(dir / f, ec);
+    fs::remove(dir / (std::string(f) + ".partial"), ec);
+  }
   // run.json says "running" until the run ends, so a killed run is never mistaken for a finished one.
   Json run;
   run["format_version"] = kRunFormatVersion;
@@ -293,7 +303,8 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
     kinematic = std::make_unique<sim::UnicyclePlant>(starts, 1);
   }
 
-  std::vector<Twist2> cmd(n);
+  std::vector<Twist2> cmd(n);        // the command of the controller or the script
+  std::vector<Twist2> drive_cmd(n);  // what the drive executes: cmd after saturation at the wheel limits
   std::vector<sim::WheelTargets> targets(n);
   std::vector<Truth> truth(n);
   auto read_truth = [&] {
@@ -423,7 +434,7 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
       AppendCells(line, {tr.pose.x, tr.pose.y, tr.pose.yaw, tr.z, tr.roll, tr.pitch, tr.twist.v, tr.twist.omega});
       if (controller) AppendCells(line, {belief[i].x, belief[i].y, belief[i].yaw});
       else line += ",,,";
-      AppendCells(line, {cmd[i].v, cmd[i].omega});
+      AppendCells(line, {drive_cmd[i].v, drive_cmd[i].omega});
       if (formation) {
         const control::ErrorState& e = truth_err[i];
         AppendCells(line, {e.x(0), e.x(1), e.x(2), e.s});
@@ -550,12 +561,15 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
     //    shows the targets in force during this tick)
     if (physical) {
       for (std::size_t i = 0; i < n; ++i) {
-        if (controller || sc.robots[i].script.kind != scenario::Script::Kind::kWheelSpeeds)
-          targets[i] = sim::TwistToWheelTargets(world.models[i].drive, cmd[i]);
+        const bool from_twist = controller || sc.robots[i].script.kind != scenario::Script::Kind::kWheelSpeeds;
+        if (from_twist) targets[i] = sim::TwistToWheelTargets(world.models[i].drive, cmd[i]);
+        const double scale = from_twist ? targets[i].scale : 1.0;  // wheel-speed scripts are scaled already
+        drive_cmd[i] = {cmd[i].v * scale, cmd[i].omega * scale};
         physics->SetWheelCommands(static_cast<int>(i), targets[i].speeds);
         if (targets[i].saturated) ++result.robots[i].saturated_ticks;
       }
     }
+    if (!physical) drive_cmd = cmd;
     // 4. record
     if (tick % record_every == 0) record(tick);
     // 5. step
@@ -619,6 +633,13 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
       }
     }
     if (controller) r["estimation_error_rms_m"] = est_series[i].Rms();
+    if (!sensors.empty()) {
+      const sim::SensorCounters& c = sensors[i]->counters();
+      const estimation::EstimatorCounters& e = estimators[i]->counters();
+      r["pose_fixes"] = {{"measured", c.fixes_measured}, {"delivered", c.fixes_delivered},
+                         {"skipped_outage", c.fixes_skipped_outage}, {"applied", e.fixes_applied},
+                         {"applied_delayed", e.fixes_delayed}, {"rejected", e.fixes_rejected}};
+    }
     r["saturated_ticks"] = st.saturated_ticks;
     r["slip_rms"] = st.rms_slip;
     r["slip_max_abs"] = st.max_abs_slip;

@@ -183,7 +183,13 @@ RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string
       if (links.IsMap()) {
         for (auto it = links.begin(); it != links.end(); ++it) {
           const std::string link = it->first.Scalar();
-          r.link_surfaces[link] = ReadSurface(lm, link, r.body_surface);
+          YamlMap one(lm.Child(link), lm.Path(link), file, diags);
+          SurfaceOverrideSpec& o = r.link_surfaces[link];
+          o.lateral = one.OptionalNumber("lateral", Range::NonNegative(), "");
+          o.rolling = one.OptionalNumber("rolling", Range::NonNegative(), "m");
+          o.spinning = one.OptionalNumber("spinning", Range::NonNegative(), "m");
+          o.restitution = one.OptionalNumber("restitution", Range::Closed(0, 1), "");
+          one.Finish();
         }
       }
       lm.Finish();
@@ -211,6 +217,10 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   const fs::path base = fs::path(path).parent_path();
   YamlMap top(root, "", path, diags);
   sc.name = top.String("name", fs::path(path).stem().string());
+  // The name becomes the default output folder runs/<name>: a plain file name only.
+  if (sc.name.empty() || sc.name[0] == '.' ||
+      sc.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") != std::string::npos)
+    top.Error("name", "'name' = '" + sc.name + "' must be a plain file name (letters, digits, '_', '-', '.'; not starting with '.')");
   sc.seed = static_cast<std::uint64_t>(top.Integer("seed", 0, 0, std::numeric_limits<long long>::max()));
   sc.duration = top.RequiredNumber("duration", Range{0.0, kMaxDurationS, true}, "s");
   for (const auto& p : top.StringList("model_paths")) sc.model_paths.push_back(ResolvePath(p, base));
@@ -231,6 +241,9 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
     p.tip_angle = ph.Number("tip_angle", p.tip_angle, Range{0.0, 3.14159265358979, true}, "rad");
     ph.Finish();
   }
+  if (sc.duration > 0 && sc.duration < sc.physics.dt)
+    top.Error("duration", "'duration' = " + std::to_string(sc.duration) + " s is shorter than one physics step (dt = " +
+                              std::to_string(sc.physics.dt) + " s)");
   {
     YamlMap gr(top.Child("ground"), "ground", path, diags);
     GroundSpec& g = sc.ground;
@@ -263,8 +276,15 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
     YamlMap c(top.Child("controller"), "controller", path, diags);
     ControllerSpec& cs = sc.controller;
     cs.enabled = true;
+    sc.controller_location = c.MapLocation();
+    sc.controller_q_location = c.Has("Q") ? c.Location("Q") : c.MapLocation();
+    sc.controller_s_location = c.Has("S") ? c.Location("S") : c.MapLocation();
     if (!sc.formation.enabled) diags.Error(c.MapLocation(), "a 'controller' needs a 'formation' to control");
     cs.period = c.Number("period", cs.period, Range::Positive(), "s");
+    const double steps = cs.period / sc.physics.dt;
+    if (std::abs(steps - std::round(steps)) > 1e-6 || steps < 1.0)
+      c.Error("period", "'period' = " + std::to_string(cs.period) + " s must be a whole number of physics steps (dt = " +
+                            std::to_string(sc.physics.dt) + " s)");
     cs.prediction_horizon = static_cast<int>(c.Integer("prediction_horizon", cs.prediction_horizon, 1, 1000));
     cs.control_horizon = static_cast<int>(c.Integer("control_horizon", cs.control_horizon, 1, 1000));
     if (cs.control_horizon > cs.prediction_horizon)
@@ -281,6 +301,7 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   if (top.Has("sensors")) {
     YamlMap se(top.Child("sensors"), "sensors", path, diags);
     SensorSpec& ss = sc.sensors;
+    sc.sensors_location = se.MapLocation();
     ss.odometry_rate = se.Number("odometry_rate", ss.odometry_rate, Range::NonNegative(), "Hz");
     if (se.Has("encoder")) {
       YamlMap e(se.Child("encoder"), "sensors.encoder", path, diags);
@@ -324,8 +345,12 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   if (top.Has("comms")) {
     YamlMap co(top.Child("comms"), "comms", path, diags);
     sc.comms.enabled = true;
+    sc.comms_location = co.MapLocation();
     sc.comms.latency = co.Number("latency", sc.comms.latency, Range::NonNegative(), "s");
     sc.comms.command_deadline = co.Number("command_deadline", sc.comms.command_deadline, Range::NonNegative(), "s");
+    if (sc.controller.enabled && sc.comms.command_deadline >= sc.controller.period)
+      co.Error("command_deadline", "'command_deadline' must be shorter than the control period (" +
+                                       std::to_string(sc.controller.period) + " s)");
     sc.comms.loss = co.Number("loss", sc.comms.loss, Range::Closed(0, 1), "");
     sc.comms.range = co.Number("range", sc.comms.range, Range::NonNegative(), "m");
     co.Finish();

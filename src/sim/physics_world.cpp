@@ -228,17 +228,21 @@ std::vector<PlacedShape> CollisionShapes(const RobotModel& m, int body, bool sph
   return out;
 }
 
-const SurfaceMaterial& MaterialFor(const PlacedShape& ps, const RobotSurfaces& surf) {
+SurfaceMaterial MaterialFor(const PlacedShape& ps, const RobotSurfaces& surf) {
+  const SurfaceMaterial& group = ps.role == BodyRole::kWheel ? surf.wheel : ps.role == BodyRole::kCaster ? surf.caster : surf.body;
   const auto it = surf.per_link.find(ps.link);
-  if (it != surf.per_link.end()) return it->second;
-  switch (ps.role) {
-    case BodyRole::kWheel: return surf.wheel;
-    case BodyRole::kCaster: return surf.caster;
-    default: return surf.body;
-  }
+  return it == surf.per_link.end() ? group : it->second.Apply(group);
 }
 
 }  // namespace
+
+SurfaceMaterial SurfaceOverride::Apply(SurfaceMaterial m) const {
+  if (lateral_friction) m.lateral_friction = *lateral_friction;
+  if (rolling_friction) m.rolling_friction = *rolling_friction;
+  if (spinning_friction) m.spinning_friction = *spinning_friction;
+  if (restitution) m.restitution = *restitution;
+  return m;
+}
 
 int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const RobotSurfaces& surfaces) {
   Impl& w = *impl_;

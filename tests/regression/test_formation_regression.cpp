@@ -31,8 +31,13 @@ constexpr double kPaperYeRmsMaxM = 0.008;
 // Degraded cases (looser, measured): 20 % loss + 10 ms latency (worlds/lossy_links.yaml) measured formation
 // RMS 8.6 / 6.6 mm, settle 40.8 / 40.0 s of 45 s; a 5 s outage of pose fixes (20-25 s) measured 3.4 / 2.3 mm.
 constexpr double kLossyFormationRmsMaxM = 0.015;
-constexpr double kLossySettleMaxS = 44.0;
+constexpr double kLossySettleMaxS = 43.0;
 constexpr double kOutageFormationRmsMaxM = 0.010;
+// Dead reckoning in Bullet barely drifts in 5 s (odometry slip ~1e-4: the mean position error grows from
+// 2.5 to 3.1 mm), so the outage is checked through the sensor counters, and 10-15 s after it the mean
+// error must be back within 1.5x of the level before it.
+constexpr long long kOutageFixes = 50;
+constexpr double kOutageRecoveryFactor = 1.5;
 // Ten seeds of the paper's world: the r1-r2 edge's slow convergence tail differs by seed (measured RMS over
 // the last 10 s 2.9-8.8 mm, max 4.4-11.7 mm, y_e RMS <= 3.2 mm). Settling below 1 cm is within a few mm of
 // that tail for some seeds (two settle at 36-37 s, one keeps 1.1 cm peaks), so these bounds hold RMS and max.
@@ -125,18 +130,48 @@ TEST(Degraded, LossyLateLinksStillConverge) {
   EXPECT_GT(late, 0) << "10 ms links must make some plans arrive after their round";
 }
 
+// Mean position estimation error [m] of every robot over [t0, t1) from a run's trace.
+double EstimationError(const fs::path& dir, double t0, double t1) {
+  std::istringstream in(ReadFile((dir / "trace.csv").string()));
+  std::string line;
+  std::getline(in, line);
+  double sum = 0;
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) c.push_back(cell);
+    const double t = std::stod(c[1]);
+    if (t < t0 || t >= t1) continue;
+    sum += std::hypot(std::stod(c[11]) - std::stod(c[3]), std::stod(c[12]) - std::stod(c[4]));  // est_x - x, est_y - y
+    ++n;
+  }
+  return sum / n;
+}
+
 TEST(Degraded, FiveSecondOutageOfPoseFixes) {
   PreparedWorld w = World("paper_three_robots");
   w.scenario.sensors.fix_outages = {{20.0, 25.0}};
-  ExpectConverged(Summary(RunPrepared(w, "outage")), kOutageFormationRmsMaxM, kPaperSettleMaxS);
+  const fs::path dir = RunPrepared(w, "outage");
+  ExpectConverged(Summary(dir), kOutageFormationRmsMaxM, kPaperSettleMaxS);
+  // The outage really happened (5 s at 10 Hz: 50 fixes skipped per robot), and after it the estimate is
+  // back to where it was before.
+  for (const auto& r : Summary(dir)["robots"]) EXPECT_EQ(r["pose_fixes"]["skipped_outage"].get<long long>(), kOutageFixes) << r["name"];
+  const double before = EstimationError(dir, 15.0, 20.0), after = EstimationError(dir, 30.0, 35.0);
+  EXPECT_LT(after, kOutageRecoveryFactor * before) << "before " << before << " m, after " << after << " m";
 }
 
 TEST(Degraded, TenSeeds) {
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+  std::string first_trace;
+  for (std::uint64_t seed = 101; seed <= 110; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     PreparedWorld w = World("paper_three_robots");
     w.scenario.seed = seed;
-    const Json s = Summary(RunPrepared(w, "seed"));
+    const fs::path dir = RunPrepared(w, "seed");
+    const std::string trace = ReadFile((dir / "trace.csv").string());
+    if (seed == 101) first_trace = trace;
+    else EXPECT_FALSE(trace == first_trace) << "a different seed must give a different run";
+    const Json s = Summary(dir);
     for (const auto& e : s["edges"]) {
       EXPECT_LT(e["formation_error_m"]["rms_last_10s"].get<double>(), kSeedsFormationRmsMaxM) << e["i"] << "-" << e["j"];
       EXPECT_LT(e["formation_error_m"]["max_last_10s"].get<double>(), kSeedsFormationMaxM) << e["i"] << "-" << e["j"];

@@ -63,8 +63,8 @@ struct RunOptions {
 struct RobotRunStats {
   std::string name;
   long long saturated_ticks = 0;    // ticks whose wheel command was scaled down at the speed limit
-  double max_abs_slip = 0.0;        // largest |slip ratio| of any drive wheel after the first second
-  double rms_slip = 0.0;            // RMS slip ratio over drive wheels and recorded ticks after 1 s
+  double max_abs_slip = 0.0;        // largest |slip ratio| of any drive wheel after the first second (record ticks)
+  double rms_slip = 0.0;            // RMS slip ratio over drive wheels and record ticks after 1 s
   bool tipped = false;
   double tipped_at = -1.0;          // [s]
   double max_tilt = 0.0;            // [rad]

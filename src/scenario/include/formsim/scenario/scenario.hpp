@@ -35,6 +35,11 @@ struct SurfaceSpec {
   double restitution = 0.0;
 };
 
+// Some of a surface's coefficients, for per-link overrides (unset = the link's group value).
+struct SurfaceOverrideSpec {
+  std::optional<double> lateral, rolling, spinning, restitution;
+};
+
 struct GroundSpec {
   SurfaceSpec surface{1.0, 0.0, 0.0, 0.0};
   double contact_stiffness = 0.0;  // [N/m], 0 = rigid
@@ -133,7 +138,7 @@ struct RobotSpec {
   SurfaceSpec wheel_surface{1.0, 0.0, 0.0, 0.0};
   SurfaceSpec caster_surface{0.01, 0.0, 0.0, 0.0};
   SurfaceSpec body_surface{0.5, 0.0, 0.0, 0.0};
-  std::map<std::string, SurfaceSpec> link_surfaces;
+  std::map<std::string, SurfaceOverrideSpec> link_surfaces;
   Script script;
   double path_radius = 0.0;          // R_i of its reference circle [m] (formation worlds)
   double phase = 0.0;                // initial phase of its virtual vehicle [rad] (virtual_vehicle: trajectory)
@@ -175,6 +180,9 @@ struct Scenario {
   SensorSpec sensors;
   std::string estimator = "ekf";       // "ekf" | "ground_truth"
   CommsSpec comms;
+  // Where sections were given, so that checks made after parsing (controller parameters, sensor
+  // definitions) can name the place.
+  SourceLocation controller_location, controller_q_location, controller_s_location, sensors_location, comms_location;
 };
 
 // Reads and validates a world file. Throws InputError listing every problem as file:line:col.

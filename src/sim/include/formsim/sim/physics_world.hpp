@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,11 +52,17 @@ struct GroundSettings {
   double contact_damping = 0.0;    // [N*s/m]; used with contact_stiffness
 };
 
+// A per-link change of some of a material's coefficients; the others keep the link's group material.
+struct SurfaceOverride {
+  std::optional<double> lateral_friction, rolling_friction, spinning_friction, restitution;
+  SurfaceMaterial Apply(SurfaceMaterial m) const;
+};
+
 struct RobotSurfaces {
   SurfaceMaterial wheel{1.0, 0.0, 0.0, 0.0};
   SurfaceMaterial caster{0.01, 0.0, 0.0, 0.0};
   SurfaceMaterial body{0.5, 0.0, 0.0, 0.0};
-  std::map<std::string, SurfaceMaterial> per_link;  // by URDF link name; overrides the three above
+  std::map<std::string, SurfaceOverride> per_link;  // by URDF link name, applied over the link's group
 };
 
 // Ground-truth state of one robot after a step (what sensors and the trace see).
