@@ -70,11 +70,6 @@ TEST(BadInput, UrdfFiles) {
   }
 }
 
-}  // namespace
-}  // namespace formsim
-
-namespace formsim {
-namespace {
 
 // Every world shipped in worlds/ validates (and loads its URDFs) as a run would.
 TEST(ShippedWorlds, AllValidate) {

@@ -185,11 +185,6 @@ INSTANTIATE_TEST_SUITE_P(Models, ThirdPartyDrives,
                                            ThirdParty{"gazebo_ros2_control_diff_drive/test_diff_drive.urdf", ""},
                                            ThirdParty{"kobuki_turtlebot2/kobuki.urdf", ""}));
 
-}  // namespace
-}  // namespace formsim::sim
-
-namespace formsim::sim {
-namespace {
 
 TEST_F(OwnModel, MotorLagIsFirstOrder) {
   // With tau = 0.2 s the motor target reaches 1 - e^-1 = 63.2 % of a step command after tau.
@@ -212,11 +207,6 @@ TEST_F(OwnModel, MotorLagIsFirstOrder) {
   EXPECT_NEAR(w.State(0).wheel_speed[0] / tg.speeds[0], 1.0 - std::exp(-1.0), kWheelFollowsTol);
 }
 
-}  // namespace
-}  // namespace formsim::sim
-
-namespace formsim::sim {
-namespace {
 
 TEST(MeshWheels, ConvexHullWheelsRollOnTheirRadius) {
   // Wheels that collide as convex hulls of the Husky's tyre STL (3781 vertices, reduced for Bullet): the

@@ -154,11 +154,6 @@ TEST(UrdfLoader, MissingNamedWheelNamesTheWorldFile) {
   EXPECT_NE(err.find("w.yaml:12:9: error: wheel joint 'no_such_joint' does not exist"), std::string::npos) << err;
 }
 
-}  // namespace
-}  // namespace formsim::sim
-
-namespace formsim::sim {
-namespace {
 
 TEST(UrdfLoader, StlCollisionMeshesBecomeConvexHullsThroughTheModelPath) {
   ModelOptions opt;
