@@ -164,6 +164,7 @@ PreparedWorld Prepare(const std::string& world_path) {
     opt.max_torque = r.max_torque;
     opt.max_speed = r.max_speed;
     opt.motor_lag = r.motor_lag;
+    opt.max_acceleration = r.motor_max_acceleration;
     opt.location = r.location;
     try {
       pw.models.push_back(sim::LoadRobotModel(r.urdf, opt));

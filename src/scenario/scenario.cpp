@@ -168,6 +168,7 @@ RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string
     r.max_torque = mo.OptionalNumber("max_torque", Range::Positive(), "N*m");
     r.max_speed = mo.OptionalNumber("max_speed", Range::Positive(), "rad/s");
     r.motor_lag = mo.Number("lag", 0.0, Range::NonNegative(), "s");
+    r.motor_max_acceleration = mo.Number("max_acceleration", 0.0, Range::NonNegative(), "rad/s^2");
     mo.Finish();
   }
   r.links_location = r.location;

@@ -458,7 +458,12 @@ void PhysicsWorld::Step() {
     const RobotModel& m = *r.model;
     for (std::size_t k = 0; k < r.command.size(); ++k) {
       double& target = r.state.wheel_target[k];
-      target += r.lag_alpha * (r.command[k] - target);
+      double step = r.lag_alpha * (r.command[k] - target);
+      if (m.drive.max_acceleration > 0) {  // the motor controller's acceleration limit
+        const double max_step = m.drive.max_acceleration * dt;
+        step = std::clamp(step, -max_step, max_step);
+      }
+      target += step;
       r.wheel_motors[k]->setVelocityTarget(btScalar(target));
     }
     // URDF <dynamics>: viscous damping on every joint; Coulomb friction on driven joints (the passive

@@ -604,6 +604,7 @@ class Loader {
                                                    Fmt(d.max_speed) + " rad/s");
     }
     d.motor_lag = opt_.motor_lag;
+    d.max_acceleration = opt_.max_acceleration;
     for (const auto& w : d.wheels) model_.bodies[model_.joints[w.joint].child_body].role = BodyRole::kWheel;
     model_.bodies[0].role = BodyRole::kChassis;
     spdlog::info("{}: {} drive wheels, radius {:.4f} m{}, track {:.4f} m{}, motor {:.3g} N*m ({}), {:.4g} rad/s ({})",

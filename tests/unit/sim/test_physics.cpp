@@ -208,6 +208,23 @@ TEST_F(OwnModel, MotorLagIsFirstOrder) {
 }
 
 
+TEST_F(OwnModel, AccelerationLimitRampsTheWheelsAndAvoidsSpinUpSlip) {
+  // A step to 1 m/s (20 rad/s) with a 40 rad/s^2 limit ramps the wheel target over 0.5 s; the rim then
+  // accelerates at 2 m/s^2, well inside the grip, so the wheels do not spin up ahead of the robot.
+  constexpr double kMaxAccelRadps2 = 40.0;
+  constexpr double kRampSlipMax = 0.01;  // measured 5.5e-5 after the first 0.05 s; 0.92 without the limit
+  RobotModel limited = model();
+  limited.drive.max_acceleration = kMaxAccelRadps2;
+  const auto samples = Drive(limited, {1.0, 0.0}, 1.0);
+  const Sample& quarter = samples[static_cast<std::size_t>(0.25 / PhysicsSettings{}.dt) - 1];
+  EXPECT_NEAR(quarter.s.wheel_target[0], kMaxAccelRadps2 * quarter.t, 1e-9);
+  double slip = 0;
+  for (const auto& s : samples)
+    if (s.t > 0.05) slip = std::max(slip, std::abs(s.s.wheel_slip[0]));
+  EXPECT_LT(slip, kRampSlipMax) << slip;
+  EXPECT_NEAR(samples.back().s.twist.v, 1.0, kSpeedRelTol);
+}
+
 TEST(MeshWheels, ConvexHullWheelsRollOnTheirRadius) {
   // Wheels that collide as convex hulls of the Husky's tyre STL (3781 vertices, reduced for Bullet): the
   // robot starts on the ground and drives at the commanded speed (within 1 %; measured -0.1 %).

@@ -135,6 +135,7 @@ struct RobotSpec {
   std::optional<double> max_torque;            // [N*m]
   std::optional<double> max_speed;             // [rad/s]
   double motor_lag = 0.0;                      // [s]
+  double motor_max_acceleration = 0.0;         // [rad/s^2], 0 = none
   SurfaceSpec wheel_surface{1.0, 0.0, 0.0, 0.0};
   SurfaceSpec caster_surface{0.01, 0.0, 0.0, 0.0};
   SurfaceSpec body_surface{0.5, 0.0, 0.0, 0.0};

@@ -93,7 +93,8 @@ class PhysicsWorld {
   int AddRobot(const RobotModel& model, const Pose2& start, const RobotSurfaces& surfaces);
 
   // Sets the wheel joint speed commands [rad/s] of robot `robot`, one per DriveModel::wheels entry.
-  // With a motor lag tau the motor target follows the command as a first-order system.
+  // With a motor lag tau the motor target follows the command as a first-order system; with a maximum
+  // acceleration its slew is limited to that rate.
   void SetWheelCommands(int robot, const std::vector<double>& joint_speeds);
 
   // Advances the world by one dt.

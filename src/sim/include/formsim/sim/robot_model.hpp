@@ -96,6 +96,7 @@ struct DriveModel {
   double max_torque = 0.0;    // per wheel [N·m]
   double max_speed = 0.0;     // per wheel [rad/s]
   double motor_lag = 0.0;     // first-order motor time constant [s]; 0 = none
+  double max_acceleration = 0.0;  // limit on the motor's speed target slew [rad/s^2]; 0 = none
   LimitSource torque_source = LimitSource::kDefault;
   LimitSource speed_source = LimitSource::kDefault;
   bool radius_overridden = false, track_overridden = false;

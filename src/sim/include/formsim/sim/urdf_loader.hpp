@@ -19,6 +19,7 @@ struct ModelOptions {
   std::optional<double> max_torque;          // [N·m] per wheel
   std::optional<double> max_speed;           // [rad/s] per wheel
   double motor_lag = 0.0;                    // [s]
+  double max_acceleration = 0.0;             // [rad/s^2], 0 = none
   SourceLocation location;                   // where the robot is declared (for other errors)
 };
 
