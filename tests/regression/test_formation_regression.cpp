@@ -38,8 +38,8 @@ constexpr double kOutageFormationRmsMaxM = 0.010;
 // error must be back within 1.5x of the level before it.
 constexpr long long kOutageFixes = 50;
 constexpr double kOutageRecoveryFactor = 1.5;
-// Ten seeds of the paper's world: the r1-r2 edge's slow convergence tail differs by seed (measured RMS over
-// the last 10 s 2.9-8.8 mm, max 4.4-11.7 mm, y_e RMS <= 3.2 mm). Settling below 1 cm is within a few mm of
+// Ten seeds (101-110) of the paper's world: the slow convergence tail differs by seed (measured worst-edge
+// RMS over the last 10 s 2.5-8.5 mm, max <= 10.7 mm, y_e RMS <= 2.6 mm). Settling below 1 cm is within a few mm of
 // that tail for some seeds (two settle at 36-37 s, one keeps 1.1 cm peaks), so these bounds hold RMS and max.
 constexpr double kSeedsFormationRmsMaxM = 0.015;
 constexpr double kSeedsFormationMaxM = 0.020;
