@@ -130,17 +130,25 @@ TEST(Degraded, LossyLateLinksStillConverge) {
   EXPECT_GT(late, 0) << "10 ms links must make some plans arrive after their round";
 }
 
-// Mean position estimation error [m] of every robot over [t0, t1) from a run's trace.
-double EstimationError(const fs::path& dir, double t0, double t1) {
+// The rows of a run's trace.csv (header left out), each split into its cells.
+std::vector<std::vector<std::string>> TraceRows(const fs::path& dir) {
   std::istringstream in(ReadFile((dir / "trace.csv").string()));
+  std::vector<std::vector<std::string>> rows;
   std::string line;
   std::getline(in, line);
-  double sum = 0;
-  int n = 0;
   while (std::getline(in, line)) {
-    std::vector<std::string> c;
+    std::vector<std::string>& c = rows.emplace_back();
     std::stringstream ls(line);
     for (std::string cell; std::getline(ls, cell, ',');) c.push_back(cell);
+  }
+  return rows;
+}
+
+// Mean position estimation error [m] of every robot over [t0, t1) from a run's trace.
+double EstimationError(const fs::path& dir, double t0, double t1) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& c : TraceRows(dir)) {
     const double t = std::stod(c[1]);
     if (t < t0 || t >= t1) continue;
     sum += std::hypot(std::stod(c[11]) - std::stod(c[3]), std::stod(c[12]) - std::stod(c[4]));  // est_x - x, est_y - y
@@ -194,20 +202,13 @@ TEST(Estimation, TheControllerSeesOnlyTheEstimate) {
   PreparedWorld w = World("paper_three_robots");
   w.scenario.robots[1].estimate_bias = {kBiasM, 0.0, 0.0};
   const fs::path dir = RunPrepared(w, "bias");
-  const std::string trace = ReadFile((dir / "trace.csv").string());
   // Mean of robot 1's true x and y over the last 10 s (whole turns at 1.5 rad/s: 2.39 turns, close enough
   // with the tolerance below) approximates its circle's centre.
-  std::istringstream in(trace);
-  std::string line;
-  std::getline(in, line);
   double sx = 0, sy = 0;
   int n = 0;
   const double period = 2 * 3.141592653589793 / 1.5;
   const double t0 = 45.0 - 2 * period;  // two whole turns
-  while (std::getline(in, line)) {
-    std::vector<std::string> c;
-    std::stringstream ls(line);
-    for (std::string cell; std::getline(ls, cell, ',');) c.push_back(cell);
+  for (const auto& c : TraceRows(dir)) {
     if (c[2] != "1" || std::stod(c[1]) < t0) continue;
     sx += std::stod(c[3]);
     sy += std::stod(c[4]);

@@ -4,6 +4,8 @@
 // Figures printed as "[measured]" lines are the ones quoted in docs/estimation.md.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -126,6 +128,33 @@ double SettleTime(const std::vector<Eval>& r, double pos_tol, double yaw_tol) {
   return settle;
 }
 
+// Worst settle time and final errors over 10 seeds of a 30 s run started 0.5 m / 30 deg wrong, with the
+// fixes `tweak` configures; every seed must converge (errors below pos_m / yaw_rad for good).
+struct WorstConvergence {
+  double settle = 0, pos = 0, yaw = 0;
+};
+WorstConvergence ConvergeFromWrongStart(double pos_m, double yaw_rad, const std::function<void(Scenario&)>& tweak,
+                                        const char* label) {
+  WorstConvergence w;
+  for (int m = 0; m < 10; ++m) {
+    Scenario sc;
+    sc.seed = kSeedBase + static_cast<std::uint64_t>(m);
+    sc.duration = 30.0;
+    tweak(sc);
+    sc.init_error = Eigen::Vector3d(0.3, -0.4, 30.0 * kDeg);  // 0.5 m, 30 deg
+    sc.p0 = Eigen::Vector3d(0.5 * 0.5, 0.5 * 0.5, (30 * kDeg) * (30 * kDeg)).asDiagonal();
+    const auto r = RunScenario(sc);
+    const double settle = SettleTime(r, pos_m, yaw_rad);
+    EXPECT_GE(settle, 0.0) << "seed " << sc.seed << " never converged";
+    w.settle = std::max(w.settle, settle);
+    w.pos = std::max(w.pos, std::hypot(r.back().err(0), r.back().err(1)));
+    w.yaw = std::max(w.yaw, std::abs(r.back().err(2)));
+  }
+  std::printf("[measured] convergence %s: settle %.3f s, final pos err %.4f m, yaw err %.4f rad (worst of 10)\n", label,
+              w.settle, w.pos, w.yaw);
+  return w;
+}
+
 TEST(EkfConvergence, FromHalfMetreAndThirtyDegreesWrongWithMocapFixes) {
   constexpr double kConvergedPosM = 0.01;     // "converged": position error below 1 cm ...
   constexpr double kConvergedYawRad = 0.01;   // ... and heading below 0.57 deg
@@ -133,25 +162,10 @@ TEST(EkfConvergence, FromHalfMetreAndThirtyDegreesWrongWithMocapFixes) {
                                               // 25 ms; errors are evaluated on a 0.1 s grid), margin 5x
   constexpr double kFinalPosErrM = 0.01;      // measured worst 0.0032 m over 10 seeds at t = 30 s, margin 3x
   constexpr double kFinalYawErrRad = 0.005;   // measured worst 0.0017 rad, margin 3x
-  double worst_settle = 0, worst_pos = 0, worst_yaw = 0;
-  for (int m = 0; m < 10; ++m) {
-    Scenario sc;
-    sc.seed = kSeedBase + static_cast<std::uint64_t>(m);
-    sc.duration = 30.0;
-    sc.init_error = Eigen::Vector3d(0.3, -0.4, 30.0 * kDeg);  // 0.5 m, 30 deg
-    sc.p0 = Eigen::Vector3d(0.5 * 0.5, 0.5 * 0.5, (30 * kDeg) * (30 * kDeg)).asDiagonal();
-    const auto r = RunScenario(sc);
-    const double settle = SettleTime(r, kConvergedPosM, kConvergedYawRad);
-    ASSERT_GE(settle, 0.0) << "seed " << sc.seed << " never converged";
-    worst_settle = std::max(worst_settle, settle);
-    worst_pos = std::max(worst_pos, std::hypot(r.back().err(0), r.back().err(1)));
-    worst_yaw = std::max(worst_yaw, std::abs(r.back().err(2)));
-  }
-  std::printf("[measured] convergence mocap: settle %.3f s, final pos err %.4f m, yaw err %.4f rad (worst of 10)\n",
-              worst_settle, worst_pos, worst_yaw);
-  EXPECT_LE(worst_settle, kMaxSettleS);
-  EXPECT_LE(worst_pos, kFinalPosErrM);
-  EXPECT_LE(worst_yaw, kFinalYawErrRad);
+  const WorstConvergence w = ConvergeFromWrongStart(kConvergedPosM, kConvergedYawRad, [](Scenario&) {}, "mocap");
+  EXPECT_LE(w.settle, kMaxSettleS);
+  EXPECT_LE(w.pos, kFinalPosErrM);
+  EXPECT_LE(w.yaw, kFinalYawErrRad);
 }
 
 TEST(EkfConvergence, FromHalfMetreAndThirtyDegreesWrongWithPositionOnlyUwbFixes) {
@@ -161,27 +175,13 @@ TEST(EkfConvergence, FromHalfMetreAndThirtyDegreesWrongWithPositionOnlyUwbFixes)
   constexpr double kMaxSettleS = 13.0;        // measured worst 4.4 s over 10 seeds, margin 3x
   constexpr double kFinalPosErrM = 0.055;     // measured worst 0.0178 m at 30 s, margin 3x
   constexpr double kFinalYawErrRad = 0.036;   // measured worst 0.0120 rad, margin 3x
-  double worst_settle = 0, worst_pos = 0, worst_yaw = 0;
-  for (int m = 0; m < 10; ++m) {
-    Scenario sc;
-    sc.seed = kSeedBase + static_cast<std::uint64_t>(m);
-    sc.duration = 30.0;
+  const WorstConvergence w = ConvergeFromWrongStart(kConvergedPosM, kConvergedYawRad, [](Scenario& sc) {
     sc.sensors.fix.pos_std = 0.05;
     sc.sensors.fix.has_heading = false;
-    sc.init_error = Eigen::Vector3d(0.3, -0.4, 30.0 * kDeg);
-    sc.p0 = Eigen::Vector3d(0.5 * 0.5, 0.5 * 0.5, (30 * kDeg) * (30 * kDeg)).asDiagonal();
-    const auto r = RunScenario(sc);
-    const double settle = SettleTime(r, kConvergedPosM, kConvergedYawRad);
-    ASSERT_GE(settle, 0.0) << "seed " << sc.seed << " never converged";
-    worst_settle = std::max(worst_settle, settle);
-    worst_pos = std::max(worst_pos, std::hypot(r.back().err(0), r.back().err(1)));
-    worst_yaw = std::max(worst_yaw, std::abs(r.back().err(2)));
-  }
-  std::printf("[measured] convergence UWB: settle %.3f s, final pos err %.4f m, yaw err %.4f rad (worst of 10)\n",
-              worst_settle, worst_pos, worst_yaw);
-  EXPECT_LE(worst_settle, kMaxSettleS);
-  EXPECT_LE(worst_pos, kFinalPosErrM);
-  EXPECT_LE(worst_yaw, kFinalYawErrRad);
+  }, "UWB");
+  EXPECT_LE(w.settle, kMaxSettleS);
+  EXPECT_LE(w.pos, kFinalPosErrM);
+  EXPECT_LE(w.yaw, kFinalYawErrRad);
 }
 
 TEST(EkfOutage, ErrorGrowsAsTheCovariancePredictsAndRecoversWhenFixesReturn) {
