@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "command.hpp"
 #include "formsim/core/logging.hpp"
@@ -68,7 +69,8 @@ void PrepareOutputFolder(const fs::path& dir, const std::string& flag) {
 
 struct RunArgs {
   std::string world, out, progress = "auto";
-  std::vector<std::string> expect;
+  std::vector<std::string> expect, set;
+  std::optional<long long> seed;
 #ifdef FORMSIM_HAVE_RENDER
   RenderArgs render;
 #endif
@@ -87,7 +89,10 @@ render::TickSample ToSample(const runner::RecordedTick& r) {
 
 int RunCommand(RunArgs a, CLI::App* cmd) {
   const std::string path = a.world.empty() ? DefaultWorld() : a.world;
-  runner::PreparedWorld pw = runner::Prepare(path);
+  std::vector<scenario::Override> overrides;  // --set in order, then --seed: applied after the world's own `set:`
+  for (const std::string& s : a.set) overrides.push_back(scenario::ParseOverride(s, {"--set " + s, 0, 0, ""}));
+  if (a.seed) overrides.push_back({"seed", std::to_string(*a.seed), {"--seed " + std::to_string(*a.seed), 0, 0, ""}});
+  runner::PreparedWorld pw = runner::Prepare(path, overrides);
   for (const std::string& e : a.expect) {  // flags add to (and for the same metric, replace) the world's `expect:`
     const scenario::Expectation x = scenario::ParseExpectation(e, {"", 0, 0, "--expect " + e});
     auto& list = pw.scenario.expect;
@@ -190,6 +195,11 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
                   "a violated one exits with code 3. Metrics: formation_rms_max, formation_max, formation_run_max, "
                   "settle_time_max, y_e_rms_max, alpha_e_rms_max, estimation_error_rms_max, saturated_ticks_max, "
                   "not_converged_steps_max, verdict=converged|not_converged");
+  cmd->add_option("--set", args->set,
+                  "KEY=VALUE: change one world key before the run (repeatable, applied in order; dotted paths as in "
+                  "sweeps: comms.loss=0.2, robots[1].start.yaw=0.5, controller.type=consensus; VALUE is YAML); "
+                  "validated like the world file and recorded in run.json");
+  cmd->add_option("--seed", args->seed, "The run's seed (the world's 'seed' key; same as --set seed=N)");
   cmd->add_option("--progress", args->progress, "auto (bar on a terminal), bar, lines or off")
       ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
       ->capture_default_str();

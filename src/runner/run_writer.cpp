@@ -151,7 +151,16 @@ RunWriter::RunWriter(const Simulation& sim, std::string dir) : dir_(std::move(di
   run["status"] = "running";
   run["formsim_version"] = kVersion;
   run["world_file"] = sc.file;
-  run["world_hash_fnv1a64"] = Fnv1a64Hex(sc.text);
+  run["world_hash_fnv1a64"] = Fnv1a64Hex(sc.text);  // of world.yaml: the resolved document when overridden
+  if (!sc.base_file.empty()) {
+    run["base_world"] = sc.base_file;
+    Json overrides = Json::array();
+    for (const auto& o : sc.overrides) {
+      const std::string at = o.where.line > 0 ? ":" + std::to_string(o.where.line) + ":" + std::to_string(o.where.column) : "";
+      overrides.push_back({{"key", o.key}, {"value", o.value}, {"from", o.where.file + at}});
+    }
+    run["overrides"] = overrides;
+  }
   run["seed"] = sc.seed;
   run["plant"] = sc.plant;
   run["dt_s"] = sc.physics.dt;

@@ -12,10 +12,10 @@
 
 namespace formsim::runner {
 
-PreparedWorld Prepare(const std::string& world_path) {
+PreparedWorld Prepare(const std::string& world_path, const std::vector<scenario::Override>& overrides) {
   PreparedWorld pw;
-  pw.scenario = scenario::LoadScenario(world_path);
-  const std::string& sc_file = pw.scenario.file;
+  pw.scenario = scenario::LoadScenario(world_path, overrides);
+  const std::string& sc_file = scenario::ValuesFile(pw.scenario);
   Diagnostics diags;
   for (const auto& r : pw.scenario.robots) {
     sim::ModelOptions opt;
@@ -64,7 +64,7 @@ PreparedWorld Prepare(const std::string& world_path) {
       }
     }
     // The controller's own validation names parameters (Q[1], radii[0], ...): point each at the world's place.
-    const Diagnostics problems = control::ValidateParams(ControllerParams(sc, pw.models), sc.file);
+    const Diagnostics problems = control::ValidateParams(ControllerParams(sc, pw.models), scenario::ValuesFile(sc));
     for (const auto& d : problems.All()) {
       const std::string& key = d.where.key;
       SourceLocation where = sc.controller_location;

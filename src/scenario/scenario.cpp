@@ -12,6 +12,7 @@
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/scenario/ranges.hpp"
 #include "formsim/scenario/yaml_reader.hpp"
+#include "overrides.hpp"
 
 namespace formsim::scenario {
 namespace {
@@ -311,26 +312,13 @@ RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string
   return r;
 }
 
-}  // namespace
-
-Scenario ParseScenario(const std::string& text, const std::string& path) {
-  Diagnostics diags;
-  YAML::Node root;
-  CheckYamlText(text, path);  // yaml_reader.cpp: NUL bytes and deep nesting, which yaml-cpp reports unclearly
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::DeepRecursion& e) {  // yaml-cpp's message is "bad file"
-    throw InputError({path, e.mark.line + 1, e.mark.column + 1},
-                     "nested too deeply (" + std::to_string(e.depth()) + " levels of mappings or lists): no world file needs that");
-  } catch (const YAML::ParserException& e) {
-    throw InputError({path, e.mark.line + 1, e.mark.column + 1}, "not valid YAML: " + e.msg);
-  }
+// The schema over one world's tree; `path` is the file its nodes came from (messages, relative paths).
+Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::string& default_name, Diagnostics& diags) {
   Scenario sc;
   sc.file = path;
-  sc.text = text;
   const fs::path base = fs::path(path).parent_path();
   YamlMap top(root, "", path, diags);
-  sc.name = top.String("name", fs::path(path).stem().string());
+  sc.name = top.String("name", default_name);
   // The name becomes the default output folder runs/<name>: a plain file name only.
   if (sc.name.empty() || sc.name[0] == '.' ||
       sc.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") != std::string::npos)
@@ -547,8 +535,26 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
   if (top.Has("expect")) ReadExpectations(top, sc, path, diags);
   top.Finish();
   CheckRanges(root, sc, diags);  // ranges.cpp: where the physics stays meaningful
+  return sc;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& text, const std::string& path, const std::vector<Override>& overrides) {
+  detail::ResolvedWorld world = detail::ResolveWorld(text, path, overrides);
+  Diagnostics raw;
+  Scenario sc = ParseTree(world.root, world.base_file, fs::path(path).stem().string(), raw);
+  const Diagnostics diags = detail::RelocateToOverrides(raw, world.base_file, world.overrides);
   diags.ThrowIfErrors();
   sc.warnings = diags.Warnings();
+  sc.file = path;
+  if (world.changed) {
+    sc.base_file = world.base_file;
+    sc.text = detail::ResolvedText(world);
+    sc.overrides = std::move(world.overrides);
+  } else {
+    sc.text = text;
+  }
   return sc;
 }
 
@@ -580,14 +586,14 @@ Expectation ParseExpectation(const std::string& text, const SourceLocation& wher
   return {};
 }
 
-Scenario LoadScenario(const std::string& path) {
+Scenario LoadScenario(const std::string& path, const std::vector<Override>& overrides) {
   std::string text;
   try {
     text = ReadFile(path);
   } catch (const std::exception&) {
     throw InputError(SourceLocation{path}, "cannot read world file '" + path + "'");
   }
-  return ParseScenario(text, path);
+  return ParseScenario(text, path, overrides);
 }
 
 }  // namespace formsim::scenario

@@ -121,5 +121,26 @@ grep -q "\-\-out: error: cannot create the output folder" "$tmp/err"; check "unw
 expect_exit "model with a missing collision mesh" 2 "$bin" model "$src/tests/data/bad_urdf/missing_mesh.urdf"
 grep -q "missing_mesh.urdf:[0-9]*:[0-9]*: error: link 'left_wheel': collision mesh" "$tmp/err"; check "missing mesh names file:line:col and link" $?
 
+# --set / --seed change a world as editing its file would: the same trace bytes as the hand-edited world,
+# the overrides recorded in run.json; a bad key or value is exit 2 naming the flag.
+sed -e 's/^seed: 1$/seed: 3/' -e 's/^duration: 45.0$/duration: 4.0/' -e 's/^output:$/comms: {loss: 0.2}\noutput:/' \
+  -e "s#\.\./models/#$src/models/#" "$src/worlds/paper_three_robots.yaml" > "$tmp/paper_three_robots.yaml"
+expect_exit "hand-edited world" 3 "$bin" run "$tmp/paper_three_robots.yaml" --out "$tmp/edited" --progress off
+expect_exit "run --set --seed" 3 "$bin" run "$src/worlds/paper_three_robots.yaml" --set comms.loss=0.2 --set duration=4 --seed 3 --out "$tmp/set" --progress off
+cmp -s "$tmp/edited/trace.csv" "$tmp/set/trace.csv" && cmp -s "$tmp/edited/formation.csv" "$tmp/set/formation.csv"; check "--set/--seed give the hand-edited world's bytes" $?
+/usr/bin/python3 - "$tmp/set/run.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["seed"] == 3, r["seed"]
+assert [(o["key"], o["value"], o["from"]) for o in r["overrides"]] == [
+    ("comms.loss", "0.2", "--set comms.loss=0.2"), ("duration", "4", "--set duration=4"), ("seed", "3", "--seed 3")], r["overrides"]
+assert r["base_world"].endswith("worlds/paper_three_robots.yaml"), r["base_world"]
+PY
+check "run.json records the overrides and the base world" $?
+expect_exit "--set a bad value" 2 "$bin" run "$src/worlds/paper_three_robots.yaml" --set comms.loss=2 --out "$tmp/badset"
+grep -q "^--set comms.loss=2: error: .*\[comms.loss\]" "$tmp/err"; check "a bad --set value names the flag and key" $?
+[ ! -e "$tmp/badset/run.json" ]; check "nothing runs after a bad --set" $?
+expect_exit "--set a key that is not there" 2 "$bin" run "$src/worlds/paper_three_robots.yaml" --set 'robots[7].path_radius=1' --out "$tmp/badset"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -16,7 +16,8 @@ struct PreparedWorld {
   std::vector<CheckWarning> warnings;   // the pre-run checks' warnings (world_checks.hpp)
 };
 
-// Parses and validates the world file and loads its URDFs. Throws InputError with every problem.
-PreparedWorld Prepare(const std::string& world_path);
+// Parses and validates the world file (with `overrides` applied, as by --set) and loads its URDFs.
+// Throws InputError with every problem.
+PreparedWorld Prepare(const std::string& world_path, const std::vector<scenario::Override>& overrides = {});
 
 }  // namespace formsim::runner

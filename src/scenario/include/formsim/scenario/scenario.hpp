@@ -14,6 +14,16 @@
 
 namespace formsim::scenario {
 
+// One change to a world before it is validated: the value (YAML text) at a dotted key path such as
+// `comms.loss`, `robots[1].start.yaw` or `seed` (the grammar of `--set` and of a world file's `set:`).
+// Problems with it, and schema errors in what it sets, are reported at `where` (the flag or the `set:`
+// entry), not in the base world.
+struct Override {
+  std::string key;
+  std::string value;
+  SourceLocation where;
+};
+
 struct PhysicsSpec {
   double dt = 1.0 / 240.0;                        // [s]
   std::array<double, 3> gravity{0.0, 0.0, -9.81};  // [m/s^2]
@@ -219,7 +229,15 @@ struct Scenario {
   // definitions) can name the place.
   SourceLocation controller_location, controller_q_location, controller_s_location, sensors_location, comms_location;
   std::vector<std::string> warnings;   // formatted "file:line:col: warning: ..." lines (ranges.cpp)
+  // When the world was changed by overrides (`extends:`/`set:` files, --set, --seed): the world file the
+  // values came from, and the overrides in the order applied. `text` then holds the resolved document.
+  std::string base_file;
+  std::vector<Override> overrides;
 };
+
+// The file whose keys (and line numbers) the scenario's values come from: the base world when it was
+// resolved through `extends:`, else the world file itself.
+inline const std::string& ValuesFile(const Scenario& sc) { return sc.base_file.empty() ? sc.file : sc.base_file; }
 
 // The metrics an Expectation may name, each with its unit and meaning (worlds/README.md has the table).
 struct ExpectationMetric {
@@ -231,9 +249,15 @@ const std::vector<ExpectationMetric>& ExpectationMetrics();
 // Parses "METRIC=VALUE" (the --expect flag) into an Expectation; throws InputError naming `where`.
 Expectation ParseExpectation(const std::string& text, const SourceLocation& where);
 
+// Parses "KEY=VALUE" (the --set flag; VALUE is YAML, e.g. `comms.loss=0.2`, `controller.constraints={wheels:
+// true}`) into an Override; throws InputError naming `where` for a malformed key path or value.
+Override ParseOverride(const std::string& text, const SourceLocation& where);
+
 // Reads and validates a world file. Throws InputError listing every problem as file:line:col.
-Scenario LoadScenario(const std::string& path);
+// A world file may instead be `{extends: BASE, set: {KEY: VALUE, ...}}` (BASE relative to it, its own
+// relative paths resolving from BASE's folder); `overrides` are applied after the file's own `set:`.
+Scenario LoadScenario(const std::string& path, const std::vector<Override>& overrides = {});
 // The same from text (`path` names it in messages and anchors relative paths).
-Scenario ParseScenario(const std::string& text, const std::string& path);
+Scenario ParseScenario(const std::string& text, const std::string& path, const std::vector<Override>& overrides = {});
 
 }  // namespace formsim::scenario
