@@ -34,7 +34,6 @@ const fr::RunData& Run(int robots) {
 std::vector<fr::Frame> Frames(int robots, int width, int height, int count) {
   const fr::RunData& run = Run(robots);
   fr::FrameBuilderOptions fo;
-  fo.aspect = static_cast<double>(width) / height;
   fr::FrameBuilder builder(run.scene, fo);
   std::vector<fr::Frame> frames;
   for (const fr::TickSample& s : run.samples) {
@@ -67,6 +66,7 @@ void BM_Draw(benchmark::State& state) {
             h = static_cast<int>(state.range(2));
   const auto frames = Frames(robots, w, h, 60);
   fr::Renderer renderer = MakeRenderer(w, h, state.range(3) >= 0 ? static_cast<int>(state.range(3)) : 0);
+  renderer.Draw(frames.front());  // the static layer (grid, every reference path) is drawn once per camera
   std::size_t k = 0;
   for (auto _ : state) {
     const fr::Image& img = renderer.Draw(frames[k++ % frames.size()]);
@@ -126,8 +126,8 @@ void BM_PaperVideoEndToEnd(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Draw)->ArgNames({"robots", "w", "h", "msaa"})->Args({3, 1280, 720, -1})->Args({100, 1280, 720, -1})->Args({3, 1920, 1080, -1})->Args({100, 1920, 1080, -1})->Args({3, 1280, 720, 4})->Args({100, 1280, 720, 4})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
-BENCHMARK(BM_DrawEncode)->ArgNames({"robots", "w", "h"})->Args({3, 1280, 720})->Args({100, 1280, 720})->Args({3, 1920, 1080})->Args({100, 1920, 1080})->Unit(benchmark::kMillisecond)->MinTime(4.0)->UseRealTime();
+BENCHMARK(BM_Draw)->ArgNames({"robots", "w", "h", "msaa"})->Args({3, 1280, 720, -1})->Args({100, 1280, 720, -1})->Args({1000, 1280, 720, -1})->Args({3, 1920, 1080, -1})->Args({100, 1920, 1080, -1})->Args({3, 1280, 720, 4})->Args({100, 1280, 720, 4})->Unit(benchmark::kMillisecond)->MinTime(2.0)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_DrawEncode)->ArgNames({"robots", "w", "h"})->Args({3, 1280, 720})->Args({100, 1280, 720})->Args({1000, 1280, 720})->Args({3, 1920, 1080})->Args({100, 1920, 1080})->Unit(benchmark::kMillisecond)->MinTime(4.0)->UseRealTime();
 BENCHMARK(BM_EncodeOnly)->ArgNames({"robots", "w", "h"})->Args({3, 1280, 720})->Args({3, 1920, 1080})->Unit(benchmark::kMillisecond)->MinTime(4.0)->UseRealTime();
 BENCHMARK(BM_PaperVideoEndToEnd)->Unit(benchmark::kSecond)->Iterations(1);
 

@@ -182,7 +182,7 @@ std::vector<Footprint> FootprintsOf(const SceneRobot& robot) {
   return out;
 }
 
-Camera FitCamera(const Scene& scene, double aspect, double margin) {
+Camera FitCamera(const Scene& scene, double margin) {
   double lo_x = scene.bounds_min[0], lo_y = scene.bounds_min[1];
   double hi_x = scene.bounds_max[0], hi_y = scene.bounds_max[1];
   for (const ScenePath& p : scene.paths) {
@@ -197,13 +197,15 @@ Camera FitCamera(const Scene& scene, double aspect, double margin) {
   const double w = std::max(hi_x - lo_x, 1e-3), h = std::max(hi_y - lo_y, 1e-3);
   Camera c;
   c.center = {0.5 * (lo_x + hi_x), 0.5 * (lo_y + hi_y)};
-  c.width_m = std::max(w, h * aspect) / (1.0 - 2.0 * margin);
+  // The scene's box with the margin: the renderer fits it beside its panels at the image's aspect.
+  c.width_m = w / (1.0 - 2.0 * margin);
+  c.height_m = h / (1.0 - 2.0 * margin);
   return c;
 }
 
 FrameBuilder::FrameBuilder(Scene scene, FrameBuilderOptions options)
     : scene_(std::move(scene)), options_(std::move(options)) {
-  camera_ = options_.camera ? *options_.camera : FitCamera(scene_, options_.aspect, options_.fit_margin);
+  camera_ = options_.camera ? *options_.camera : FitCamera(scene_, options_.fit_margin);
   if (!(camera_.width_m > 0.0)) throw InputError(SourceLocation{}, "camera width must be positive");
   for (const SceneRobot& r : scene_.robots) footprints_.push_back(FootprintsOf(r));
   trails_.resize(scene_.robots.size());

@@ -8,7 +8,6 @@
 namespace formsim::render {
 namespace {
 FrameBuilderOptions WithAspect(FrameBuilderOptions f, const RendererOptions& r) {
-  f.aspect = static_cast<double>(r.width) / static_cast<double>(r.height);
   return f;
 }
 }  // namespace

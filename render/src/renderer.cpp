@@ -15,6 +15,7 @@
 #include <cstring>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "formsim/core/diagnostics.hpp"
@@ -28,8 +29,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kMiterLimit = 3.0;
 // Minor grid lines are drawn only when at least this far apart [px at 720 p].
 constexpr double kMinorGridMinPx = 15.0;
-// Trail points closer than this to the simplified trail are dropped [px].
-constexpr double kTrailSimplifyPx = 0.25;
+// Trail points closer than this to the simplified trail are dropped [px]; for thin trails of small robots
+// (the simplified look below) a coarser figure.
+constexpr double kTrailSimplifyPx = 0.25, kCoarseTrailSimplifyPx = 1.0;
 // Largest distance between a circle and the polygon drawn for it [px].
 constexpr double kCircleSagittaPx = 0.05;
 
@@ -352,12 +354,381 @@ struct TextItem {
 
 }  // namespace
 
-ViewTransform::ViewTransform(const Camera& cam, int w, int h)
-    : px_per_m(static_cast<double>(w) / cam.width_m), camera(cam), width(w), height(h) {}
+ViewTransform::ViewTransform(const Camera& cam, int w, int h) : ViewTransform(cam, w, h, Viewport{0, 0, double(w), double(h)}) {}
+
+ViewTransform::ViewTransform(const Camera& cam, int w, int h, Viewport vp) : camera(cam), width(w), height(h) {
+  // The camera's region: width_m by height_m, or by the image's aspect when height_m is not set.
+  const double region_h = cam.height_m > 0.0 ? cam.height_m : cam.width_m * h / w;
+  px_per_m = std::min((vp.x1 - vp.x0) / cam.width_m, (vp.y1 - vp.y0) / region_h);
+  origin_px = {0.5 * (vp.x0 + vp.x1), 0.5 * (vp.y0 + vp.y1)};
+}
 
 Vec2 ViewTransform::ToPixel(Vec2 p) const {
-  return {0.5 * width + (p.x - camera.center.x) * px_per_m, 0.5 * height - (p.y - camera.center.y) * px_per_m};
+  return {origin_px.x + (p.x - camera.center.x) * px_per_m, origin_px.y - (p.y - camera.center.y) * px_per_m};
 }
+
+Vec2 ViewTransform::ToWorld(Vec2 px) const {
+  return {camera.center.x + (px.x - origin_px.x) / px_per_m, camera.center.y - (px.y - origin_px.y) / px_per_m};
+}
+
+namespace {
+
+// Robots drawn smaller than this on screen [px at 720 p] get the simplified look: one heading marker in
+// their colour, no wheels, estimate outline or label; trails and edges thin down with them. A
+// 1000-robot formation on a 1280x720 frame is about 2-4 px a robot, the paper's three robots 40.
+constexpr double kDetailRobotPx = 8.0;
+// Reserved panel columns grow in steps of this many px (at 720 p), so the view does not creep.
+constexpr double kColumnStepPx = 24.0;
+// The panels sit beside the scene while that leaves it at least this fraction of the image width;
+// otherwise above it.
+constexpr double kMinSceneWidthFraction = 0.45;
+
+// Everything one Draw call paints with: the batch, the text queue, the view, the UI scale and fonts.
+struct Painter {
+  Batch& b;
+  std::vector<TextItem>& texts;
+  TextRasterizer& text;
+  ViewTransform view;
+  double s;
+  int W, H;
+  int font_hud, font_title, font_small, font_legend;
+  double margin, pad;
+  void Text(std::string str, Vec2 pos, int px, bool bold, Rgba col) { texts.push_back({std::move(str), pos, px, bold, col}); }
+};
+
+struct PanelSize {
+  double w = 0.0, h = 0.0;  // [px], 0 when the frame has no such panel
+};
+
+// The HUD's line heights and its size.
+PanelSize HudSize(const Frame& frame, Painter& p, std::vector<double>* heights) {
+  PanelSize out;
+  if (frame.hud.empty()) return out;
+  double w = 0, h = 0;
+  for (std::size_t i = 0; i < frame.hud.size(); ++i) {
+    const int px = i == 0 ? p.font_title : p.font_hud;
+    w = std::max(w, p.text.Measure(frame.hud[i].text, px, frame.hud[i].bold).width);
+    const double lh = std::round(px * 1.38) + (i > 0 && frame.hud[i].bold ? 5 * p.s : 0);
+    if (heights) heights->push_back(lh);
+    h += lh;
+  }
+  return {w + 2 * p.pad, h + 2 * p.pad - 4 * p.s};
+}
+
+PanelSize LegendSize(const Frame& frame, Painter& p) {
+  if (frame.legend.empty()) return {};
+  const double sym = 28 * p.s, lh = std::round(p.font_legend * 1.55);
+  double w = 0;
+  for (const LegendItem& it : frame.legend) w = std::max(w, p.text.Measure(it.text, p.font_legend, false).width);
+  const bool has_scale = std::any_of(frame.legend.begin(), frame.legend.end(),
+                                     [](const LegendItem& i) { return i.symbol == LegendSymbol::kEdgeScale; });
+  return {w + sym + 3 * p.pad, lh * static_cast<double>(frame.legend.size()) + (has_scale ? lh : 0) + 2 * p.pad};
+}
+
+// The robot's extent from its origin [m] and its chassis' rear, front and half width along its x [m].
+struct RobotSize {
+  double extent = 0.0, rear = 0.0, fwd = 0.0, half_w = 0.0;
+  bool has_chassis = false;
+};
+RobotSize SizeOf(const RobotView& r) {
+  RobotSize z;
+  double rear = 1e300, fwd = -1e300, half_w = 0.0;
+  for (const Footprint& f : r.shapes) {
+    if (f.role == ShapeRole::kChassis) {
+      z.has_chassis = true;
+      if (f.is_circle) {
+        rear = std::min(rear, f.center.x - f.radius);
+        fwd = std::max(fwd, f.center.x + f.radius);
+        half_w = std::max(half_w, f.radius);
+      }
+      for (const Vec2& q : f.polygon) rear = std::min(rear, q.x), fwd = std::max(fwd, q.x), half_w = std::max(half_w, std::abs(q.y));
+    }
+    if (f.is_circle) z.extent = std::max(z.extent, Len(f.center) + f.radius);
+    for (const Vec2& q : f.polygon) z.extent = std::max(z.extent, Len(q));
+  }
+  if (!z.has_chassis) rear = -z.extent, fwd = z.extent, half_w = 0.6 * z.extent;
+  z.rear = rear, z.fwd = fwd, z.half_w = half_w;
+  return z;
+}
+
+// The robots' typical on-screen size [px]: the median extent (0 without robots).
+double TypicalRobotPx(const Frame& frame, double ppm) {
+  std::vector<double> px;
+  px.reserve(frame.robots.size());
+  for (const RobotView& r : frame.robots) px.push_back(SizeOf(r).extent * ppm);
+  if (px.empty()) return 0.0;
+  std::nth_element(px.begin(), px.begin() + static_cast<std::ptrdiff_t>(px.size() / 2), px.end());
+  return px[px.size() / 2];
+}
+
+void DrawStatic(const Frame& frame, Painter& p, Batch& sb, double major, double minor) {
+  const ViewTransform& view = p.view;
+  const double s = p.s;
+  const double ppm = view.px_per_m;
+  const double wx0 = view.ToWorld({0, 0}).x, wx1 = view.ToWorld({static_cast<double>(p.W), 0}).x;
+  const double wy0 = view.ToWorld({0, static_cast<double>(p.H)}).y, wy1 = view.ToWorld({0, 0}).y;
+  if (frame.grid) {
+    auto lines = [&](double step, double width, Rgba col, bool skip_major) {
+      for (long k = static_cast<long>(std::ceil(wx0 / step)); k * step <= wx1; ++k) {
+        if (skip_major && std::lround(k * step / major * 1e6) % 1000000 == 0) continue;
+        const double px = view.ToPixel({k * step, 0}).x;
+        sb.Rect(px - 0.5 * width, 0, px + 0.5 * width, p.H, col);
+      }
+      for (long k = static_cast<long>(std::ceil(wy0 / step)); k * step <= wy1; ++k) {
+        if (skip_major && std::lround(k * step / major * 1e6) % 1000000 == 0) continue;
+        const double py = view.ToPixel({0, k * step}).y;
+        sb.Rect(0, py - 0.5 * width, p.W, py + 0.5 * width, col);
+      }
+    };
+    if (minor * ppm >= kMinorGridMinPx * s) lines(minor, 1.0 * s, kGridMinor, true);
+    lines(major, 1.2 * s, kGridMajor, false);
+    const Vec2 o = view.ToPixel({0, 0});
+    if (o.x >= 0 && o.x <= p.W) sb.Rect(o.x - 0.8 * s, 0, o.x + 0.8 * s, p.H, kAxis);
+    if (o.y >= 0 && o.y <= p.H) sb.Rect(0, o.y - 0.8 * s, p.W, o.y + 0.8 * s, kAxis);
+  }
+  // Reference paths: each robot's circle in a light tint of its colour.
+  for (const CircleView& c : frame.paths) {
+    const auto pts = Batch::CirclePoints(view.ToPixel(c.center), c.radius * ppm, 48);
+    sb.Stroke(pts, 2.2 * s, {Mix(c.color, Rgba{1, 1, 1, 1}, 0.35F)}, true);
+  }
+}
+
+// Trails: fading from transparent (oldest) to the robot's colour; simplified in pixel space first
+// (within `tolerance` [px]).
+void DrawTrails(const Frame& frame, Painter& p, double width, double tolerance) {
+  std::vector<Vec2> all, pts;
+  std::vector<Rgba> cols;
+  for (const RobotView& r : frame.robots) {
+    if (r.trail.size() < 2) continue;
+    all.clear();
+    for (const Vec2& q : r.trail) all.push_back(p.view.ToPixel(q));
+    const std::vector<std::size_t> keep = SimplifyPolyline(all, tolerance);
+    pts.clear();
+    cols.clear();
+    for (std::size_t i : keep) {
+      pts.push_back(all[i]);
+      const float w = static_cast<float>(i) / static_cast<float>(r.trail.size() - 1);
+      cols.push_back(WithAlpha(Darker(r.color, 0.9F), 0.04F + 0.81F * w));
+    }
+    p.b.Stroke(pts, width, cols, false);
+  }
+}
+
+// Formation edges coloured by |error| (over a white halo when there is room for one).
+void DrawEdges(const Frame& frame, Painter& p, double width, bool halo) {
+  for (const EdgeView& e : frame.edges) {
+    const Vec2 a = p.view.ToPixel(e.a), c = p.view.ToPixel(e.b);
+    if (halo) p.b.Line(a, c, 2.0 * width, Rgba{1, 1, 1, 0.75F});
+    p.b.Line(a, c, width, ErrorColor(std::abs(e.error_m) / frame.edge_error_scale_m));
+  }
+}
+
+// Robots: footprints at the true pose, heading chevron; the estimate as a dashed outline; a label.
+// Robots too small on screen for that: one heading marker in their colour.
+void DrawRobots(const Frame& frame, Painter& p) {
+  const double s = p.s, ppm = p.view.px_per_m;
+  auto place = [&](const Pose& pose, Vec2 q) {
+    const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
+    return p.view.ToPixel({pose.x + c * q.x - sn * q.y, pose.y + sn * q.x + c * q.y});
+  };
+  auto outline_of = [&](const Pose& pose, const Footprint& f) {
+    std::vector<Vec2> pts;
+    if (f.is_circle) {
+      pts = Batch::CirclePoints(place(pose, f.center), f.radius * ppm, 16);
+    } else {
+      for (const Vec2& q : f.polygon) pts.push_back(place(pose, q));
+    }
+    return pts;
+  };
+  for (const RobotView& r : frame.robots) {
+    const RobotSize z = SizeOf(r);
+    if (z.extent * ppm < kDetailRobotPx * s) {
+      const double rad = std::max(z.extent * ppm, 2.5 * s), c = std::cos(r.pose.yaw), sn = std::sin(r.pose.yaw);
+      const Vec2 o = p.view.ToPixel({r.pose.x, r.pose.y});
+      auto at = [&](double fwd, double left) { return Vec2{o.x + rad * (c * fwd - sn * left), o.y - rad * (sn * fwd + c * left)}; };
+      p.b.FillPolygon({at(1.0, 0.0), at(-0.7, 0.75), at(-0.35, 0.0), at(-0.7, -0.75)}, Darker(r.color, 0.85F));
+      continue;
+    }
+    const Rgba body = r.color, edge = Darker(r.color, 0.55F);
+    for (const Footprint& f : r.shapes) {
+      const auto pts = outline_of(r.pose, f);
+      switch (f.role) {
+        case ShapeRole::kChassis:
+        case ShapeRole::kOther:
+          p.b.FillPolygon(pts, body);
+          p.b.Stroke(pts, 1.4 * s, {edge}, true);
+          break;
+        case ShapeRole::kWheel:
+          p.b.FillPolygon(pts, kWheel);
+          break;
+        case ShapeRole::kCaster:
+          p.b.FillPolygon(pts, kCaster);
+          p.b.Stroke(pts, 1.0 * s, {kWheel}, true);
+          break;
+      }
+    }
+    // Heading: an arrowhead from the chassis centre to near its front, pointing along the robot's +x.
+    const double len = z.fwd - z.rear, mid = 0.5 * (z.rear + z.fwd);
+    const double tip = z.fwd - 0.10 * len, back = mid - 0.12 * len, notch = back + 0.16 * len, wing = 0.62 * z.half_w;
+    p.b.FillPolygon({place(r.pose, {tip, 0}), place(r.pose, {back, wing}), place(r.pose, {notch, 0}), place(r.pose, {back, -wing})},
+                    kHeading);
+    if (r.has_ghost) {
+      for (const Footprint& f : r.shapes) {
+        if (f.role != ShapeRole::kChassis && !(f.role == ShapeRole::kOther && !z.has_chassis)) continue;
+        p.b.Dashed(outline_of(r.ghost, f), true, 1.6 * s, 5.0 * s, 3.5 * s, Darker(r.color, 0.45F));
+      }
+      p.b.Line(place(r.ghost, {0, 0}), place(r.ghost, {1.15 * z.fwd, 0}), 1.6 * s, Darker(r.color, 0.45F));
+    }
+    if (r.label.empty()) continue;
+    // Label to the upper right of the robot.
+    const Vec2 c = p.view.ToPixel({r.pose.x, r.pose.y});
+    const double off = z.extent * ppm + 4.0 * s;
+    const TextExtent te = p.text.Measure(r.label, p.font_small, true);
+    const Vec2 lp{c.x + 0.7 * off, c.y - 0.7 * off};
+    p.b.FillPolygon(Batch::RoundedRect(lp.x - 3 * s, lp.y - te.ascent, lp.x + te.width + 3 * s, lp.y + te.descent, 3 * s),
+                    Rgba{1, 1, 1, 0.70F});
+    p.Text(r.label, lp, p.font_small, true, Darker(r.color, 0.7F));
+  }
+}
+
+void DrawEdgeLabels(const Frame& frame, Painter& p) {
+  const double s = p.s;
+  for (const EdgeView& e : frame.edges) {
+    if (e.label.empty()) continue;
+    const Vec2 mid = Scale(Add(p.view.ToPixel(e.a), p.view.ToPixel(e.b)), 0.5);
+    const TextExtent te = p.text.Measure(e.label, p.font_small, false);
+    const Vec2 lp{mid.x - 0.5 * te.width, mid.y + 0.5 * (te.ascent - te.descent)};
+    const auto box = Batch::RoundedRect(lp.x - 4 * s, lp.y - te.ascent - 1 * s, lp.x + te.width + 4 * s, lp.y + te.descent + 1 * s, 4 * s);
+    p.b.FillPolygon(box, Rgba{1, 1, 1, 0.85F});
+    p.b.Stroke(box, 1.2 * s, {ErrorColor(std::abs(e.error_m) / frame.edge_error_scale_m)}, true);
+    p.Text(e.label, lp, p.font_small, false, kInk);
+  }
+}
+
+// HUD panel, top left.
+void DrawHud(const Frame& frame, Painter& p) {
+  std::vector<double> heights;
+  const PanelSize size = HudSize(frame, p, &heights);
+  if (frame.hud.empty()) return;
+  const double x0 = p.margin, y0 = p.margin;
+  const auto rr = Batch::RoundedRect(x0, y0, x0 + size.w, y0 + size.h, 7 * p.s);
+  p.b.FillPolygon(rr, kPanel);
+  p.b.Stroke(rr, 1.0 * p.s, {kPanelBorder}, true);
+  double y = y0 + p.pad;
+  for (std::size_t i = 0; i < frame.hud.size(); ++i) {
+    const int px = i == 0 ? p.font_title : p.font_hud;
+    y += heights[i];
+    p.Text(frame.hud[i].text, {x0 + p.pad, y - std::round(px * 0.38)}, px, frame.hud[i].bold, frame.hud[i].color);
+  }
+}
+
+void DrawLegendSymbol(const LegendItem& it, Painter& p, double sx0, double sx1, double cy, double lh, double bar_end,
+                      const Frame& frame) {
+  const double s = p.s;
+  switch (it.symbol) {
+    case LegendSymbol::kRobot: {
+      const auto sq = Batch::RoundedRect(sx0 + 6 * s, cy - 7 * s, sx1 - 6 * s, cy + 7 * s, 3 * s);
+      p.b.FillPolygon(sq, it.color);
+      p.b.Stroke(sq, 1.2 * s, {Darker(it.color, 0.55F)}, true);
+      break;
+    }
+    case LegendSymbol::kGhost:
+      p.b.Dashed(Batch::RoundedRect(sx0 + 6 * s, cy - 7 * s, sx1 - 6 * s, cy + 7 * s, 1 * s), true, 1.6 * s, 5 * s, 3.5 * s, kInk);
+      break;
+    case LegendSymbol::kTrail: {
+      std::vector<Vec2> pts;
+      std::vector<Rgba> cols;
+      for (int k = 0; k <= 8; ++k) {
+        pts.push_back({sx0 + (sx1 - sx0) * k / 8.0, cy + 3 * s * std::sin(k * 0.8)});
+        cols.push_back(WithAlpha(kMuted, 0.04F + 0.81F * static_cast<float>(k) / 8.0F));
+      }
+      p.b.Stroke(pts, 4.5 * s, cols, false);
+      break;
+    }
+    case LegendSymbol::kPath:
+      p.b.Line({sx0, cy}, {sx1, cy}, 1.6 * s, Mix(kMuted, Rgba{1, 1, 1, 1}, 0.45F));
+      break;
+    case LegendSymbol::kEdgeScale: {
+      constexpr int kSteps = 16;
+      for (int k = 0; k < kSteps; ++k) {
+        const double u0 = static_cast<double>(k) / kSteps, u1 = static_cast<double>(k + 1) / kSteps;
+        const Rgba c0 = ErrorColor(u0), c1 = ErrorColor(u1);
+        const Vec2 a{sx0 + (bar_end - sx0) * u0, cy + lh - 5 * s}, bb{sx0 + (bar_end - sx0) * u1, cy + lh - 5 * s};
+        const Vec2 c{bb.x, cy + lh + 5 * s}, d{a.x, cy + lh + 5 * s};
+        p.b.Triangle(a, bb, c, c0, c1, c1);
+        p.b.Triangle(a, c, d, c0, c1, c0);
+      }
+      p.b.Line({sx0, cy}, {sx1, cy}, 3.0 * s, ErrorColor(0.0));
+      const std::string scale_text = "0 … " + LengthLabel(frame.edge_error_scale_m);
+      p.Text(scale_text, {bar_end - p.text.Measure(scale_text, p.font_small, false).width, cy + lh + 5 * s + p.font_small},
+             p.font_small, false, kMuted);
+      break;
+    }
+  }
+}
+
+// Legend panel, top right.
+void DrawLegend(const Frame& frame, Painter& p) {
+  if (frame.legend.empty()) return;
+  const PanelSize size = LegendSize(frame, p);
+  const double sym = 28 * p.s, lh = std::round(p.font_legend * 1.55);
+  const double x1 = p.W - p.margin, x0 = x1 - size.w, y0 = p.margin;
+  const auto rr = Batch::RoundedRect(x0, y0, x1, y0 + size.h, 7 * p.s);
+  p.b.FillPolygon(rr, kPanel);
+  p.b.Stroke(rr, 1.0 * p.s, {kPanelBorder}, true);
+  double y = y0 + p.pad;
+  for (const LegendItem& it : frame.legend) {
+    const double cy = y + 0.5 * lh, sx0 = x0 + p.pad, sx1 = sx0 + sym;
+    DrawLegendSymbol(it, p, sx0, sx1, cy, lh, x1 - p.pad, frame);
+    p.Text(it.text, {sx1 + p.pad, cy + 0.36 * p.font_legend}, p.font_legend, false, kInk);
+    y += lh;
+  }
+}
+
+// Scale bar, bottom left.
+void DrawScaleBar(const Frame& frame, Painter& p, double major) {
+  if (!frame.scale_bar) return;
+  const double s = p.s, ppm = p.view.px_per_m;
+  const double len_m = NiceBelow(160.0 * s / ppm), len_px = len_m * ppm;
+  const std::string label = LengthLabel(len_m);
+  const std::string grid_label = frame.grid ? "grid " + LengthLabel(major) : std::string();
+  const TextExtent te = p.text.Measure(label, p.font_hud, true);
+  const TextExtent tg = p.text.Measure(grid_label, p.font_small, false);
+  const double x0 = p.margin, y1 = p.H - p.margin;
+  const double pw = std::max(len_px, te.width) + std::max(tg.width + 3 * p.pad, 0.0) + 2 * p.pad;
+  const double ph = 2 * p.pad + te.ascent + 12 * s;
+  const auto rr = Batch::RoundedRect(x0, y1 - ph, x0 + pw, y1, 7 * s);
+  p.b.FillPolygon(rr, kPanel);
+  p.b.Stroke(rr, 1.0 * s, {kPanelBorder}, true);
+  const double bx = x0 + p.pad, by = y1 - p.pad - 4 * s;
+  p.b.Rect(bx, by - 2.5 * s, bx + len_px, by + 2.5 * s, kInk);
+  p.b.Rect(bx, by - 8 * s, bx + 2 * s, by + 2.5 * s, kInk);
+  p.b.Rect(bx + len_px - 2 * s, by - 8 * s, bx + len_px, by + 2.5 * s, kInk);
+  p.Text(label, {bx + 0.5 * (len_px - te.width), by - 11 * s}, p.font_hud, true, kInk);
+  if (!grid_label.empty()) p.Text(grid_label, {bx + std::max(len_px, te.width) + 2 * p.pad, by + 1 * s}, p.font_small, false, kMuted);
+}
+
+// Where the scene goes: the camera's region fitted beside the HUD (left) and legend (right) panels, or
+// below them when columns would leave the scene too narrow; never under a panel.
+ViewTransform SceneView(const Frame& frame, Painter& p, double& left, double& right, double& top, FrameLayout& layout) {
+  const PanelSize hud = HudSize(frame, p, nullptr), legend = LegendSize(frame, p);
+  layout.hud = hud.w > 0 ? Viewport{p.margin, p.margin, p.margin + hud.w, p.margin + hud.h} : Viewport{};
+  layout.legend = legend.w > 0 ? Viewport{p.W - p.margin - legend.w, p.margin, p.W - p.margin, p.margin + legend.h} : Viewport{};
+  const double step = kColumnStepPx * p.s;
+  auto reserve = [&](double size) { return size > 0 ? std::ceil((size + 2 * p.margin) / step) * step : 0.0; };
+  left = std::max(left, reserve(hud.w));
+  right = std::max(right, reserve(legend.w));
+  const double W = p.W, H = p.H;
+  if (W - left - right >= kMinSceneWidthFraction * W) {
+    layout.scene = {left, 0, W - right, H};
+  } else {
+    top = std::max(top, reserve(std::max(hud.h, legend.h)));
+    layout.scene = {0, std::min(top, 0.5 * H), W, H};
+  }
+  return ViewTransform(frame.camera, p.W, p.H, layout.scene);
+}
+
+}  // namespace
 
 struct Renderer::Impl {
   OSMesaContext ctx = nullptr;
@@ -375,10 +746,18 @@ struct Renderer::Impl {
   std::vector<CircleView> bg_paths;
   std::vector<TextItem> texts;
 
-  bool StaticLayerIs(const Frame& f) const {
-    if (!bg_valid || f.grid != bg_grid || f.camera.center.x != bg_camera.center.x ||
-        f.camera.center.y != bg_camera.center.y || f.camera.width_m != bg_camera.width_m ||
-        f.paths.size() != bg_paths.size())
+  double bg_px_per_m = 0.0;
+  Vec2 bg_origin_px;
+  // Image columns (or a band at the top) kept free of the scene for the HUD and legend panels [px];
+  // they only grow during a renderer's life, in steps, so the view does not move from frame to frame.
+  double left_column = 0.0, right_column = 0.0, top_band = 0.0;
+  std::optional<ViewTransform> last_view;
+  FrameLayout layout;
+
+  bool StaticLayerIs(const Frame& f, const ViewTransform& view) const {
+    if (!bg_valid || f.grid != bg_grid || view.px_per_m != bg_px_per_m || view.origin_px.x != bg_origin_px.x ||
+        view.origin_px.y != bg_origin_px.y || f.camera.center.x != bg_camera.center.x ||
+        f.camera.center.y != bg_camera.center.y || f.paths.size() != bg_paths.size())
       return false;
     for (std::size_t i = 0; i < f.paths.size(); ++i) {
       const CircleView &a = f.paths[i], &b = bg_paths[i];
@@ -387,6 +766,91 @@ struct Renderer::Impl {
         return false;
     }
     return true;
+  }
+
+  // GL: the batches into the framebuffer, the static layer composited, then the text.
+  void Present(const Frame& frame, const Batch& static_layer, bool rebuild_static, int W, int H) {
+    const bool cached = samples <= 1;
+    // GL: into the multisampled FBO (static layer included in the batch), or: the cached background
+    // blitted into the OSMesa framebuffer, then the batch with anti-aliased edges.
+    auto setup = [&](GLuint target) {
+      glBindFramebuffer(GL_FRAMEBUFFER, target);
+      glViewport(0, 0, W, H);
+      glDisable(GL_DEPTH_TEST);
+      glDisable(GL_CULL_FACE);
+      glEnable(GL_BLEND);
+      glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+      glMatrixMode(GL_PROJECTION);
+      glLoadIdentity();
+      glOrtho(0.0, W, H, 0.0, -1.0, 1.0);
+      glMatrixMode(GL_MODELVIEW);
+      glLoadIdentity();
+      glEnableClientState(GL_VERTEX_ARRAY);
+      glEnableClientState(GL_COLOR_ARRAY);
+    };
+    if (cached) {
+      if (rebuild_static) {  // the static layer, once: drawn, then kept as pixels
+        setup(0);
+        glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
+        glClear(GL_COLOR_BUFFER_BIT);
+        static_layer.Draw();
+        glFinish();
+        bg_pixels = buffer;
+        bg_valid = true;
+        bg_camera = frame.camera;
+        bg_px_per_m = last_view->px_per_m;
+        bg_origin_px = last_view->origin_px;
+        bg_grid = frame.grid;
+        bg_paths = frame.paths;
+      }
+      // The moving parts over transparent black; with these blend factors the result is premultiplied
+      // colour and coverage, composited over the static layer on the CPU below.
+      setup(0);
+      glClearColor(0.0F, 0.0F, 0.0F, 0.0F);
+      glClear(GL_COLOR_BUFFER_BIT);
+      batch.Draw();
+    } else {
+      setup(fbo);
+      glEnable(GL_MULTISAMPLE);
+      glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
+      glClear(GL_COLOR_BUFFER_BIT);
+      batch.Draw();
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+      glBlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    glDisableClientState(GL_COLOR_ARRAY);
+    glDisableClientState(GL_VERTEX_ARRAY);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glFinish();
+    const GLenum err = glGetError();
+    if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + std::to_string(err) + " while drawing a frame");
+
+    if (cached) {  // out = layer + background * (1 - layer alpha)
+      image.rgba.resize(buffer.size());
+      const std::uint8_t* fg = buffer.data();
+      const std::uint8_t* bg = bg_pixels.data();
+      std::uint8_t* out = image.rgba.data();
+      for (std::size_t i = 0, n = buffer.size(); i < n; i += 4) {
+        const unsigned a = fg[i + 3];
+        if (a == 0) {
+          std::memcpy(out + i, bg + i, 4);
+        } else if (a == 255) {
+          std::memcpy(out + i, fg + i, 4);
+        } else {
+          const unsigned inv = 255 - a;
+          for (int c = 0; c < 3; ++c) {
+            const unsigned v = fg[i + c] + (bg[i + c] * inv + 127) / 255;
+            out[i + c] = static_cast<std::uint8_t>(v > 255 ? 255 : v);
+          }
+          out[i + 3] = 255;
+        }
+      }
+    } else {
+      image.rgba.assign(buffer.begin(), buffer.end());
+    }
+    for (const TextItem& t : texts) text.Draw(image, t.text, t.pos.x, t.pos.y, t.px, t.bold, t.color);
+    for (std::size_t i = 3; i < image.rgba.size(); i += 4) image.rgba[i] = 255;
   }
 
   Impl(const std::string& font, const std::string& bold) : text(font, bold) {}
@@ -452,363 +916,49 @@ const Image& Renderer::Draw(const Frame& frame) {
   const int W = options_.width, H = options_.height;
   const double s = options_.ui_scale;
   OSMesaMakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, W, H);
-  const ViewTransform view(frame.camera, W, H);
-  const double ppm = view.px_per_m;
-  Batch& b = m.batch;
-  b.Clear();
+  m.batch.Clear();
   m.texts.clear();
-  auto text = [&](std::string str, Vec2 pos, int px, bool bold, Rgba col) {
-    m.texts.push_back({std::move(str), pos, px, bold, col});
-  };
-  const int font_hud = static_cast<int>(std::lround(16 * s));
-  const int font_title = static_cast<int>(std::lround(19 * s));
-  const int font_small = static_cast<int>(std::lround(13 * s));
-  const int font_legend = static_cast<int>(std::lround(15 * s));
-
-  // Ground: grid lines, minor and major, and the axes.
+  Painter p{m.batch, m.texts, m.text, ViewTransform(frame.camera, W, H), s, W, H,
+            static_cast<int>(std::lround(16 * s)), static_cast<int>(std::lround(19 * s)),
+            static_cast<int>(std::lround(13 * s)), static_cast<int>(std::lround(15 * s)), 14 * s, 11 * s};
+  p.view = SceneView(frame, p, m.left_column, m.right_column, m.top_band, m.layout);
+  m.last_view = p.view;
+  const double ppm = p.view.px_per_m;
   const double major = NiceBelow(std::max(110.0 * s / ppm, 1e-6));
   const double mantissa = major / std::pow(10.0, std::floor(std::log10(major)));
   const double minor = major / (std::lround(mantissa) == 2 ? 4.0 : 5.0);
-  const double wx0 = frame.camera.center.x - 0.5 * W / ppm, wx1 = frame.camera.center.x + 0.5 * W / ppm;
-  const double wy0 = frame.camera.center.y - 0.5 * H / ppm, wy1 = frame.camera.center.y + 0.5 * H / ppm;
-  // Ground: grid lines, minor and major, and the axes; the reference paths. Built (and, without
-  // multisampling, drawn into the cached background) only when the camera or the paths change.
+  // Ground, grid and reference paths: built (and, without multisampling, drawn into the cached
+  // background) only when the view or the paths change.
   const bool cached = m.samples <= 1;
-  const bool rebuild_static = !cached || !m.StaticLayerIs(frame);
-  Batch& sb = cached ? m.static_batch : b;
+  const bool rebuild_static = !cached || !m.StaticLayerIs(frame, p.view);
+  Batch& sb = cached ? m.static_batch : m.batch;
   if (cached && rebuild_static) sb.Clear();
-  if (rebuild_static) {
-    if (frame.grid) {
-      auto lines = [&](double step, double width, Rgba col, bool skip_major) {
-        for (long k = static_cast<long>(std::ceil(wx0 / step)); k * step <= wx1; ++k) {
-          if (skip_major && std::lround(k * step / major * 1e6) % 1000000 == 0) continue;
-          const double px = view.ToPixel({k * step, 0}).x;
-          sb.Rect(px - 0.5 * width, 0, px + 0.5 * width, H, col);
-        }
-        for (long k = static_cast<long>(std::ceil(wy0 / step)); k * step <= wy1; ++k) {
-          if (skip_major && std::lround(k * step / major * 1e6) % 1000000 == 0) continue;
-          const double py = view.ToPixel({0, k * step}).y;
-          sb.Rect(0, py - 0.5 * width, W, py + 0.5 * width, col);
-        }
-      };
-      if (minor * ppm >= kMinorGridMinPx * s) lines(minor, 1.0 * s, kGridMinor, true);
-      lines(major, 1.2 * s, kGridMajor, false);
-      const Vec2 o = view.ToPixel({0, 0});
-      if (o.x >= 0 && o.x <= W) sb.Rect(o.x - 0.8 * s, 0, o.x + 0.8 * s, H, kAxis);
-      if (o.y >= 0 && o.y <= H) sb.Rect(0, o.y - 0.8 * s, W, o.y + 0.8 * s, kAxis);
-    }
-
-    // Reference paths: each robot's circle in a light tint of its colour.
-    for (const CircleView& c : frame.paths) {
-      const auto pts = Batch::CirclePoints(view.ToPixel(c.center), c.radius * ppm, 48);
-      sb.Stroke(pts, 2.2 * s, {Mix(c.color, Rgba{1, 1, 1, 1}, 0.35F)}, true);
-    }
+  if (rebuild_static) DrawStatic(frame, p, sb, major, minor);
+  // Level of detail: trails and edges as wide as the robots allow on screen.
+  const double robot_px = TypicalRobotPx(frame, ppm);
+  const bool detailed = frame.robots.empty() || robot_px >= kDetailRobotPx * s;
+  if (detailed) {
+    DrawTrails(frame, p, 4.5 * s, kTrailSimplifyPx);
+  } else {  // thin trails of many small robots: coarser, without the anti-aliasing fringe (a third of the triangles)
+    m.batch.SetAntialias(false);
+    DrawTrails(frame, p, std::clamp(0.8 * robot_px, 1.0, 4.5 * s), kCoarseTrailSimplifyPx);
+    m.batch.SetAntialias(m.samples <= 1);
   }
-
-  // Trails: fading from transparent (oldest) to the robot's colour; simplified in pixel space first.
-  for (const RobotView& r : frame.robots) {
-    if (r.trail.size() < 2) continue;
-    std::vector<Vec2> all;
-    all.reserve(r.trail.size());
-    for (const Vec2& p : r.trail) all.push_back(view.ToPixel(p));
-    const std::vector<std::size_t> keep = SimplifyPolyline(all, kTrailSimplifyPx);
-    std::vector<Vec2> pts;
-    std::vector<Rgba> cols;
-    for (std::size_t i : keep) {
-      pts.push_back(all[i]);
-      const float w = static_cast<float>(i) / static_cast<float>(r.trail.size() - 1);
-      cols.push_back(WithAlpha(Darker(r.color, 0.9F), 0.04F + 0.81F * w));
-    }
-    b.Stroke(pts, 4.5 * s, cols, false);
-  }
-
-  // Formation edges coloured by |error|, over a white halo.
-  const bool label_edges = true;
-  for (const EdgeView& e : frame.edges) {
-    const Vec2 a = view.ToPixel(e.a), c = view.ToPixel(e.b);
-    b.Line(a, c, 6.0 * s, Rgba{1, 1, 1, 0.75F});
-    b.Line(a, c, 3.0 * s, ErrorColor(std::abs(e.error_m) / frame.edge_error_scale_m));
-  }
-
-  // Robots: footprints at the true pose, heading chevron; the estimate as a dashed outline.
-  auto place = [&](const Pose& pose, Vec2 p) {
-    const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
-    return view.ToPixel({pose.x + c * p.x - sn * p.y, pose.y + sn * p.x + c * p.y});
-  };
-  auto outline_of = [&](const Pose& pose, const Footprint& f) {
-    std::vector<Vec2> pts;
-    if (f.is_circle) {
-      const Vec2 c = place(pose, f.center);
-      pts = Batch::CirclePoints(c, f.radius * ppm, 16);
-    } else {
-      for (const Vec2& p : f.polygon) pts.push_back(place(pose, p));
-    }
-    return pts;
-  };
-  for (const RobotView& r : frame.robots) {
-    const Rgba body = r.color, edge = Darker(r.color, 0.55F);
-    // Chassis extent along the robot's x (rear, front) and its half width, for the heading chevron.
-    double rear = 1e300, fwd = -1e300, half_w = 0.0, extent = 0.0;
-    bool has_chassis = false;
-    for (const Footprint& f : r.shapes) {
-      const auto pts = outline_of(r.pose, f);
-      switch (f.role) {
-        case ShapeRole::kChassis:
-        case ShapeRole::kOther:
-          b.FillPolygon(pts, body);
-          b.Stroke(pts, 1.4 * s, {edge}, true);
-          break;
-        case ShapeRole::kWheel:
-          b.FillPolygon(pts, kWheel);
-          break;
-        case ShapeRole::kCaster:
-          b.FillPolygon(pts, kCaster);
-          b.Stroke(pts, 1.0 * s, {kWheel}, true);
-          break;
-      }
-      if (f.role == ShapeRole::kChassis) {
-        has_chassis = true;
-        if (f.is_circle) {
-          rear = std::min(rear, f.center.x - f.radius);
-          fwd = std::max(fwd, f.center.x + f.radius);
-          half_w = std::max(half_w, f.radius);
-        }
-        for (const Vec2& p : f.polygon)
-          rear = std::min(rear, p.x), fwd = std::max(fwd, p.x), half_w = std::max(half_w, std::abs(p.y));
-      }
-      if (f.is_circle) extent = std::max(extent, Len(f.center) + f.radius);
-      for (const Vec2& p : f.polygon) extent = std::max(extent, Len(p));
-    }
-    if (!has_chassis) rear = -extent, fwd = extent, half_w = 0.6 * extent;
-    // Heading: an arrowhead from the chassis centre to near its front, pointing along the robot's +x.
-    const double len = fwd - rear, mid = 0.5 * (rear + fwd);
-    const double tip = fwd - 0.10 * len, back = mid - 0.12 * len, notch = back + 0.16 * len, wing = 0.62 * half_w;
-    b.FillPolygon({place(r.pose, {tip, 0}), place(r.pose, {back, wing}), place(r.pose, {notch, 0}),
-                   place(r.pose, {back, -wing})},
-                  kHeading);
-
-    if (r.has_ghost) {
-      for (const Footprint& f : r.shapes) {
-        if (f.role != ShapeRole::kChassis && !(f.role == ShapeRole::kOther && !has_chassis)) continue;
-        b.Dashed(outline_of(r.ghost, f), true, 1.6 * s, 5.0 * s, 3.5 * s, Darker(r.color, 0.45F));
-      }
-      b.Line(place(r.ghost, {0, 0}), place(r.ghost, {1.15 * fwd, 0}), 1.6 * s, Darker(r.color, 0.45F));
-    }
-    // Label to the upper right of the robot.
-    if (r.label.empty()) continue;
-    const Vec2 c = view.ToPixel({r.pose.x, r.pose.y});
-    const double off = extent * ppm + 4.0 * s;
-    const TextExtent te = m.text.Measure(r.label, font_small, true);
-    const Vec2 lp{c.x + 0.7 * off, c.y - 0.7 * off};
-    b.FillPolygon(Batch::RoundedRect(lp.x - 3 * s, lp.y - te.ascent, lp.x + te.width + 3 * s, lp.y + te.descent, 3 * s),
-                  Rgba{1, 1, 1, 0.70F});
-    text(r.label, lp, font_small, true, Darker(r.color, 0.7F));
-  }
-
-  // Edge labels at the midpoints.
-  if (label_edges)
-    for (const EdgeView& e : frame.edges) {
-      if (e.label.empty()) continue;
-      const Vec2 a = view.ToPixel(e.a), c = view.ToPixel(e.b);
-      const Vec2 mid = Scale(Add(a, c), 0.5);
-      const TextExtent te = m.text.Measure(e.label, font_small, false);
-      const Vec2 lp{mid.x - 0.5 * te.width, mid.y + 0.5 * (te.ascent - te.descent)};
-      b.FillPolygon(Batch::RoundedRect(lp.x - 4 * s, lp.y - te.ascent - 1 * s, lp.x + te.width + 4 * s,
-                                       lp.y + te.descent + 1 * s, 4 * s),
-                    Rgba{1, 1, 1, 0.85F});
-      b.Stroke(Batch::RoundedRect(lp.x - 4 * s, lp.y - te.ascent - 1 * s, lp.x + te.width + 4 * s,
-                                  lp.y + te.descent + 1 * s, 4 * s),
-               1.2 * s, {ErrorColor(std::abs(e.error_m) / frame.edge_error_scale_m)}, true);
-      text(e.label, lp, font_small, false, kInk);
-    }
-
-  const double margin = 14 * s, pad = 11 * s;
-  // HUD panel, top left.
-  if (!frame.hud.empty()) {
-    double w = 0, h = 0;
-    std::vector<double> heights;
-    for (std::size_t i = 0; i < frame.hud.size(); ++i) {
-      const int px = i == 0 ? font_title : font_hud;
-      const TextExtent te = m.text.Measure(frame.hud[i].text, px, frame.hud[i].bold);
-      w = std::max(w, te.width);
-      const double lh = std::round(px * 1.38) + (i > 0 && frame.hud[i].bold ? 5 * s : 0);
-      heights.push_back(lh);
-      h += lh;
-    }
-    const double x0 = margin, y0 = margin, x1 = x0 + w + 2 * pad, y1 = y0 + h + 2 * pad - 4 * s;
-    const auto rr = Batch::RoundedRect(x0, y0, x1, y1, 7 * s);
-    b.FillPolygon(rr, kPanel);
-    b.Stroke(rr, 1.0 * s, {kPanelBorder}, true);
-    double y = y0 + pad;
-    for (std::size_t i = 0; i < frame.hud.size(); ++i) {
-      const int px = i == 0 ? font_title : font_hud;
-      y += heights[i];
-      text(frame.hud[i].text, {x0 + pad, y - std::round(px * 0.38)}, px, frame.hud[i].bold, frame.hud[i].color);
-    }
-  }
-
-  // Legend panel, top right.
-  if (!frame.legend.empty()) {
-    const double sym = 28 * s, lh = std::round(font_legend * 1.55);
-    double w = 0;
-    std::string scale_text = "0 … " + LengthLabel(frame.edge_error_scale_m);
-    for (const LegendItem& it : frame.legend) w = std::max(w, m.text.Measure(it.text, font_legend, false).width);
-    const bool has_scale = std::any_of(frame.legend.begin(), frame.legend.end(),
-                                       [](const LegendItem& i) { return i.symbol == LegendSymbol::kEdgeScale; });
-    const double h = lh * static_cast<double>(frame.legend.size()) + (has_scale ? lh : 0);
-    const double x1 = W - margin, x0 = x1 - (w + sym + 3 * pad), y0 = margin, y1 = y0 + h + 2 * pad;
-    const auto rr = Batch::RoundedRect(x0, y0, x1, y1, 7 * s);
-    b.FillPolygon(rr, kPanel);
-    b.Stroke(rr, 1.0 * s, {kPanelBorder}, true);
-    double y = y0 + pad;
-    for (const LegendItem& it : frame.legend) {
-      const double cy = y + 0.5 * lh, sx0 = x0 + pad, sx1 = sx0 + sym;
-      switch (it.symbol) {
-        case LegendSymbol::kRobot: {
-          const auto sq = Batch::RoundedRect(sx0 + 6 * s, cy - 7 * s, sx1 - 6 * s, cy + 7 * s, 3 * s);
-          b.FillPolygon(sq, it.color);
-          b.Stroke(sq, 1.2 * s, {Darker(it.color, 0.55F)}, true);
-          break;
-        }
-        case LegendSymbol::kGhost:
-          b.Dashed(Batch::RoundedRect(sx0 + 6 * s, cy - 7 * s, sx1 - 6 * s, cy + 7 * s, 1 * s), true, 1.6 * s, 5 * s,
-                   3.5 * s, kInk);
-          break;
-        case LegendSymbol::kTrail: {
-          std::vector<Vec2> pts;
-          std::vector<Rgba> cols;
-          for (int k = 0; k <= 8; ++k) {
-            pts.push_back({sx0 + (sx1 - sx0) * k / 8.0, cy + 3 * s * std::sin(k * 0.8)});
-            cols.push_back(WithAlpha(kMuted, 0.04F + 0.81F * static_cast<float>(k) / 8.0F));
-          }
-          b.Stroke(pts, 4.5 * s, cols, false);
-          break;
-        }
-        case LegendSymbol::kPath:
-          b.Line({sx0, cy}, {sx1, cy}, 1.6 * s, Mix(kMuted, Rgba{1, 1, 1, 1}, 0.45F));
-          break;
-        case LegendSymbol::kEdgeScale: {
-          constexpr int kSteps = 16;
-          const double bx0 = sx0, bx1 = x1 - pad;
-          for (int k = 0; k < kSteps; ++k) {
-            const double u0 = static_cast<double>(k) / kSteps, u1 = static_cast<double>(k + 1) / kSteps;
-            const Rgba c0 = ErrorColor(u0), c1 = ErrorColor(u1);
-            const Vec2 a{bx0 + (bx1 - bx0) * u0, cy + lh - 5 * s}, bb{bx0 + (bx1 - bx0) * u1, cy + lh - 5 * s};
-            const Vec2 c{bb.x, cy + lh + 5 * s}, d{a.x, cy + lh + 5 * s};
-            b.Triangle(a, bb, c, c0, c1, c1);
-            b.Triangle(a, c, d, c0, c1, c0);
-          }
-          b.Line({sx0, cy}, {sx1, cy}, 3.0 * s, ErrorColor(0.0));
-          text(scale_text, {bx1 - m.text.Measure(scale_text, font_small, false).width, cy + lh + 5 * s + font_small},
-               font_small, false, kMuted);
-          break;
-        }
-      }
-      text(it.text, {sx1 + pad, cy + 0.36 * font_legend}, font_legend, false, kInk);
-      y += lh;
-    }
-  }
-
-  // Scale bar, bottom left.
-  if (frame.scale_bar) {
-    const double len_m = NiceBelow(160.0 * s / ppm), len_px = len_m * ppm;
-    const std::string label = LengthLabel(len_m);
-    const std::string grid_label = frame.grid ? "grid " + LengthLabel(major) : std::string();
-    const TextExtent te = m.text.Measure(label, font_hud, true);
-    const TextExtent tg = m.text.Measure(grid_label, font_small, false);
-    const double x0 = margin, y1 = H - margin;
-    const double pw = std::max(len_px, te.width) + std::max(tg.width + 3 * pad, 0.0) + 2 * pad;
-    const double ph = 2 * pad + te.ascent + 12 * s;
-    const auto rr = Batch::RoundedRect(x0, y1 - ph, x0 + pw, y1, 7 * s);
-    b.FillPolygon(rr, kPanel);
-    b.Stroke(rr, 1.0 * s, {kPanelBorder}, true);
-    const double bx = x0 + pad, by = y1 - pad - 4 * s;
-    b.Rect(bx, by - 2.5 * s, bx + len_px, by + 2.5 * s, kInk);
-    b.Rect(bx, by - 8 * s, bx + 2 * s, by + 2.5 * s, kInk);
-    b.Rect(bx + len_px - 2 * s, by - 8 * s, bx + len_px, by + 2.5 * s, kInk);
-    text(label, {bx + 0.5 * (len_px - te.width), by - 11 * s}, font_hud, true, kInk);
-    if (!grid_label.empty()) text(grid_label, {bx + std::max(len_px, te.width) + 2 * pad, by + 1 * s}, font_small, false, kMuted);
-  }
-
-  // GL: into the multisampled FBO (static layer included in the batch), or: the cached background
-  // blitted into the OSMesa framebuffer, then the batch with anti-aliased edges.
-  auto setup = [&](GLuint target) {
-    glBindFramebuffer(GL_FRAMEBUFFER, target);
-    glViewport(0, 0, W, H);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_CULL_FACE);
-    glEnable(GL_BLEND);
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glMatrixMode(GL_PROJECTION);
-    glLoadIdentity();
-    glOrtho(0.0, W, H, 0.0, -1.0, 1.0);
-    glMatrixMode(GL_MODELVIEW);
-    glLoadIdentity();
-    glEnableClientState(GL_VERTEX_ARRAY);
-    glEnableClientState(GL_COLOR_ARRAY);
-  };
-  if (cached) {
-    if (rebuild_static) {  // the static layer, once: drawn, then kept as pixels
-      setup(0);
-      glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
-      glClear(GL_COLOR_BUFFER_BIT);
-      sb.Draw();
-      glFinish();
-      m.bg_pixels = m.buffer;
-      m.bg_valid = true;
-      m.bg_camera = frame.camera;
-      m.bg_grid = frame.grid;
-      m.bg_paths = frame.paths;
-    }
-    // The moving parts over transparent black; with these blend factors the result is premultiplied
-    // colour and coverage, composited over the static layer on the CPU below.
-    setup(0);
-    glClearColor(0.0F, 0.0F, 0.0F, 0.0F);
-    glClear(GL_COLOR_BUFFER_BIT);
-    b.Draw();
-  } else {
-    setup(m.fbo);
-    glEnable(GL_MULTISAMPLE);
-    glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
-    glClear(GL_COLOR_BUFFER_BIT);
-    b.Draw();
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-    glBlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  }
-  glDisableClientState(GL_COLOR_ARRAY);
-  glDisableClientState(GL_VERTEX_ARRAY);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glFinish();
-  const GLenum err = glGetError();
-  if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + std::to_string(err) + " while drawing a frame");
-
-  if (cached) {  // out = layer + background * (1 - layer alpha)
-    m.image.rgba.resize(m.buffer.size());
-    const std::uint8_t* fg = m.buffer.data();
-    const std::uint8_t* bg = m.bg_pixels.data();
-    std::uint8_t* out = m.image.rgba.data();
-    for (std::size_t i = 0, n = m.buffer.size(); i < n; i += 4) {
-      const unsigned a = fg[i + 3];
-      if (a == 0) {
-        std::memcpy(out + i, bg + i, 4);
-      } else if (a == 255) {
-        std::memcpy(out + i, fg + i, 4);
-      } else {
-        const unsigned inv = 255 - a;
-        for (int c = 0; c < 3; ++c) {
-          const unsigned v = fg[i + c] + (bg[i + c] * inv + 127) / 255;
-          out[i + c] = static_cast<std::uint8_t>(v > 255 ? 255 : v);
-        }
-        out[i + 3] = 255;
-      }
-    }
-  } else {
-    m.image.rgba.assign(m.buffer.begin(), m.buffer.end());
-  }
-  for (const TextItem& t : m.texts) m.text.Draw(m.image, t.text, t.pos.x, t.pos.y, t.px, t.bold, t.color);
-  for (std::size_t i = 3; i < m.image.rgba.size(); i += 4) m.image.rgba[i] = 255;
+  DrawEdges(frame, p, detailed ? 3.0 * s : std::clamp(0.35 * robot_px, 1.0, 3.0 * s), detailed);
+  DrawRobots(frame, p);
+  if (detailed) DrawEdgeLabels(frame, p);
+  DrawHud(frame, p);
+  DrawLegend(frame, p);
+  DrawScaleBar(frame, p, major);
+  m.Present(frame, sb, rebuild_static, W, H);
   return m.image;
+}
+
+const FrameLayout& Renderer::layout() const { return impl_->layout; }
+
+const ViewTransform& Renderer::view() const {
+  FORMSIM_ASSERT(impl_->last_view.has_value(), "Renderer::view before the first Draw");
+  return *impl_->last_view;
 }
 
 }  // namespace formsim::render

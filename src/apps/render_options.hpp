@@ -42,7 +42,6 @@ inline render::RenderSettings SettingsFrom(const RenderArgs& a) {
   s.renderer.msaa_samples = a.msaa;
   s.renderer.font_path = a.font;
   s.renderer.bold_font_path = a.bold_font;
-  s.frames.aspect = static_cast<double>(a.width) / a.height;
   s.frames.trail_seconds = a.trail_s;
   s.frames.edge_error_scale_m = a.error_scale_m;
   s.frames.grid = !a.no_grid;

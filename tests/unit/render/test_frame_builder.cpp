@@ -85,9 +85,8 @@ TEST(Camera, FitShowsTheBoundsAndPathsWithMargin) {
   scene.bounds_min = {-1, -1};
   scene.bounds_max = {1, 1};
   scene.paths.push_back({0, {4.0, 0.0}, 1.0});
-  const double aspect = 16.0 / 9.0;
-  const Camera c = FitCamera(scene, aspect, 0.1);
-  const double half_w = 0.5 * c.width_m, half_h = half_w / aspect;
+  const Camera c = FitCamera(scene, 0.1);
+  const double half_w = 0.5 * c.width_m, half_h = 0.5 * c.height_m;
   EXPECT_LE(c.center.x - half_w, -1.0);
   EXPECT_GE(c.center.x + half_w, 5.0);
   EXPECT_LE(c.center.y - half_h, -1.0);

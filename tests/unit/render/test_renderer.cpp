@@ -4,7 +4,9 @@
 #include <numbers>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/render/frame_builder.hpp"
 #include "formsim/render/renderer.hpp"
+#include "synthetic_run.hpp"
 
 namespace formsim::render {
 namespace {
@@ -164,6 +166,48 @@ TEST(Renderer, MissingFontIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("fonts-dejavu-core"), std::string::npos) << e.what();
   }
 }
+
+// The HUD and the legend never cover the formation: every robot's footprint lies inside the region the
+// scene was fitted into and clear of both panels, at 3, 100 and 1000 robots on a 1280x720 frame (a
+// 100-robot formation used to be partly hidden under the HUD).
+class PanelsBesideTheScene : public ::testing::TestWithParam<int> {};
+
+TEST_P(PanelsBesideTheScene, NoRobotUnderAPanel) {
+  testing::SyntheticRunOptions o;
+  o.robots = GetParam();
+  o.duration_s = 2.0;
+  o.record_every = 8;
+  const RunData run = testing::MakeSyntheticRun(o);
+  FrameBuilder builder(run.scene, FrameBuilderOptions{});
+  for (const TickSample& sample : run.samples) builder.Push(sample);
+  const Frame f = builder.Build();
+  ASSERT_FALSE(f.hud.empty());
+  ASSERT_FALSE(f.legend.empty());
+  Renderer r(RendererOptions{});
+  r.Draw(f);
+  const FrameLayout& layout = r.layout();
+  const ViewTransform& view = r.view();
+  auto overlaps = [](const Viewport& a, const Viewport& b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; };
+  auto inside = [](const Viewport& a, const Viewport& b) { return a.x0 >= b.x0 && a.x1 <= b.x1 && a.y0 >= b.y0 && a.y1 <= b.y1; };
+  ASSERT_GT(layout.hud.x1, layout.hud.x0);
+  ASSERT_GT(layout.legend.x1, layout.legend.x0);
+  for (const RobotView& robot : f.robots) {
+    double extent = 0.0;  // [m] from the robot's origin
+    for (const Footprint& fp : robot.shapes) {
+      if (fp.is_circle) extent = std::max(extent, std::hypot(fp.center.x, fp.center.y) + fp.radius);
+      for (const Vec2& q : fp.polygon) extent = std::max(extent, std::hypot(q.x, q.y));
+    }
+    const Vec2 c = view.ToPixel({robot.pose.x, robot.pose.y});
+    const double rad = extent * view.px_per_m;
+    const Viewport box{c.x - rad, c.y - rad, c.x + rad, c.y + rad};
+    EXPECT_FALSE(overlaps(box, layout.hud)) << robot.label << " at " << c.x << ", " << c.y << " px";
+    EXPECT_FALSE(overlaps(box, layout.legend)) << robot.label << " at " << c.x << ", " << c.y << " px";
+    EXPECT_TRUE(inside(box, layout.scene)) << robot.label << " at " << c.x << ", " << c.y << " px";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, PanelsBesideTheScene, ::testing::Values(3, 100, 1000),
+                         [](const ::testing::TestParamInfo<int>& info) { return "robots_" + std::to_string(info.param); });
 
 TEST(Renderer, OddSizeIsRefused) {
   RendererOptions o = Small();

@@ -39,7 +39,6 @@ TEST(Rerender, FramesFromTheRunDirectoryEqualTheLiveFrames) {
   ro.width = 320;
   ro.height = 180;
   FrameBuilderOptions fo;
-  fo.aspect = 320.0 / 180.0;
   Renderer r(ro);
   const Image& at = r.Draw(BuildFrameAt(replay, fo, 2.0));
   EXPECT_EQ(Fnv1a64Hex(std::string_view(reinterpret_cast<const char*>(at.rgba.data()), at.rgba.size())),

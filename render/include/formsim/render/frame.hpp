@@ -75,10 +75,12 @@ struct LegendItem {
   std::string text;
 };
 
-// What part of the world the image shows: centre [m] and the width of the image [m].
+// What part of the world the image shows: centre [m] and the width (and height) of the region [m].
+// The renderer shows at least this region (centred, as large as it fits beside the panels).
 struct Camera {
   Vec2 center;
   double width_m = 10.0;
+  double height_m = 0.0;  // [m]; 0: width_m divided by the image's aspect
 };
 
 // Colour of a separation error: green at 0, amber at half of the scale, red at or beyond it.

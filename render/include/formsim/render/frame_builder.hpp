@@ -13,7 +13,6 @@
 namespace formsim::render {
 
 struct FrameBuilderOptions {
-  double aspect = 16.0 / 9.0;         // image width / height, for the automatic camera fit
   std::optional<Camera> camera;       // fixed camera; unset: fit the scene's bounds and paths
   double fit_margin = 0.08;           // automatic fit: margin on each side, fraction of the view
   double trail_seconds = 5.0;         // trail length [s]; 0 for none
@@ -29,8 +28,9 @@ struct FrameBuilderOptions {
 // Top-view footprints of a robot's visuals (robot frame), in drawing order.
 std::vector<Footprint> FootprintsOf(const SceneRobot& robot);
 
-// The camera that shows the whole scene (bounds, paths and robot sizes) at `aspect` with `margin`.
-Camera FitCamera(const Scene& scene, double aspect, double margin);
+// The camera region that shows the whole scene (bounds, paths and robot sizes) with `margin` (a
+// fraction of the region) on each side; the renderer fits it into the image beside its panels.
+Camera FitCamera(const Scene& scene, double margin);
 
 class FrameBuilder {
  public:

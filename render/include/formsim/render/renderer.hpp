@@ -24,13 +24,28 @@ struct RendererOptions {
   double ui_scale = 0.0;  // text and line size factor; 0: height / 720
 };
 
-// Maps world metres to pixel coordinates (x right, y down, origin at the top-left pixel's corner).
+// A rectangle of the image [px] (x right, y down).
+struct Viewport {
+  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
+};
+
+// Maps world metres to pixel coordinates (x right, y down, origin at the top-left pixel's corner): the
+// camera's region, as large as it fits, centred in a viewport (by default the whole image).
 struct ViewTransform {
   ViewTransform(const Camera& camera, int width, int height);
+  ViewTransform(const Camera& camera, int width, int height, Viewport viewport);
   Vec2 ToPixel(Vec2 world) const;
-  double px_per_m;
+  Vec2 ToWorld(Vec2 pixel) const;
+  double px_per_m = 1.0;
   Camera camera;
-  int width, height;
+  int width = 0, height = 0;
+  Vec2 origin_px;  // where the camera's centre is drawn [px]
+};
+
+// Where a frame's parts went [px]: the region the camera's view was fitted into, and the panels
+// (empty rectangles for panels the frame has not).
+struct FrameLayout {
+  Viewport scene, hud, legend;
 };
 
 class Renderer {
@@ -46,6 +61,10 @@ class Renderer {
   // gives the same bytes.
   const Image& Draw(const Frame& frame);
   const RendererOptions& options() const { return options_; }
+  // The world-to-pixel map of the last Draw: the camera's region placed beside (or below) the HUD and
+  // legend panels, so that no panel covers the scene. Requires a Draw before.
+  const ViewTransform& view() const;
+  const FrameLayout& layout() const;
 
  private:
   struct Impl;
