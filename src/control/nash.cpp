@@ -243,6 +243,10 @@ CentralizedSolver::CentralizedSolver(const DmpcProblem& problem) : problem_(&pro
 }
 
 Eigen::VectorXd CentralizedSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
+  return -ldlt_.solve(LinearTerm(x, s));
+}
+
+Eigen::VectorXd CentralizedSolver::LinearTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
   const DmpcProblem& pb = *problem_;
   const int nu = pb.nu();
   Eigen::VectorXd g(pb.size());
@@ -256,7 +260,7 @@ Eigen::VectorXd CentralizedSolver::Solve(std::span<const Eigen::Vector3d> x, std
       g.segment(term.j * nu, nu) -= term.w * c * term.psi_j;
     }
   }
-  return -ldlt_.solve(g);
+  return g;
 }
 
 }  // namespace formsim::control

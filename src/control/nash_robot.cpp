@@ -100,6 +100,7 @@ NashGapMonitor::NashGapMonitor(std::shared_ptr<const DmpcProblem> problem, std::
   x_.resize(team_.size());
   s_.resize(team_.size());
   U_ = Eigen::VectorXd::Zero(problem_->size());
+  U_central_ = Eigen::VectorXd::Zero(problem_->size());
 }
 
 void NashGapMonitor::AfterStep() {
@@ -110,7 +111,9 @@ void NashGapMonitor::AfterStep() {
     U_.segment(static_cast<Eigen::Index>(i) * nu, nu) = team_[i]->plan();
   }
   const double nash = problem_->TotalCost(x_, s_, U_);
-  const double central = problem_->TotalCost(x_, s_, central_.Solve(x_, s_));
+  const CentralSolveInfo info = central_.Solve(x_, s_, U_central_);
+  steps_too_large_ += info.too_large;
+  const double central = problem_->TotalCost(x_, s_, U_central_);
   const double rel = (nash - central) / std::max(central, kGapCostFloor);
   ++steps_;
   rel_sum_ += rel;
@@ -121,8 +124,11 @@ void NashGapMonitor::AfterStep() {
 
 Figures NashGapMonitor::Report() const {
   const double n = steps_ ? static_cast<double>(steps_) : 1.0;
-  return {{"nash_gap_rel_mean", rel_sum_ / n}, {"nash_gap_rel_max", rel_max_},
-          {"nash_cost_mean", nash_sum_ / n}, {"central_cost_mean", central_sum_ / n}};
+  Figures f{{"nash_gap_rel_mean", rel_sum_ / n}, {"nash_gap_rel_max", rel_max_},
+            {"nash_cost_mean", nash_sum_ / n}, {"central_cost_mean", central_sum_ / n}};
+  if (central_.constrained())
+    f.push_back({"nash_gap_constrained_steps", static_cast<double>(steps_ - steps_too_large_)});
+  return f;
 }
 
 }  // namespace formsim::control

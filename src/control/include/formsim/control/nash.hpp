@@ -123,6 +123,9 @@ class CentralizedSolver {
   explicit CentralizedSolver(const DmpcProblem& problem);
   Eigen::VectorXd Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
   const Eigen::SparseMatrix<double>& hessian() const { return hessian_; }  // (N 2M x N 2M), half of d2(sum J)/dU2
+  // g (N 2M) with sum_i J_i = U^T hessian U + 2 g^T U + const at error states x and arc positions s; Solve
+  // returns -hessian^{-1} g.
+  Eigen::VectorXd LinearTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
 
  private:
   const DmpcProblem* problem_;

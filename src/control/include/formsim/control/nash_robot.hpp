@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "formsim/control/centralized.hpp"
 #include "formsim/control/nash.hpp"
 #include "formsim/control/robot_controller.hpp"
 
@@ -62,23 +63,27 @@ namespace formsim::control {
 
 // The Nash gap of a team of NashRobotControllers: after each control step, the team's cost sum_i J_i
 // (eq. 14) at the Nash plans against the centralized optimum of the same cost at the same error states
-// (CentralizedSolver). sum J at the Nash point >= the optimum; the gap is how much cooperation the
+// (CentralizedSolver; with input limits, ConstrainedCentralizedSolver under the same rows and previous
+// commands as the robots' local problems had). sum J at the Nash point >= the optimum; the gap is how much cooperation the
 // non-cooperative equilibrium leaves on the table. Allocates per step (a diagnostic, not the control path).
 class NashGapMonitor {
  public:
   // `team` must hold NashRobotControllers of `problem` and outlive the monitor.
   NashGapMonitor(std::shared_ptr<const DmpcProblem> problem, std::span<const std::unique_ptr<RobotController>> team);
   void AfterStep();
-  Figures Report() const;  // nash_gap_rel_mean, nash_gap_rel_max [-], nash_cost_mean, central_cost_mean [cost]
+  // nash_gap_rel_mean, nash_gap_rel_max [-], nash_cost_mean, central_cost_mean [cost]; with limits also
+  // nash_gap_constrained_steps (steps whose optimum was the joint QP's: 0 when the problem has more than
+  // kMaxJointQpInputs inputs and the unconstrained optimum broke a limit - then that optimum is used).
+  Figures Report() const;
 
  private:
   std::shared_ptr<const DmpcProblem> problem_;
   std::vector<const NashRobotController*> team_;
-  CentralizedSolver central_;
+  ConstrainedCentralizedSolver central_;
   std::vector<Eigen::Vector3d> x_;
   std::vector<double> s_;
-  Eigen::VectorXd U_;
-  long long steps_ = 0;
+  Eigen::VectorXd U_, U_central_;
+  long long steps_ = 0, steps_too_large_ = 0;
   double rel_sum_ = 0.0, rel_max_ = 0.0, nash_sum_ = 0.0, central_sum_ = 0.0;
 };
 
