@@ -24,7 +24,8 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Leaves of summary.json that depend on the machine, not on the simulation.
-VOLATILE = {"real_time_factor", "wall_time_s", "setup_time_s", "end_to_end_real_time_factor"}
+VOLATILE = {"real_time_factor", "wall_time_s", "setup_time_s", "end_to_end_real_time_factor",
+            "time_per_step_us", "time_per_step_mean_us"}
 # New name -> the name the digests were stored under (a rename alone is not a change of results).
 RENAMED = {
     "trace.csv:ctrl_iter": "trace.csv:nash_iter",

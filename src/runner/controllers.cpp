@@ -1,5 +1,8 @@
 #include "formsim/runner/controllers.hpp"
 
+#include <algorithm>
+#include <chrono>
+
 #include "formsim/control/centralized.hpp"
 #include "formsim/control/nash_robot.hpp"
 #include "formsim/runner/baselines.hpp"
@@ -52,7 +55,94 @@ class ScriptedController final : public control::RobotController {
   double t_ = 0.0;
 };
 
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// A robot controller with its calls timed and its sends counted (ControllerMeter).
+class MeteredController final : public control::RobotController {
+ public:
+  MeteredController(std::unique_ptr<control::RobotController> inner, std::shared_ptr<ControllerMeter> meter, int fanout)
+      : inner_(std::move(inner)), meter_(std::move(meter)), fanout_(fanout) {}
+  int MaxRounds() const override { return inner_->MaxRounds(); }
+  bool Begin(const control::ControlInput& in, control::Message& out) override {
+    step_ = in.step;
+    const auto t0 = Clock::now();
+    const bool send = inner_->Begin(in, out);
+    meter_->Add(step_, Seconds(t0, Clock::now()));
+    if (send) meter_->messages_sent += fanout_;
+    return send;
+  }
+  control::RoundOutput Round(int r, std::span<const control::Heard> heard, control::Message& out) override {
+    const auto t0 = Clock::now();
+    const control::RoundOutput o = inner_->Round(r, heard, out);
+    meter_->Add(step_, Seconds(t0, Clock::now()));
+    if (o.send) meter_->messages_sent += fanout_;
+    return o;
+  }
+  control::Command Decide() override {
+    const auto t0 = Clock::now();
+    const control::Command c = inner_->Decide();
+    meter_->Add(step_, Seconds(t0, Clock::now()));
+    return c;
+  }
+  control::Figures Report() const override { return inner_->Report(); }
+
+ private:
+  std::unique_ptr<control::RobotController> inner_;
+  std::shared_ptr<ControllerMeter> meter_;
+  int fanout_;
+  long long step_ = 0;
+};
+
+class MeteredTeamController final : public control::TeamController {
+ public:
+  MeteredTeamController(std::unique_ptr<control::TeamController> inner, std::shared_ptr<ControllerMeter> meter)
+      : inner_(std::move(inner)), meter_(std::move(meter)) {}
+  void Step(std::span<const control::ControlInput> in, std::span<control::Command> out) override {
+    const auto t0 = Clock::now();
+    inner_->Step(in, out);
+    meter_->Add(steps_++, Seconds(t0, Clock::now()));
+  }
+  control::Figures Report() const override { return inner_->Report(); }
+
+ private:
+  std::unique_ptr<control::TeamController> inner_;
+  std::shared_ptr<ControllerMeter> meter_;
+  long long steps_ = 0;
+};
+
 }  // namespace
+
+void ControllerMeter::Add(long long step, double seconds) {
+  if (step != current_step || step_seconds.empty()) {
+    step_seconds.push_back(0.0);
+    current_step = step;
+  }
+  step_seconds.back() += seconds;
+}
+
+double ControllerMeter::MedianMicroseconds() const {
+  if (step_seconds.empty()) return 0.0;
+  std::vector<double> v = step_seconds;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return 1e6 * v[v.size() / 2];
+}
+
+double ControllerMeter::MeanMicroseconds() const {
+  double sum = 0.0;
+  for (double x : step_seconds) sum += x;
+  return step_seconds.empty() ? 0.0 : 1e6 * sum / static_cast<double>(step_seconds.size());
+}
+
+void MeterControllers(ControllerSet& set) {
+  set.meter = std::make_shared<ControllerMeter>();
+  for (std::size_t i = 0; i < set.team.size(); ++i) {
+    const int fanout = i < set.tasks.size() ? static_cast<int>(set.tasks[i].edges.size()) : 0;
+    set.team[i] = std::make_unique<MeteredController>(std::move(set.team[i]), set.meter, fanout);
+  }
+  if (set.team_controller)
+    set.team_controller = std::make_unique<MeteredTeamController>(std::move(set.team_controller), set.meter);
+}
 
 control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<const sim::RobotModel> models) {
   const auto& c = sc.controller;
@@ -148,7 +238,14 @@ ControllerSet MakeControllers(const PreparedWorld& world, std::span<const Pose2>
       set.team = control::MakeNashTeam(problem, set.tasks);
       set.nash_gap = std::make_unique<control::NashGapMonitor>(set.problem, set.team);
     }
-    else set.team_controller = std::make_unique<control::CentralizedMpcController>(set.problem, set.tasks);
+    else {
+      if (problem->constrained() && problem->size() > control::kMaxJointQpInputs)
+        throw InputError(sc.controller.constraints.location,
+                         "centralized_mpc with constraints solves one dense QP over N * 2M = " +
+                             std::to_string(problem->size()) + " inputs; at most " +
+                             std::to_string(control::kMaxJointQpInputs) + " are supported");
+      set.team_controller = std::make_unique<control::CentralizedMpcController>(problem, set.tasks);
+    }
   } else if (type == "consensus" || type == "leader_follower") {
     MakeBaselineControllers(sc, set);
   } else if (type == "plugin") {
@@ -156,6 +253,7 @@ ControllerSet MakeControllers(const PreparedWorld& world, std::span<const Pose2>
   } else {
     throw InputError(sc.controller.type_location, "controller type '" + type + "' is not built into this formsim");
   }
+  MeterControllers(set);
   return set;
 }
 

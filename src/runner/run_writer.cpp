@@ -317,6 +317,11 @@ RunJudgement RunWriter::WriteSummary(const Simulation& sim, const std::string& s
             {"iterations_mean", c.steps ? static_cast<double>(c.rounds_sum) / static_cast<double>(c.steps) : 0.0},
             {"iterations_max", c.rounds_max},
             {"not_converged_steps", c.not_converged_steps}};
+    if (const ControllerMeter* meter = sim.controller_meter()) {  // the same for every controller type
+      cj["messages_sent"] = meter->messages_sent;
+      cj["time_per_step_us"] = meter->MedianMicroseconds();  // machine-dependent (not in the digests)
+      cj["time_per_step_mean_us"] = meter->MeanMicroseconds();
+    }
     Json own = Json::object();
     for (const auto& [name, v] : sim.ControllerFigures()) own[name] = v;
     cj[sim.controller_type()] = own;

@@ -70,6 +70,7 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
       ctl_.team.push_back((*make)(t));
       FORMSIM_ASSERT(ctl_.team.back() != nullptr, "Simulation: the controller factory returned no controller");
     }
+    MeterControllers(ctl_);
   } else {
     ctl_ = MakeControllers(world, initial);
   }

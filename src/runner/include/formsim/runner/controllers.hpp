@@ -13,6 +13,19 @@
 
 namespace formsim::runner {
 
+// What every controller's calls cost and sent, the same for every controller type (summary.json's common
+// controller section): messages handed to the exchange (one per neighbour edge per send), and the time
+// spent inside the controller's calls per control step (steady clock around each call, summed over the
+// team's robots and rounds of the step; includes the two clock reads per call, ~50 ns). Machine-dependent.
+struct ControllerMeter {
+  long long messages_sent = 0;
+  std::vector<double> step_seconds;  // per control step
+  long long current_step = -1;       // robot controllers: the step the calls belong to
+  void Add(long long step, double seconds);
+  double MedianMicroseconds() const;
+  double MeanMicroseconds() const;
+};
+
 struct ControllerSet {
   std::shared_ptr<void> library;  // a plug-in's handle: declared first, so it is closed after its controllers
   std::string type;                                   // the world's controller.type, or "scripted"
@@ -23,7 +36,12 @@ struct ControllerSet {
   std::shared_ptr<const control::DmpcProblem> problem;          // nash_dmpc / centralized_mpc
   double period = 0.0;                                // [s]
   std::unique_ptr<control::NashGapMonitor> nash_gap;  // nash_dmpc: the cost gap to the centralized optimum
+  std::shared_ptr<ControllerMeter> meter;             // set by MeterControllers
 };
+
+// Wraps every controller of `set` (robot or team) so that its calls are timed and its sends counted in
+// set.meter. The wrapped controllers' inputs and outputs are untouched (results stay identical).
+void MeterControllers(ControllerSet& set);
 
 // The controller parameters of a formation world (paper eq. 8-19): undirected world edges become two
 // directed couplings with s^R_ji = -s^R_ij. controller.constraints become each robot's input limits; with

@@ -143,6 +143,7 @@ class Simulation {
   const control::DmpcProblem* dmpc_problem() const { return ctl_.problem.get(); }
   const std::vector<control::RobotTask>& tasks() const { return ctl_.tasks; }
   control::Figures ControllerFigures() const;
+  const ControllerMeter* controller_meter() const { return ctl_.meter.get(); }  // messages sent, time per step
   const Exchange* exchange() const { return exchange_.get(); }
   const sim::RobotSensors* sensors(std::size_t i) const;
   const estimation::Estimator* estimator(std::size_t i) const;
