@@ -6,3 +6,6 @@ add_test(NAME ShippedWorlds.ResultsEqualStoredDigests
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/world_digests.py --formsim $<TARGET_FILE:formsim>
                  check ${CMAKE_CURRENT_SOURCE_DIR}/digests.json)
 set_tests_properties(ShippedWorlds.ResultsEqualStoredDigests PROPERTIES LABELS regression TIMEOUT 600)
+# worlds/paper_constrained.yaml: the commanded wheel speeds stay within the limits (issue 11).
+formsim_add_gtest(test_constrained_world SOURCES test_constrained_world.cpp DEPS formsim::runner LABELS regression TIMEOUT 600)
+target_link_libraries(test_constrained_world PRIVATE nlohmann_json::nlohmann_json)

@@ -19,7 +19,7 @@ namespace {
 
 // Inactive limits: the issue asks for the unconstrained joint optimum to 1e-12 [m/s, rad/s]. Through the
 // pre-check the difference is exactly 0; through the QP (always_qp) the dense Cholesky vs the sparse LDL^T
-// differ by round-off, measured below 1e-14.
+// differ by round-off, measured 4.4e-13 over these 24 cases.
 constexpr double kInactiveTol = 1e-12;
 // A row may be exceeded by this much [m/s, rad/s]: the QP's violation test is 1e-12 (1 + |b|) with |b| of a
 // few m/s; measured below 1e-14.
