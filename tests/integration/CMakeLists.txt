@@ -23,3 +23,6 @@ set_tests_properties(package PROPERTIES LABELS integration TIMEOUT 900)
 formsim_add_gtest(test_health SOURCES test_health.cpp DEPS formsim::runner LABELS integration)
 formsim_add_gtest(test_controller_contract SOURCES test_controller_contract.cpp DEPS formsim::runner LABELS integration TIMEOUT 600)
 target_link_libraries(test_controller_contract PRIVATE nlohmann_json::nlohmann_json)
+# The example plug-in goes through the same contract (built above, in this test suite).
+target_compile_definitions(test_controller_contract PRIVATE FORMSIM_TEST_PLUGIN="$<TARGET_FILE:test_plugin_follower>")
+add_dependencies(test_controller_contract test_plugin_follower)

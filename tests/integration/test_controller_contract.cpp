@@ -2,7 +2,8 @@
 // it acts only on the belief (a bias injected into one robot's estimate moves that robot's true circle by
 // the opposite amount), it is deterministic (two runs, identical trace bytes), every controller writes the
 // same summary schema, and when a neighbour's messages stop arriving (every message lost) the run still
-// completes with the losses counted.
+// completes with the losses counted. The example plug-in (examples/controllers/, built in this test suite as
+// test_plugin_follower) goes through the same checks on the same world, loaded as a world names it.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -34,16 +35,29 @@ constexpr double kFitWindowS = 10.0;  // the circle is fitted over the last 10 s
 struct Case {
   const char* world;
   bool exchanges_messages;
+  const char* name = nullptr;  // the test's name when it is not the world's
+  bool plugin = false;         // the world's controller replaced by the example plug-in
 };
-void PrintTo(const Case& c, std::ostream* os) { *os << c.world; }
+void PrintTo(const Case& c, std::ostream* os) { *os << (c.name ? c.name : c.world); }
+
+// `s` with its controller section replaced by {type: plugin, library: the example plug-in} (default params),
+// as tests/integration/plugin_world.sh writes it.
+void UsePlugin(std::string& s) {
+  const auto c = s.find("\ncontroller:\n");
+  std::size_t end = c + 13;
+  while (end < s.size() && (s[end] == ' ' || s[end] == '#')) end = s.find('\n', end) + 1;  // the indented block
+  s.replace(c + 1, end - c - 1, std::string("controller:\n  type: plugin\n  period: 0.15\n  library: ") +
+                                    FORMSIM_TEST_PLUGIN + "\n");
+}
 
 // The world's text with absolute model paths (so it can live in a scratch folder) and `edit` applied.
-std::string WorldText(const std::string& world, const std::function<void(std::string&)>& edit) {
-  std::string s = ReadFile((kSource / "worlds" / (world + ".yaml")).string());
+std::string WorldText(const Case& k, const std::function<void(std::string&)>& edit) {
+  std::string s = ReadFile((kSource / "worlds" / (std::string(k.world) + ".yaml")).string());
   const std::string from = "urdf: ../models/", to = "urdf: " + (kSource / "models").string() + "/";
   for (std::size_t p; (p = s.find(from)) != std::string::npos;) s.replace(p, from.size(), to);
   const auto e = s.find("\nexpect:");  // thresholds belong to the unmodified world
   if (e != std::string::npos) s.resize(e + 1);
+  if (k.plugin) UsePlugin(s);
   edit(s);
   return s;
 }
@@ -89,8 +103,8 @@ class ControllerContract : public testing::TestWithParam<Case> {};
 TEST_P(ControllerContract, ActsOnlyOnItsBelief) {
   test_support::ScratchDir tmp;
   const std::string w = GetParam().world;
-  const fs::path plain = RunText(WorldText(w, [](std::string&) {}), tmp.path() / "plain");
-  const fs::path biased = RunText(WorldText(w, [](std::string& s) {
+  const fs::path plain = RunText(WorldText(GetParam(), [](std::string&) {}), tmp.path() / "plain");
+  const fs::path biased = RunText(WorldText(GetParam(), [](std::string& s) {
     const std::string r2 = "  - name: r2\n";
     s.insert(s.find(r2) + r2.size(), "    estimate_bias: {x: 0.10, y: 0.0, yaw: 0.0}\n");
   }), tmp.path() / "biased");
@@ -100,7 +114,7 @@ TEST_P(ControllerContract, ActsOnlyOnItsBelief) {
 
 TEST_P(ControllerContract, TwoRunsGiveIdenticalTraceBytes) {
   test_support::ScratchDir tmp;
-  const std::string text = WorldText(GetParam().world, [](std::string&) {});
+  const std::string text = WorldText(GetParam(), [](std::string&) {});
   const fs::path a = RunText(text, tmp.path() / "a"), b = RunText(text, tmp.path() / "b");
   const std::string ta = ReadFile((a / "trace.csv").string());
   ASSERT_GT(ta.size(), 100000u);
@@ -109,12 +123,18 @@ TEST_P(ControllerContract, TwoRunsGiveIdenticalTraceBytes) {
 
 TEST_P(ControllerContract, WritesTheCommonSummarySchema) {
   test_support::ScratchDir tmp;
-  const fs::path run = RunText(WorldText(GetParam().world, [](std::string&) {}), tmp.path() / "s");
+  const fs::path run = RunText(WorldText(GetParam(), [](std::string&) {}), tmp.path() / "s");
   const Json s = Json::parse(ReadFile((run / "summary.json").string()));
   for (const char* k : {"status", "edges", "robots", "controller", "verdict", "estimator"}) EXPECT_TRUE(s.contains(k)) << k;
   const Json& c = s["controller"];
-  for (const char* k : {"type", "centralized", "steps", "iterations_mean", "iterations_max", "not_converged_steps"})
+  for (const char* k : {"type", "centralized", "steps", "iterations_mean", "iterations_max", "not_converged_steps",
+                        "messages_sent", "time_per_step_us", "time_per_step_mean_us"})
     EXPECT_TRUE(c.contains(k)) << k;
+  EXPECT_GT(c["time_per_step_us"].get<double>(), 0.0);
+  // Messages: one per neighbour edge per send. A controller that exchanges messages sends at least one per
+  // control step (the leader-follower's leader alone: 2 edges x 300 steps), a centralized one none.
+  if (GetParam().exchanges_messages) EXPECT_GE(c["messages_sent"].get<long long>(), 300);
+  else EXPECT_EQ(c["messages_sent"].get<long long>(), 0);
   EXPECT_TRUE(c.contains(c["type"].get<std::string>())) << "its own section";
   EXPECT_EQ(c["steps"].get<long long>(), 300);  // control ticks 0, 36, ..., 10764 of the 45 s run (none on the last tick)
   for (const Json& r : s["robots"])
@@ -126,7 +146,7 @@ TEST_P(ControllerContract, WritesTheCommonSummarySchema) {
 TEST_P(ControllerContract, NeighboursThatFallSilentAreCountedNotFatal) {
   if (!GetParam().exchanges_messages) GTEST_SKIP() << "a centralized controller exchanges no messages";
   test_support::ScratchDir tmp;
-  const fs::path run = RunText(WorldText(GetParam().world, [](std::string& s) {
+  const fs::path run = RunText(WorldText(GetParam(), [](std::string& s) {
     const auto c = s.find("\ncomms:");
     const std::string comms = "\ncomms:\n  latency: 0.0\n  loss: 1.0\n";
     if (c == std::string::npos) s += comms.substr(1);
@@ -142,12 +162,16 @@ TEST_P(ControllerContract, NeighboursThatFallSilentAreCountedNotFatal) {
   }
   EXPECT_GT(sent, 0);
   EXPECT_EQ(dropped, sent);  // every message lost, every one counted
+  EXPECT_EQ(s["controller"]["messages_sent"].get<long long>(), sent);  // the controller's count is the links'
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, ControllerContract,
                          testing::Values(Case{"paper_three_robots", true}, Case{"paper_centralized_mpc", false},
-                                         Case{"paper_consensus", true}, Case{"paper_leader_follower", true}),
-                         [](const testing::TestParamInfo<Case>& i) { return std::string(i.param.world); });
+                                         Case{"paper_consensus", true}, Case{"paper_leader_follower", true},
+                                         Case{"paper_three_robots", true, "example_plugin", true}),
+                         [](const testing::TestParamInfo<Case>& i) {
+                           return std::string(i.param.name ? i.param.name : i.param.world);
+                         });
 
 }  // namespace
 }  // namespace formsim::runner

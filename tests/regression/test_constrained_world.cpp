@@ -1,6 +1,8 @@
 // worlds/paper_constrained.yaml (issue 11): the paper's world with 66 rad/s motors and the same wheel limits
-// (plus acceleration limits) inside every robot's local MPC. The wheel speeds the controller commands (trace
-// columns w{k}_cmd) never exceed the limit and the motor never has to scale a command down (`saturated`),
+// (plus acceleration limits) inside every robot's local MPC. The wheel speeds the controller commands never
+// exceed the limit: the trace's w{k}_cmd is the motor target after the drive's scaling, so the test asks
+// both that no row is `saturated` (the drive scales exactly when the commanded peak exceeds the limit) -
+// hence w{k}_cmd is the controller's command unscaled - and that every w{k}_cmd is within the limit,
 // every local QP is solved, and the limits really bind (steps with an active limit). Without the
 // `constraints` section the same world saturates at the motor: the check can fail.
 #include <gtest/gtest.h>
@@ -28,7 +30,8 @@ const fs::path kSource = FORMSIM_SOURCE_DIR;
 // The world's wheel speed limit [rad/s] (robots[].motor.max_speed, taken by `constraints: {wheels: true}`).
 constexpr double kWheelLimitRadps = 66.0;
 // Margin on it [rad/s]: the QP holds a row to 1e-12 (1 + |b|) m/s (|b| ~ 3.3 m/s, / r = 0.05 m: ~1e-10
-// rad/s) and the trace prints 9 significant digits (~1e-7 rad/s at 66); measured maximum below.
+// rad/s) and the trace prints 9 significant digits (~1e-7 rad/s at 66). Measured: 66 exactly (the outer
+// wheel's row is active in the transient), no saturated row; without the limits 18 of 8103 rows saturate.
 constexpr double kWheelLimitMarginRadps = 1e-6;
 
 struct Trace {
