@@ -1,7 +1,7 @@
 // Cost per control step of every shipped controller (issue 9), for chains of N robots: nash_dmpc (P/M = 3/1,
 // the paper's), centralized_mpc (the same cost, one joint sparse solve), consensus, leader_follower and the
 // example plug-in (examples/controllers/proportional_follower.cpp compiled in; through a plug-in the same
-// virtual calls run). Each iteration is one control step driven as formsim's in-process exchange does it:
+// virtual calls run), and a null controller (the floor: beliefs and exchange only). Each iteration is one control step driven as formsim's in-process exchange does it:
 // every robot's Begin (round 0), rounds r = 1, 2, ... (each robot hears its neighbours' messages of round
 // r - 1) until every robot is converged or MaxRounds, then every Decide. The robots' beliefs move along
 // their circles by omega_r T per step with small deterministic errors, so warm starts see a new state every
@@ -119,7 +119,19 @@ class Team {
   std::vector<std::vector<Heard>> heard_;
 };
 
-enum Kind { kNash, kCentralized, kConsensus, kLeaderFollower, kPlugin };
+enum Kind { kNash, kCentralized, kConsensus, kLeaderFollower, kPlugin, kNull };
+
+// The floor every robot controller's figure includes: a controller that does nothing (one round, sends its
+// round-0 message, commands zero), so the beliefs and the exchange alone.
+class NullController final : public RobotController {
+ public:
+  bool Begin(const ControlInput& in, Message& out) override {
+    out.scalar = in.belief.x;
+    return true;
+  }
+  RoundOutput Round(int, std::span<const Heard>, Message&) override { return {true, 0.0, false}; }
+  Command Decide() override { return {}; }
+};
 
 void BM_Controller(benchmark::State& st) {
   const auto kind = static_cast<Kind>(st.range(0));
@@ -142,7 +154,8 @@ void BM_Controller(benchmark::State& st) {
     for (const RobotTask& t : used) {
       if (kind == kConsensus) v.push_back(std::make_unique<ConsensusRobotController>(ConsensusParams{}, t));
       else if (kind == kLeaderFollower) v.push_back(std::make_unique<LeaderFollowerRobotController>(LeaderFollowerParams{}, t));
-      else v.emplace_back(formsim_create_controller(&t, &params, err, sizeof err));
+      else if (kind == kPlugin) v.emplace_back(formsim_create_controller(&t, &params, err, sizeof err));
+      else v.push_back(std::make_unique<NullController>());
     }
     team = std::make_unique<Team>(std::move(v), used);
   }
@@ -161,7 +174,7 @@ void BM_Controller(benchmark::State& st) {
 
 void ControllerArgs(benchmark::internal::Benchmark* b) {
   for (int n : {3, 100, 1000})
-    for (int kind : {kNash, kCentralized, kConsensus, kLeaderFollower, kPlugin}) b->Args({kind, n});
+    for (int kind : {kNash, kCentralized, kConsensus, kLeaderFollower, kPlugin, kNull}) b->Args({kind, n});
   b->ArgNames({"controller", "N"})->Unit(benchmark::kMicrosecond);
 }
 BENCHMARK(BM_Controller)->Apply(ControllerArgs);
