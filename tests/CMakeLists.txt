@@ -20,7 +20,7 @@ function(formsim_add_gtest name)
 endfunction()
 
 foreach(dir unit/core unit/scenario unit/sim unit/estimation unit/comms unit/control unit/runner
-            unit/render integration regression)
+            unit/render unit/study integration regression)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

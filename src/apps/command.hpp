@@ -45,5 +45,7 @@ void AddModelCommand(CLI::App& app, CommandContext& ctx);
 void AddDmpcSolveCommand(CLI::App& app, CommandContext& ctx);
 void AddRenderCommand(CLI::App& app, CommandContext& ctx);
 void AddPlotCommand(CLI::App& app, CommandContext& ctx);
+void AddSweepCommand(CLI::App& app, CommandContext& ctx);
+void AddReportCommand(CLI::App& app, CommandContext& ctx);
 
 }  // namespace formsim::apps

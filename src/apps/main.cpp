@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   AddDmpcSolveCommand(app, ctx);
   AddRenderCommand(app, ctx);
   AddPlotCommand(app, ctx);
+  AddSweepCommand(app, ctx);
+  AddReportCommand(app, ctx);
 
   try {
     app.parse(argc, argv);
