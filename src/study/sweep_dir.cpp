@@ -63,9 +63,8 @@ void AddRunErrors(const InputError& e, const RunSpec& r, const std::string& worl
     if (a && a->value.where.line > 0) {
       out.Error(a->value.where, "run " + r.id + " (index " + std::to_string(r.index) + "), " + a->key + " = " + a->value.text +
                                     ": " + d.message);
-    } else {
-      SourceLocation w = a ? a->value.where : d.where;
-      out.Error(w, "run " + r.id + " (index " + std::to_string(r.index) + ", world " + world_path + "): " + d.Format());
+    } else {  // not one override's doing (or an override without a place): the world's own place
+      out.Error(d.where, "run " + r.id + " (index " + std::to_string(r.index) + ", " + world_path + "): " + d.message);
     }
   }
 }
@@ -91,10 +90,18 @@ ResolvedWorld LoadAndHashWorld(const std::string& path) {
 std::string ExpandedWorldText(const SweepSpec& spec, const RunSpec& run, const fs::path& worlds_dir,
                               const std::string& base_text) {
   const fs::path base = fs::absolute(run.world).lexically_normal();
-  const fs::path rel = base.lexically_relative(fs::absolute(worlds_dir).lexically_normal());
+  const fs::path from = fs::absolute(worlds_dir).lexically_normal();
+  fs::path rel = base.lexically_relative(from);
+  // A relative path keeps a sweep folder and its worlds movable together; one that climbs up to the
+  // root only hides an absolute path.
+  std::size_t ups = 0, depth = 0;
+  for (const fs::path& part : rel) ups += part == "..";
+  for (const fs::path& part : from.relative_path()) depth += !part.empty();
+  if (ups >= depth) rel.clear();
   std::ostringstream s;
-  s << "# formsim sweep '" << spec.name << "', run " << run.id << " (manifest index " << run.index << "), from "
-    << spec.file << ". Generated: do not edit.\n";
+  // Nothing here may depend on the run's place in the expansion: the text (and so the world's hash)
+  // must stay the same when other runs are added to the sweep.
+  s << "# formsim sweep '" << spec.name << "', run " << run.id << ", from " << spec.file << ". Generated: do not edit.\n";
   s << "# base world fnv1a64: " << Fnv1a64Hex(base_text) << "\n";
   s << "extends: " << YamlValue((rel.empty() ? base : rel).generic_string()) << "\n";
   s << "set:" << (run.overrides.empty() ? " {}" : "") << "\n";  // line kFirstSetLine - 1

@@ -23,3 +23,9 @@ set_tests_properties(package PROPERTIES LABELS integration TIMEOUT 900)
 formsim_add_gtest(test_health SOURCES test_health.cpp DEPS formsim::runner LABELS integration)
 formsim_add_gtest(test_controller_contract SOURCES test_controller_contract.cpp DEPS formsim::runner LABELS integration TIMEOUT 600)
 target_link_libraries(test_controller_contract PRIVATE nlohmann_json::nlohmann_json)
+# Sweeps (issue 12): the local pool, resume, SIGTERM, the report, GNU parallel; and a Slurm job array on a
+# single-node cluster the test starts (SKIPPED, exit 77, when its daemons cannot start here).
+add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep PROPERTIES LABELS integration TIMEOUT 600)
+add_test(NAME sweep_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

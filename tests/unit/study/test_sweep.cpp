@@ -147,9 +147,14 @@ TEST(SweepDir, ExpandedWorldExtendsTheBaseRelativeToItsFolder) {
   const test_support::ScratchDir dir;
   const SweepSpec s = Parse("set: {comms.enabled: true}\naxes:\n  comms.loss: [0.2]\n  seed: [3]\n");
   const RunSpec r = Expand(s).front();
-  const std::string text = ExpandedWorldText(s, r, fs::path(dir.path()) / "worlds", "base bytes");
-  const fs::path rel = fs::path(kPaper).lexically_relative(fs::path(dir.path()) / "worlds");
-  EXPECT_NE(text.find("\nextends: " + rel.generic_string() + "\n"), std::string::npos) << text;
+  // A sweep folder in the same tree as the base world: a relative path (the two move together) ...
+  const fs::path near = fs::path(FORMSIM_SOURCE_DIR) / "studies" / "x" / "worlds";
+  const std::string text = ExpandedWorldText(s, r, near, "base bytes");
+  EXPECT_NE(text.find("\nextends: ../../../worlds/paper_three_robots.yaml\n"), std::string::npos) << text;
+  // ... elsewhere (a relative path would climb to the root): the absolute path.
+  const std::string far = ExpandedWorldText(s, r, fs::path(dir.path()) / "worlds", "base bytes");
+  if (fs::path(kPaper).begin()->string() == "/" && *std::next(fs::path(kPaper).begin()) != *std::next(dir.path().begin()))
+    EXPECT_NE(far.find("\nextends: " + kPaper + "\n"), std::string::npos) << far;
   EXPECT_NE(text.find("\nset:\n  comms.enabled: true\n  comms.loss: 0.2\n  seed: 3\n"), std::string::npos) << text;
   EXPECT_NE(text.find(Fnv1a64Hex("base bytes")), std::string::npos);
 }

@@ -1,0 +1,410 @@
+#!/usr/bin/env python3
+"""The report of a formsim sweep folder (called by `formsim report DIR`; usable alone).
+
+Reads DIR/sweep.json, DIR/jobs.jsonl, each run's runs/<id>/{run.json,summary.json} and exits/<id>.json; writes,
+each atomically (temporary file + rename), into DIR/report/:
+  runs.csv   one row per manifest run: index, id, cell, every overridden key, status, exit code, message,
+             seed, the metrics (flattened summary.json, see sweeps/README.md "Report columns"), and last the
+             timing columns wall_time_s and real_time_factor (which differ between machines and runs).
+  cells.csv  one row per (cell, metric): the cell's axis values without the seed, runs, complete,
+             converged_fraction, then n, mean, std, ci95_low, ci95_high (Student t), median, min, max over
+             the cell's complete runs (timing columns excluded).
+  report.md  counts, failures, the headline table and the plots (plots/*.png: each metric against each
+             axis with 95 % CI bands, a box plot per cell).
+Rerunning on the same runs gives the same bytes. Exit code 2 if DIR is not a sweep folder.
+Dependencies: Debian python3-scipy, python3-matplotlib (no pandas needed).
+"""
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import sys
+
+TIMING_COLUMNS = ["wall_time_s", "real_time_factor"]
+DEFAULT_METRICS = ["formation_rms_max", "settle_time_max", "y_e_rms_max"]
+# Aggregates over edges / robots, named as the `expect:` metrics of worlds/README.md.
+AGGREGATES = [
+    ("formation_rms_max", "edges", ("formation_error_m", "rms_last_10s")),
+    ("formation_max", "edges", ("formation_error_m", "max_last_10s")),
+    ("formation_run_max", "edges", ("formation_error_m", "max_run")),
+    ("settle_time_max", "edges", ("formation_error_m", "settle_time_s")),
+    ("y_e_rms_max", "robots", ("y_e_m", "rms_last_10s")),
+    ("alpha_e_rms_max", "robots", ("alpha_e_rad", "rms_last_10s")),
+    ("estimation_error_rms_max", "robots", ("estimation_error_rms_m",)),
+]
+SKIPPED_SUMMARY_KEYS = {"format_version", "status", "world", "plant", "rule", "real_time_factor"}
+UNITS = {"formation_rms_max": "m", "formation_max": "m", "formation_run_max": "m", "settle_time_max": "s",
+         "y_e_rms_max": "m", "alpha_e_rms_max": "rad", "estimation_error_rms_max": "m"}
+
+
+class BadInput(Exception):
+    pass
+
+
+def write_atomically(path, data):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    tmp = path + ".partial"
+    with open(tmp, "wb") as f:
+        f.write(data if isinstance(data, bytes) else data.encode())
+    os.replace(tmp, path)
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def fmt(v):
+    """CSV text of a value: shortest round-trip floats, integers as such, None as empty."""
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        if math.isnan(v):
+            return ""
+        return repr(v)
+    return str(v)
+
+
+def flatten(prefix, obj, out):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            if k in SKIPPED_SUMMARY_KEYS:
+                continue
+            flatten(prefix + "." + k if prefix else k, v, out)
+    elif isinstance(obj, (int, float, str, bool)) or obj is None:
+        out[prefix] = obj
+    # lists of scalars (and anything else) are not metrics
+
+
+def summary_metrics(summary):
+    """The flattened scalar metrics of one summary.json (column names in sweeps/README.md)."""
+    m = {}
+    for name, section, path in AGGREGATES:
+        values, missing = [], False
+        for item in summary.get(section, []):
+            v = item
+            for p in path:
+                v = v.get(p) if isinstance(v, dict) else None
+            if v is None and path[-1] == "settle_time_s" and isinstance(item.get(path[0]), dict):
+                missing = True  # an edge that never settles: no settle time for the run
+            elif isinstance(v, (int, float)):
+                values.append(float(v))
+        if values or missing:
+            m[name] = None if missing else max(values)
+    if "verdict" in summary:
+        m["converged"] = 1 if summary["verdict"].get("status") == "converged" else 0
+    for k, v in summary.items():
+        if k == "edges":
+            for e in v:
+                flatten("edge.%s-%s" % (e.get("i"), e.get("j")), {x: y for x, y in e.items() if x not in ("i", "j")}, m)
+        elif k == "robots":
+            for r in v:
+                flatten("robot.%s" % r.get("name"), {x: y for x, y in r.items() if x != "name"}, m)
+        elif k not in SKIPPED_SUMMARY_KEYS:
+            flatten(k, v, m)
+    return m
+
+
+def load_sweep(d):
+    info = read_json(os.path.join(d, "sweep.json"))
+    if not info or "axes" not in info:
+        raise BadInput("%s: error: not a sweep folder (no sweep.json); run 'formsim sweep' first" % os.path.join(d, "sweep.json"))
+    runs = []
+    manifest = os.path.join(d, "jobs.jsonl")
+    try:
+        with open(manifest) as f:
+            for n, line in enumerate(f, 1):
+                try:
+                    runs.append(json.loads(line))
+                except ValueError as e:
+                    raise BadInput("%s:%d:1: error: bad manifest line: %s" % (manifest, n, e))
+    except OSError as e:
+        raise BadInput("%s: error: %s" % (manifest, e.strerror))
+    return info, runs
+
+
+def run_row(d, job):
+    rd = os.path.join(d, job["out"])
+    run = read_json(os.path.join(rd, "run.json"))
+    ex = read_json(os.path.join(d, "exits", job["id"] + ".json")) or {}
+    status = "missing"
+    if run:
+        status = run.get("status", "missing")
+        if status == "complete" and run.get("world_hash_fnv1a64") != job["world_hash"]:
+            status = "stale"
+    row = {"index": job["index"], "id": job["id"], "cell": job["cell"]}
+    row.update(job["axes"])
+    for k, v in job["overrides"].items():
+        row.setdefault(k, v)
+    row.update({"status": status, "exit_code": ex.get("exit_code"), "message": ex.get("message") or (run or {}).get("error"),
+                "run_seed": job["seed"]})
+    metrics = {}
+    if status == "complete":
+        summary = read_json(os.path.join(rd, "summary.json")) or {}
+        metrics = summary_metrics(summary)
+        metrics["wall_time_s"] = run.get("wall_time_s")
+        metrics["real_time_factor"] = run.get("real_time_factor")
+    return row, metrics
+
+
+def t_quantile(n):
+    from scipy.stats import t
+    return float(t.ppf(0.975, n - 1))
+
+
+def stats(values):
+    v = sorted(values)
+    n = len(v)
+    if n == 0:
+        return {"n": 0}
+    mean = math.fsum(v) / n
+    s = {"n": n, "mean": mean, "median": (v[(n - 1) // 2] + v[n // 2]) / 2, "min": v[0], "max": v[-1]}
+    if n > 1:
+        std = math.sqrt(math.fsum((x - mean) ** 2 for x in v) / (n - 1))
+        half = t_quantile(n) * std / math.sqrt(n)
+        s.update({"std": std, "ci95_low": mean - half, "ci95_high": mean + half})
+    return s
+
+
+def is_number(x):
+    try:
+        float(x)
+        return True
+    except (TypeError, ValueError):
+        return False
+
+
+def numeric(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def csv_text(header, rows):
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([fmt(r.get(h)) for h in header])
+    return buf.getvalue()
+
+
+def build_tables(info, jobs, d):
+    axes = list(info["axes"])
+    cell_axes = [a for a in axes if a != "seed"]
+    rows, metric_names = [], []
+    seen = set()
+    for job in jobs:
+        row, metrics = run_row(d, job)
+        for k in metrics:
+            if k not in seen and k not in TIMING_COLUMNS:
+                seen.add(k)
+                metric_names.append(k)
+        row.update(metrics)
+        rows.append(row)
+    override_keys = []
+    for job in jobs:
+        for k in (["world"] if "world" in job["axes"] else []) + list(job["overrides"]):
+            if k not in override_keys:
+                override_keys.append(k)
+    runs_header = ["index", "id", "cell"] + override_keys + ["status", "exit_code", "message", "run_seed"] + metric_names + TIMING_COLUMNS
+    cells, order = {}, []
+    for r in rows:
+        if r["cell"] not in cells:
+            cells[r["cell"]] = []
+            order.append(r["cell"])
+        cells[r["cell"]].append(r)
+    cell_rows = []
+    for c in order:
+        members = cells[c]
+        done = [r for r in members if r["status"] == "complete"]
+        conv = [r["converged"] for r in done if r.get("converged") is not None]
+        base = {"cell": c, "runs": len(members), "complete": len(done),
+                "converged_fraction": (sum(conv) / len(conv)) if conv else None}
+        for a in cell_axes:
+            base[a] = members[0].get(a)
+        for m in metric_names:
+            vals = [float(r[m]) for r in done if numeric(r.get(m))]
+            cr = dict(base)
+            cr["metric"] = m
+            cr.update(stats(vals))
+            cell_rows.append(cr)
+    cells_header = ["cell"] + cell_axes + ["runs", "complete", "converged_fraction", "metric", "n", "mean", "std",
+                                            "ci95_low", "ci95_high", "median", "min", "max"]
+    return rows, runs_header, cell_rows, cells_header, metric_names, cell_axes
+
+
+def axis_order(values):
+    vals = list(dict.fromkeys(values))
+    if all(is_number(v) for v in vals):
+        return sorted(vals, key=float), True
+    return vals, False
+
+
+def save_fig(fig, path):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
+    write_atomically(path, buf.getvalue())
+
+
+def plot_metric_vs_axis(plt, rows, metric, axis, cell_axes, path):
+    done = [r for r in rows if r["status"] == "complete" and numeric(r.get(metric))]
+    if not done:
+        return False
+    others = [a for a in cell_axes if a != axis]
+    combos = list(dict.fromkeys(tuple(r.get(a) for a in others) for r in done))
+    if len(combos) > 8:
+        others = ["controller.type"] if "controller.type" in others else []
+        combos = list(dict.fromkeys(tuple(r.get(a) for a in others) for r in done))
+    xs, is_num = axis_order([r.get(axis) for r in done])
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for k, combo in enumerate(combos):
+        pts = []
+        for i, x in enumerate(xs):
+            vals = [float(r[metric]) for r in done if r.get(axis) == x and tuple(r.get(a) for a in others) == combo]
+            if vals:
+                pts.append((float(x) if is_num else i, stats(vals)))
+        if not pts:
+            continue
+        label = ", ".join("%s=%s" % (a, v) for a, v in zip(others, combo)) or "all runs"
+        px = [p[0] for p in pts]
+        py = [p[1]["mean"] for p in pts]
+        line, = ax.plot(px, py, marker="o", label=label)
+        lo = [p[1].get("ci95_low", p[1]["mean"]) for p in pts]
+        hi = [p[1].get("ci95_high", p[1]["mean"]) for p in pts]
+        ax.fill_between(px, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+    if not is_num:
+        ax.set_xticks(range(len(xs)))
+        ax.set_xticklabels([str(x) for x in xs], rotation=20, ha="right")
+    ax.set_xlabel(axis)
+    unit = UNITS.get(metric)
+    ax.set_ylabel(metric + (" [%s]" % unit if unit else ""))
+    ax.set_title("%s vs %s (mean, 95 %% CI over seeds)" % (metric, axis), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save_fig(fig, path)
+    plt.close(fig)
+    return True
+
+
+def cell_label(r, cell_axes):
+    return ", ".join("%s=%s" % (a.split(".")[-1] if a != "world" else "world", os.path.splitext(os.path.basename(str(r.get(a))))[0] if a == "world" else r.get(a))
+                     for a in cell_axes) or "all runs"
+
+
+def plot_box(plt, rows, metric, cell_axes, path):
+    groups = {}
+    for r in rows:
+        if r["status"] == "complete" and numeric(r.get(metric)):
+            groups.setdefault(r["cell"], (cell_label(r, cell_axes), []))[1].append(float(r[metric]))
+    if not groups:
+        return False
+    labels = [g[0] for g in groups.values()]
+    data = [g[1] for g in groups.values()]
+    fig, ax = plt.subplots(figsize=(7.0, 0.8 + 0.32 * len(data)))
+    ax.boxplot(data, vert=False, labels=labels)
+    unit = UNITS.get(metric)
+    ax.set_xlabel(metric + (" [%s]" % unit if unit else ""))
+    ax.tick_params(axis="y", labelsize=7)
+    ax.set_title("%s per cell (over seeds)" % metric, fontsize=10)
+    ax.grid(True, axis="x", alpha=0.3)
+    fig.tight_layout()
+    save_fig(fig, path)
+    plt.close(fig)
+    return True
+
+
+def g(v):
+    return "" if v is None else ("%.4g" % v if isinstance(v, float) else str(v))
+
+
+def report_md(info, rows, cell_rows, cell_axes, metrics, plots):
+    counts = {}
+    for r in rows:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    out = ["# Sweep report: %s" % info.get("name", ""), "",
+           "Sweep file `%s`, %d runs: %s." % (info.get("sweep_file", ""), len(rows),
+                                              ", ".join("%d %s" % (counts[k], k) for k in sorted(counts))),
+           "Axes: %s. Tables: `runs.csv` (one row per run), `cells.csv` (per cell and metric: mean, std, 95 %% CI "
+           "(Student t), median, min, max over the cell's complete runs)." % ", ".join("`%s`" % a for a in info["axes"]), ""]
+    bad = [r for r in rows if r["status"] != "complete"]
+    if bad:
+        out += ["## Runs not complete", "", "| id | status | exit code | message |", "|---|---|---|---|"]
+        out += ["| %s | %s | %s | %s |" % (r["id"], r["status"], g(r.get("exit_code")), (r.get("message") or "").replace("|", "\\|"))
+                for r in bad]
+        out.append("")
+    out += ["## Cells", "", "Mean [95 % CI] over the complete runs of each cell; converged: the fraction whose verdict is "
+            "converged.", ""]
+    head = cell_axes + ["runs", "converged"] + metrics
+    out += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    by_cell = {}
+    for cr in cell_rows:
+        by_cell.setdefault(cr["cell"], {})[cr["metric"]] = cr
+    for cell, ms in by_cell.items():
+        any_row = next(iter(ms.values()))
+        cols = [str(any_row.get(a)) for a in cell_axes] + ["%d/%d" % (any_row["complete"], any_row["runs"]),
+                                                            g(any_row.get("converged_fraction"))]
+        for m in metrics:
+            s = ms.get(m, {})
+            if not s.get("n"):
+                cols.append("")
+            elif "ci95_low" in s:
+                cols.append("%s [%s, %s]" % (g(s["mean"]), g(s["ci95_low"]), g(s["ci95_high"])))
+            else:
+                cols.append(g(s["mean"]))
+        out.append("| " + " | ".join(cols) + " |")
+    out.append("")
+    if plots:
+        out += ["## Plots", ""]
+        out += ["![%s](%s)" % (title, p) for title, p in plots]
+        out.append("")
+    return "\n".join(out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dir")
+    ap.add_argument("--metric", action="append", help="a runs.csv column to plot (repeatable)")
+    ap.add_argument("--no-plots", action="store_true")
+    a = ap.parse_args()
+    try:
+        info, jobs = load_sweep(a.dir)
+    except BadInput as e:
+        print(e, file=sys.stderr)
+        return 2
+    rows, runs_header, cell_rows, cells_header, metric_names, cell_axes = build_tables(info, jobs, a.dir)
+    rep = os.path.join(a.dir, "report")
+    write_atomically(os.path.join(rep, "runs.csv"), csv_text(runs_header, rows))
+    write_atomically(os.path.join(rep, "cells.csv"), csv_text(cells_header, cell_rows))
+    metrics = [m for m in (a.metric or DEFAULT_METRICS) if m in metric_names or a.metric]
+    for m in metrics:
+        if m not in metric_names and m not in ("converged",):
+            print("sweep_report: warning: no run has the metric %r" % m, file=sys.stderr)
+    plots = []
+    if not a.no_plots:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        plt.rcParams.update({"svg.hashsalt": "formsim", "path.simplify": False})
+        plot_axes = [x for x in cell_axes if len(set(str(r.get(x)) for r in rows)) > 1]
+        for m in metrics:
+            for ax_name in plot_axes:
+                name = "plots/%s_vs_%s.png" % (m, ax_name.replace("[", "_").replace("]", "").replace(".", "_"))
+                if plot_metric_vs_axis(plt, rows, m, ax_name, cell_axes, os.path.join(rep, name)):
+                    plots.append(("%s vs %s" % (m, ax_name), name))
+            name = "plots/%s_box.png" % m
+            if plot_box(plt, rows, m, cell_axes, os.path.join(rep, name)):
+                plots.append(("%s per cell" % m, name))
+    write_atomically(os.path.join(rep, "report.md"), report_md(info, rows, cell_rows, cell_axes, metrics, plots) + "\n")
+    print("sweep_report: %d runs, %d cells -> %s" % (len(rows), len(set(r["cell"] for r in rows)), rep), file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
