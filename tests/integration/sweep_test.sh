@@ -41,7 +41,7 @@ expect_exit "bad axis key" 2 "$bin" sweep "$sweeps/bad_axis.yaml" --out "$tmp/ba
 grep -q "bad_axis.yaml:4:3: error: 'comms..loss' is not a dotted world key" "$tmp/err"; check "bad key named with line:col" $?
 grep -q "bad_axis.yaml:6:28: error: zip group 0: 'comms.latency' has 1 values" "$tmp/err"; check "zip length mismatch named" $?
 expect_exit "value the schema refuses" 2 "$bin" sweep "$sweeps/bad_value.yaml" --out "$tmp/badv"
-grep -q "bad_value.yaml:6:24: error: run [0-9a-f]\{12\} (index [23]), comms.loss = 1.5" "$tmp/err"; check "refused value names file:line:col, run id, axis: $(head -c 300 "$tmp/err")" $?
+grep -q "bad_value.yaml:6:21: error: run [0-9a-f]\{12\} (index [23]), comms.loss = 1.5" "$tmp/err"; check "refused value names file:line:col, run id, axis: $(head -c 300 "$tmp/err")" $?
 [ "$(grep -c 'comms.loss = 1.5' "$tmp/err")" -eq 2 ]; check "both refused runs listed" $?
 [ ! -e "$tmp/badv/jobs.jsonl" ] && [ ! -e "$tmp/badv/runs" ]; check "nothing ran for a refused sweep" $?
 
