@@ -246,6 +246,13 @@ def axis_order(values):
     return vals, False
 
 
+def short(axis, value):
+    """A value as plots show it: a world by its file's stem."""
+    if axis == "world":
+        return os.path.splitext(os.path.basename(str(value)))[0]
+    return str(value)
+
+
 def save_fig(fig, path):
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
@@ -271,7 +278,7 @@ def plot_metric_vs_axis(plt, rows, metric, axis, cell_axes, path):
                 pts.append((float(x) if is_num else i, stats(vals)))
         if not pts:
             continue
-        label = ", ".join("%s=%s" % (a, v) for a, v in zip(others, combo)) or "all runs"
+        label = ", ".join("%s=%s" % (a, short(a, v)) for a, v in zip(others, combo)) or "all runs"
         px = [p[0] for p in pts]
         py = [p[1]["mean"] for p in pts]
         line, = ax.plot(px, py, marker="o", label=label)
@@ -280,7 +287,7 @@ def plot_metric_vs_axis(plt, rows, metric, axis, cell_axes, path):
         ax.fill_between(px, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
     if not is_num:
         ax.set_xticks(range(len(xs)))
-        ax.set_xticklabels([str(x) for x in xs], rotation=20, ha="right")
+        ax.set_xticklabels([short(axis, x) for x in xs], rotation=20, ha="right")
     ax.set_xlabel(axis)
     unit = UNITS.get(metric)
     ax.set_ylabel(metric + (" [%s]" % unit if unit else ""))
@@ -294,8 +301,7 @@ def plot_metric_vs_axis(plt, rows, metric, axis, cell_axes, path):
 
 
 def cell_label(r, cell_axes):
-    return ", ".join("%s=%s" % (a.split(".")[-1] if a != "world" else "world", os.path.splitext(os.path.basename(str(r.get(a))))[0] if a == "world" else r.get(a))
-                     for a in cell_axes) or "all runs"
+    return ", ".join("%s=%s" % (a.split(".")[-1], short(a, r.get(a))) for a in cell_axes) or "all runs"
 
 
 def plot_box(plt, rows, metric, cell_axes, path):
@@ -348,7 +354,7 @@ def report_md(info, rows, cell_rows, cell_axes, metrics, plots):
         by_cell.setdefault(cr["cell"], {})[cr["metric"]] = cr
     for cell, ms in by_cell.items():
         any_row = next(iter(ms.values()))
-        cols = [str(any_row.get(a)) for a in cell_axes] + ["%d/%d" % (any_row["complete"], any_row["runs"]),
+        cols = [short(a, any_row.get(a)) for a in cell_axes] + ["%d/%d" % (any_row["complete"], any_row["runs"]),
                                                             g(any_row.get("converged_fraction"))]
         for m in metrics:
             s = ms.get(m, {})

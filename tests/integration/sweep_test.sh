@@ -45,6 +45,12 @@ grep -q "bad_value.yaml:6:21: error: run [0-9a-f]\{12\} (index [23]), comms.loss
 [ "$(grep -c 'comms.loss = 1.5' "$tmp/err")" -eq 2 ]; check "both refused runs listed" $?
 [ ! -e "$tmp/badv/jobs.jsonl" ] && [ ! -e "$tmp/badv/runs" ]; check "nothing ran for a refused sweep" $?
 
+# The shipped studies expand and validate (run counts as documented in their files and docs/sweeps.md).
+for s in loss_latency:150 controllers:160 paper_seeds:20; do
+  expect_exit "shipped sweep ${s%%:*} validates" 0 "$bin" sweep "$src/sweeps/${s%%:*}.yaml" --out "$tmp/dry_${s%%:*}" --dry-run
+  [ "$(wc -l <"$tmp/dry_${s%%:*}/jobs.jsonl")" -eq "${s##*:}" ]; check "${s%%:*}: ${s##*:} runs" $?
+done
+
 # The local pool: 6 runs, all complete (each exits 3: 4 s do not satisfy the world's expect:).
 expect_exit "sweep --jobs 2" 0 "$bin" sweep "$tmp/small.yaml" --out "$tmp/a" --jobs 2 --progress lines
 [ "$(wc -l <"$tmp/a/jobs.jsonl")" -eq 6 ]; check "6 manifest lines" $?
