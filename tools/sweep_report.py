@@ -23,6 +23,7 @@ import os
 import sys
 
 TIMING_COLUMNS = ["wall_time_s", "real_time_factor"]
+LOG_SCALE_RATIO = 20.0  # a metric's means spanning more than this factor are plotted on a log axis
 DEFAULT_METRICS = ["formation_rms_max", "settle_time_max", "y_e_rms_max"]
 # Aggregates over edges / robots, named as the `expect:` metrics of worlds/README.md.
 AGGREGATES = [
@@ -100,10 +101,17 @@ def summary_metrics(summary):
             m[name] = None if missing else max(values)
     if "verdict" in summary:
         m["converged"] = 1 if summary["verdict"].get("status") == "converged" else 0
+    links = summary.get("links", [])
+    for field in ("sent", "delivered", "dropped", "late"):
+        if links:
+            m["messages_" + field] = sum(int(l.get(field, 0)) for l in links)
     for k, v in summary.items():
         if k == "edges":
             for e in v:
                 flatten("edge.%s-%s" % (e.get("i"), e.get("j")), {x: y for x, y in e.items() if x not in ("i", "j")}, m)
+        elif k == "links":
+            for l in v:
+                flatten("link.%s-%s" % (l.get("from"), l.get("to")), {x: y for x, y in l.items() if x not in ("from", "to")}, m)
         elif k == "robots":
             for r in v:
                 flatten("robot.%s" % r.get("name"), {x: y for x, y in r.items() if x != "name"}, m)
@@ -270,6 +278,7 @@ def plot_metric_vs_axis(plt, rows, metric, axis, cell_axes, path):
         combos = list(dict.fromkeys(tuple(r.get(a) for a in others) for r in done))
     xs, is_num = axis_order([r.get(axis) for r in done])
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    means = []
     for k, combo in enumerate(combos):
         pts = []
         for i, x in enumerate(xs):
@@ -281,10 +290,14 @@ def plot_metric_vs_axis(plt, rows, metric, axis, cell_axes, path):
         label = ", ".join("%s=%s" % (a, short(a, v)) for a, v in zip(others, combo)) or "all runs"
         px = [p[0] for p in pts]
         py = [p[1]["mean"] for p in pts]
+        means += py
         line, = ax.plot(px, py, marker="o", label=label)
         lo = [p[1].get("ci95_low", p[1]["mean"]) for p in pts]
         hi = [p[1].get("ci95_high", p[1]["mean"]) for p in pts]
         ax.fill_between(px, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+    if means and min(means) > 0 and max(means) / min(means) > LOG_SCALE_RATIO:
+        ax.set_yscale("log")  # lines a decade apart would flatten the small ones
+        ax.set_ylim(bottom=min(means) / 3)
     if not is_num:
         ax.set_xticks(range(len(xs)))
         ax.set_xticklabels([short(axis, x) for x in xs], rotation=20, ha="right")
