@@ -291,13 +291,18 @@ def plot_metric_vs_axis(plt, rows, metric, axis, cell_axes, path):
         px = [p[0] for p in pts]
         py = [p[1]["mean"] for p in pts]
         means += py
-        line, = ax.plot(px, py, marker="o", label=label)
         lo = [p[1].get("ci95_low", p[1]["mean"]) for p in pts]
         hi = [p[1].get("ci95_high", p[1]["mean"]) for p in pts]
-        ax.fill_between(px, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+        if is_num:  # a band over a numeric axis
+            line, = ax.plot(px, py, marker="o", label=label)
+            ax.fill_between(px, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+        else:  # categories: error bars, each line a little apart
+            shift = (k - (len(combos) - 1) / 2) * 0.08
+            ax.errorbar([x + shift for x in px], py, yerr=[[m - l for m, l in zip(py, lo)], [h - m for m, h in zip(py, hi)]],
+                        marker="o", capsize=3, linestyle="none", label=label)
     if means and min(means) > 0 and max(means) / min(means) > LOG_SCALE_RATIO:
         ax.set_yscale("log")  # lines a decade apart would flatten the small ones
-        ax.set_ylim(bottom=min(means) / 3)
+        ax.set_ylim(bottom=min(means) / 3)  # a CI reaching below zero is cut at the axis
     if not is_num:
         ax.set_xticks(range(len(xs)))
         ax.set_xticklabels([short(axis, x) for x in xs], rotation=20, ha="right")
