@@ -26,3 +26,9 @@ target_link_libraries(test_controller_contract PRIVATE nlohmann_json::nlohmann_j
 # The example plug-in goes through the same contract (built above, in this test suite).
 target_compile_definitions(test_controller_contract PRIVATE FORMSIM_TEST_PLUGIN="$<TARGET_FILE:test_plugin_follower>")
 add_dependencies(test_controller_contract test_plugin_follower)
+# Sweeps (issue 12): the local pool, resume, SIGTERM, the report, GNU parallel; and a Slurm job array on a
+# single-node cluster the test starts (SKIPPED, exit 77, when its daemons cannot start here).
+add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep PROPERTIES LABELS integration TIMEOUT 600)
+add_test(NAME sweep_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
