@@ -22,7 +22,7 @@ import math
 import os
 import sys
 
-TIMING_COLUMNS = ["wall_time_s", "real_time_factor"]
+TIMING_COLUMNS = ["wall_time_s", "real_time_factor", "time_per_step_us"]
 LOG_SCALE_RATIO = 20.0  # a metric's means spanning more than this factor are plotted on a log axis
 DEFAULT_METRICS = ["formation_rms_max", "settle_time_max", "y_e_rms_max"]
 # Aggregates over edges / robots, named as the `expect:` metrics of worlds/README.md.
@@ -35,7 +35,9 @@ AGGREGATES = [
     ("alpha_e_rms_max", "robots", ("alpha_e_rad", "rms_last_10s")),
     ("estimation_error_rms_max", "robots", ("estimation_error_rms_m",)),
 ]
-SKIPPED_SUMMARY_KEYS = {"format_version", "status", "world", "plant", "rule", "real_time_factor"}
+# Leaves that are not results: labels, and figures of the machine (wall-clock timings: timing columns).
+SKIPPED_SUMMARY_KEYS = {"format_version", "status", "world", "plant", "rule", "real_time_factor", "wall_time_s",
+                        "time_per_step_us", "time_per_step_mean_us"}
 UNITS = {"formation_rms_max": "m", "formation_max": "m", "formation_run_max": "m", "settle_time_max": "s",
          "y_e_rms_max": "m", "alpha_e_rms_max": "rad", "estimation_error_rms_max": "m"}
 
@@ -159,6 +161,7 @@ def run_row(d, job):
         metrics = summary_metrics(summary)
         metrics["wall_time_s"] = run.get("wall_time_s")
         metrics["real_time_factor"] = run.get("real_time_factor")
+        metrics["time_per_step_us"] = (summary.get("controller") or {}).get("time_per_step_us")
     return row, metrics
 
 

@@ -106,7 +106,7 @@ grep -q '"exit_code": 2' "$tmp/f/exits/$first.json"; check "the failed task's ex
 "$bin" report "$tmp/s" --no-plots >/dev/null 2>&1; check "report of the Slurm run" $?
 "$bin" report "$tmp/l" --no-plots >/dev/null 2>&1; check "report of the local run" $?
 cmp "$tmp/s/report/cells.csv" "$tmp/l/report/cells.csv"; check "cells.csv: Slurm == local" $?
-cut_timing() { /usr/bin/python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1]))); k=[i for i,h in enumerate(r[0]) if h not in ("wall_time_s","real_time_factor")]; [print(",".join(x[i] for i in k)) for x in r]' "$1"; }
+cut_timing() { /usr/bin/python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1]))); k=[i for i,h in enumerate(r[0]) if h not in ("wall_time_s","real_time_factor","time_per_step_us")]; [print(",".join(x[i] for i in k)) for x in r]' "$1"; }
 [ "$(cut_timing "$tmp/s/report/runs.csv")" = "$(cut_timing "$tmp/l/report/runs.csv")" ]; check "runs.csv: Slurm == local but for timing" $?
 for id in $(cat "$tmp/s/slurm/ids.txt"); do
   cmp -s "$tmp/s/runs/$id/trace.csv" "$tmp/l/runs/$id/trace.csv" || { echo "FAIL: trace.csv of $id differs"; fail=$((fail + 1)); }

@@ -132,7 +132,7 @@ if command -v parallel >/dev/null; then
   [ "$(tail -n +2 "$tmp/p/parallel/joblog" | wc -l)" -eq 9 ]; check "joblog still 9 jobs after resume" $?
   expect_exit "report of the parallel run" 0 "$bin" report "$tmp/p" --no-plots
   cmp -s "$tmp/a/report/cells.csv" "$tmp/p/report/cells.csv"; check "cells.csv equal: local pool vs GNU parallel" $?
-  cut_timing() { /usr/bin/python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1]))); k=[i for i,h in enumerate(r[0]) if h not in ("wall_time_s","real_time_factor","exit_code","message")]; [print(",".join(x[i] for i in k)) for x in r]' "$1"; }
+  cut_timing() { /usr/bin/python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1]))); k=[i for i,h in enumerate(r[0]) if h not in ("wall_time_s","real_time_factor","time_per_step_us","exit_code","message")]; [print(",".join(x[i] for i in k)) for x in r]' "$1"; }
   [ "$(cut_timing "$tmp/a/report/runs.csv")" = "$(cut_timing "$tmp/p/report/runs.csv")" ]; check "runs.csv equal but for timing" $?
 else
   echo "FAIL: GNU parallel is not installed (tools/install-deps.sh installs it)"; fail=$((fail + 1))

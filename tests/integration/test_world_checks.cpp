@@ -21,7 +21,8 @@ std::vector<CheckWarning> Of(const std::vector<CheckWarning>& all, const std::st
   return out;
 }
 
-// Every shipped world but low_grip.yaml (which is there to slide) passes every check without a warning.
+// Every shipped world but low_grip.yaml (which is there to slide) and paper_constrained.yaml (motors just
+// above the outer wheels' need, so that the limits bind) passes every check without a warning.
 TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
   int n = 0;
   for (const auto& f : fs::directory_iterator(kSource / "worlds")) {
@@ -38,6 +39,9 @@ TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
     if (f.path().stem() == "low_grip") {
       EXPECT_EQ(w.warnings.size(), 2u);
       EXPECT_EQ(Of(w.warnings, "grip").size(), 2u);
+    } else if (f.path().stem() == "paper_constrained") {  // its motors are set just above the outer wheels' need
+      EXPECT_EQ(w.warnings.size(), 2u);
+      EXPECT_EQ(Of(w.warnings, "wheel_speed").size(), 2u);
     } else {
       EXPECT_TRUE(w.warnings.empty());
     }
