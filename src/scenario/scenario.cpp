@@ -153,11 +153,28 @@ void ReadExpectations(YamlMap& top, Scenario& sc, const std::string& path, Diagn
   }
 }
 
+// controller.class of `type: python`: "module:Class", imported by formsim's Python package (python/).
+void ReadPythonClass(YamlMap& c, ControllerSpec& cs) {
+  cs.class_location = c.Location("class");
+  if (!c.Has("class")) {
+    if (cs.type == "python") c.Error("type", "controller type 'python' needs 'class': the Python class as 'module:Class'");
+    return;
+  }
+  const auto cls = c.RequiredString("class");
+  if (!cls) return;
+  cs.python_class = *cls;
+  const auto colon = cls->find(':');
+  if (cs.type != "python")
+    c.Error("class", "'class' belongs to controller type 'python'");
+  else if (colon == std::string::npos || colon == 0 || colon + 1 == cls->size() || cls->find(':', colon + 1) != std::string::npos)
+    c.Error("class", "expected 'module:Class' (e.g. mycontrollers:ArcFollower), got '" + *cls + "'");
+}
+
 // controller.type, and the keys of controller types other than the paper's: `library` (plugin) and
 // `params` (a map of numbers, checked by the controller itself).
 void ReadControllerType(YamlMap& c, ControllerSpec& cs, const fs::path& base) {
   cs.type_location = c.Location("type");
-  cs.type = c.String("type", cs.type, {"nash_dmpc", "centralized_mpc", "leader_follower", "consensus", "plugin"});
+  cs.type = c.String("type", cs.type, {"nash_dmpc", "centralized_mpc", "leader_follower", "consensus", "plugin", "python"});
   cs.library_location = c.Location("library");
   if (c.Has("library")) {
     if (auto lib = c.RequiredString("library")) cs.library = ResolvePath(*lib, base);
@@ -165,6 +182,7 @@ void ReadControllerType(YamlMap& c, ControllerSpec& cs, const fs::path& base) {
   } else if (cs.type == "plugin") {
     c.Error("type", "controller type 'plugin' needs 'library': the path of the shared library");
   }
+  ReadPythonClass(c, cs);
   cs.params_location = c.Location("params");
   if (c.Has("params")) {
     YamlMap p(c.Child("params"), c.Path("params"), c.file(), c.diags());

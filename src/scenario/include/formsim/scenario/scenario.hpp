@@ -102,11 +102,12 @@ struct ConstraintsSpec {
 // the paper's parameters (eq. 8-19, Algorithm 1).
 struct ControllerSpec {
   bool enabled = false;
-  std::string type = "nash_dmpc";  // nash_dmpc | centralized_mpc | leader_follower | consensus | plugin
+  std::string type = "nash_dmpc";  // nash_dmpc | centralized_mpc | leader_follower | consensus | plugin | python
   std::string library;             // plugin: the shared library's path (resolved against the world's folder)
+  std::string python_class;        // python: "module:Class" (formsim's Python package imports it)
   std::map<std::string, double> params;  // controller-specific parameters (`params:`), by name
   std::map<std::string, SourceLocation> params_locations;
-  SourceLocation type_location, library_location, params_location;
+  SourceLocation type_location, library_location, params_location, class_location;
   double period = 0.15;         // T [s]
   int prediction_horizon = 3;   // P
   int control_horizon = 1;      // M
