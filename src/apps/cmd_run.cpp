@@ -88,6 +88,8 @@ render::TickSample ToSample(const runner::RecordedTick& r) {
 int RunCommand(RunArgs a, CLI::App* cmd) {
   const std::string path = a.world.empty() ? DefaultWorld() : a.world;
   runner::PreparedWorld pw = runner::Prepare(path);
+  if (pw.scenario.controller.enabled && pw.scenario.controller.type == "python")  // before any output
+    throw InputError(pw.scenario.controller.type_location, runner::PythonControllerError(pw.scenario));
   for (const std::string& e : a.expect) {  // flags add to (and for the same metric, replace) the world's `expect:`
     const scenario::Expectation x = scenario::ParseExpectation(e, {"", 0, 0, "--expect " + e});
     auto& list = pw.scenario.expect;

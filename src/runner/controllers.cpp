@@ -127,6 +127,12 @@ void AddFormationEdges(const scenario::Scenario& sc, std::vector<control::RobotT
   }
 }
 
+std::string PythonControllerError(const scenario::Scenario& sc) {
+  return "controller type 'python' (class '" + sc.controller.python_class +
+         "') runs only from Python: formsim.run(formsim.load_world(\"" + sc.file +
+         "\"), out=...) or formsim.Simulation(world) (docs/python.md); formsim run does not embed Python";
+}
+
 ControllerSet MakeControllers(const PreparedWorld& world, std::span<const Pose2> initial) {
   const scenario::Scenario& sc = world.scenario;
   ControllerSet set;
@@ -153,6 +159,8 @@ ControllerSet MakeControllers(const PreparedWorld& world, std::span<const Pose2>
     MakeBaselineControllers(sc, set);
   } else if (type == "plugin") {
     LoadPluginControllers(sc, set);
+  } else if (type == "python") {
+    throw InputError(sc.controller.type_location, PythonControllerError(sc));
   } else {
     throw InputError(sc.controller.type_location, "controller type '" + type + "' is not built into this formsim");
   }

@@ -118,6 +118,12 @@ class RecordCallback final : public Observer {
 
 RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   Simulation sim(world);
+  return Run(sim, options);
+}
+
+RunResult Run(Simulation& sim, const RunOptions& options) {
+  const PreparedWorld& world = sim.world();
+  FORMSIM_ASSERT(sim.tick() == 0, "runner::Run: the simulation has stepped already");
   RunWriter writer(sim, options.out_dir);
   sim.AddObserver(&writer);
   RecordCallback forward(options.on_record);

@@ -38,6 +38,9 @@ std::vector<control::RobotTask> RobotTasks(const PreparedWorld& world, std::span
 // both ends (s^R_ji = -s^R_ij), as RobotTasks does.
 void AddFormationEdges(const scenario::Scenario& sc, std::vector<control::RobotTask>& tasks);
 
+// The message of the input error for `controller.type: python` outside Python (the CLI, a C++ program).
+std::string PythonControllerError(const scenario::Scenario& sc);
+
 // Builds the world's controllers. Throws InputError naming the world's key for what it cannot build.
 ControllerSet MakeControllers(const PreparedWorld& world, std::span<const Pose2> initial);
 

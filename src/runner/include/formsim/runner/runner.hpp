@@ -49,6 +49,9 @@ struct RunResult {
 // Runs the world and writes the run directory (docs/run-directory.md). Files appear atomically.
 // A physics health failure (sim/health.hpp) ends the run with status "failed" and RunResult::error.
 RunResult Run(const PreparedWorld& world, const RunOptions& options);
+// The same for a simulation built by the caller (e.g. with its own controllers: the Python package), which
+// must not have stepped yet. The run directory is written by a RunWriter attached here.
+RunResult Run(Simulation& sim, const RunOptions& options);
 
 // Sets run.json in `out_dir` to "status": "failed" with "error" (keeping what it holds; writing a new one
 // if there is none). For runtime failures that end a run by an exception. False if it cannot be written.
