@@ -7,6 +7,7 @@ project(formsim VERSION 0.1.0 LANGUAGES C CXX
 option(FORMSIM_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(FORMSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ${PROJECT_IS_TOP_LEVEL})
 option(FORMSIM_WITH_RENDER "Build the OSMesa renderer (render/)" ON)
+option(FORMSIM_WITH_PYTHON "Build the Python module 'formsim' (pybind11; skipped with a message when absent)" ON)
 option(FORMSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -32,6 +33,9 @@ if(FORMSIM_WITH_RENDER)
   add_subdirectory(render)
 endif()
 add_subdirectory(src/apps)
+if(FORMSIM_WITH_PYTHON)
+  add_subdirectory(python)  # after the modules and the CLI; tests/python needs it, so before tests/
+endif()
 
 if(FORMSIM_BUILD_TESTS)
   enable_testing()

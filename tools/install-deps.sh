@@ -9,6 +9,8 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core ffmpeg python3-matplotlib python3-numpy
   python3-scipy python3-cvxopt
+  pybind11-dev python3-dev python3-pandas python3-pytest  # the Python package (python/, docs/python.md)
+  python3-mypy                                             # its stubgen regenerates python/formsim/_formsim.pyi
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,56 @@
+"""formsim.Controller: the base class of a formation controller written in Python.
+
+It is the per-robot interface of formsim's C++ controllers (control::RobotController,
+docs/controllers.md), with Python values: one instance per robot; each control step the simulation calls
+begin(), then round(1, heard), ... up to max_rounds(), then decide().
+"""
+
+
+class Controller:
+    """A per-robot formation controller. Subclass it and override begin(), round() and decide().
+
+    Each control step (every task.period seconds):
+      begin(inp)        inp: ControlInput (t, step, belief: Pose2, covariance: 3x3) - the robot's
+                        estimate, never the ground truth. Return the message its neighbours hear first:
+                        a Message, a number (its scalar), a sequence of up to 16 numbers (its values),
+                        or None to send nothing.
+      round(r, heard)   r = 1, 2, ...: heard is a list with one Heard per task edge (task.edges order):
+                        the newest message from that neighbour (heard, fresh, step, round, message).
+                        Return RoundOutput(converged, change, message) or None (converged, send nothing).
+                        The step ends after the round in which every robot converged, or after
+                        max_rounds() rounds.
+      decide()          the command: Command.twist(v, omega), Command.wheel_speeds(left, right) or a
+                        (v [m/s], omega [rad/s]) pair. It is saturated at the drive's limits and held
+                        until the next step ends.
+      report()          optional: a dict of figures for summary.json's controller section (summed over
+                        robots), asked for at the end of the run.
+
+    The simulation constructs it as cls(task, params): task is this robot's RobotTask (id, path, edges,
+    period, drive limits, initial belief), params the world's controller.params (a dict of numbers).
+    Be deterministic: the same inputs must give the same outputs (runs are byte-reproducible).
+    An exception raised here stops the simulation and reaches the caller of step()/run().
+    """
+
+    def __init__(self, task=None, params=None):
+        self.task = task
+        self.params = dict(params or {})
+
+    def max_rounds(self):
+        """Exchange rounds per control step this controller wants at most (>= 1). Read once."""
+        return 1
+
+    def begin(self, inp):
+        """Start of a control step: returns the round-0 message (or None)."""
+        return None
+
+    def round(self, r, heard):
+        """Round r (1-based) with what was heard from each neighbour: returns a RoundOutput or None."""
+        return None
+
+    def decide(self):
+        """The command once the step has ended."""
+        raise NotImplementedError(f"{type(self).__name__}.decide() must return the robot's command")
+
+    def report(self):
+        """Figures for summary.json at the end of the run (a dict of numbers)."""
+        return {}

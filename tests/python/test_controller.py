@@ -1,0 +1,188 @@
+"""Controllers written in Python: the contract (they see beliefs, never the truth; determinism), the
+same bytes as the same law in C++, errors that stop the run with the traceback, and the world-file form."""
+import filecmp
+import json
+import os
+import traceback
+
+import numpy as np
+import pytest
+
+import formsim
+from arc_follower import ArcFollower
+from conftest import PAPER, write_world
+
+
+class Recorder(ArcFollower):
+    """ArcFollower that keeps every input it was given."""
+
+    def __init__(self, task, params=None):
+        super().__init__(task, params)
+        self.inputs = []
+
+    def begin(self, inp):
+        self.inputs.append(inp)
+        return super().begin(inp)
+
+
+def test_controller_sees_beliefs_not_truth(short_paper):
+    world = formsim.load_world(short_paper)
+    made = []
+
+    def factory(task, params):
+        made.append(Recorder(task, params))
+        return made[-1]
+
+    sim = formsim.Simulation(world, factory)
+    assert [c.task.id for c in made] == [0, 1, 2]
+    assert [len(c.task.edges) for c in made] == [1, 2, 1]  # the chain r1-r2-r3
+    sim.step_until(0.9)  # tick 216: the next step is a control step (every 36 ticks)
+    beliefs, covariances, truth = sim.beliefs, sim.covariances, sim.poses
+    sim.step()
+    for i, c in enumerate(made):
+        inp = c.inputs[-1]
+        assert inp.t == pytest.approx(0.9, abs=1e-12)
+        # what it is given: exactly the simulation's belief of this robot (an EKF estimate)...
+        assert (inp.belief.x, inp.belief.y, inp.belief.yaw) == tuple(beliefs[i])
+        assert np.array_equal(inp.covariance, covariances[i])
+        # ... which is not the ground truth
+        assert (inp.belief.x, inp.belief.y) != tuple(truth[i, :2])
+        assert not any(hasattr(inp, a) for a in ("truth", "pose", "twist", "x", "y"))
+    assert [inp.step for inp in made[0].inputs] == list(range(len(made[0].inputs)))
+
+
+def test_estimate_bias_moves_the_true_circle(tmp_path):
+    """A controller acting only on its belief: a +0.10 m bias in every robot's x estimate shifts where
+    the robots really drive by -0.10 m in x (on the kinematic plant with ground-truth estimates)."""
+    bias = 0.10  # [m]
+    base = PAPER.parent / "paper_three_robots_kinematic.yaml"
+    plain = write_world(tmp_path, base, "plain.yaml")
+    text = open(plain).read()
+    biased = tmp_path / "biased.yaml"
+    biased.write_text(text.replace("    path_radius:", f"    estimate_bias: {{x: {bias}}}\n    path_radius:"))
+    centres = []
+    for w in (plain, str(biased)):
+        sim = formsim.Simulation(formsim.load_world(w), ArcFollower)
+        sim.step_until(30.0)
+        xy = []
+        while not sim.done:  # the last 15 s, settled: the circle each robot drives
+            sim.step_until(sim.time + 0.05)
+            xy.append(sim.poses[:, :2])
+        centres.append([circle_centre(np.asarray(xy)[:, i]) for i in range(3)])
+    shift = np.asarray(centres[1]) - np.asarray(centres[0])
+    # measured -0.100000 m in x and |dy| < 1e-14 m for each robot (the kinematic plant with ground-truth
+    # estimates is invariant under translation); margin 1 um for the circle fit's rounding
+    assert np.allclose(shift[:, 0], -bias, atol=1e-6), shift
+    assert np.allclose(shift[:, 1], 0.0, atol=1e-6), shift
+
+
+def circle_centre(points):
+    """Least-squares circle through points (K x 2): x^2 + y^2 + D x + E y + F = 0; the centre (-D/2, -E/2)."""
+    a = np.column_stack([points, np.ones(len(points))])
+    b = -(points ** 2).sum(axis=1)
+    d, e, _ = np.linalg.lstsq(a, b, rcond=None)[0]
+    return (-d / 2, -e / 2)
+
+
+def test_deterministic_and_equal_to_the_cpp_plugin(tmp_path, plugin_library):
+    """The Python port of examples/controllers/proportional_follower.cpp gives the plug-in's trace bytes,
+    and two Python runs give the same bytes."""
+    world = formsim.load_world(str(PAPER))
+    a = formsim.run(world, out=tmp_path / "py_a", controller=ArcFollower)
+    b = formsim.run(world, out=tmp_path / "py_b", controller=ArcFollower)
+    plugin_world = write_world(tmp_path, PAPER, "plugin.yaml",
+                               [("  period: 0.15", f"  type: plugin\n  library: {plugin_library}\n  period: 0.15")])
+    c = formsim.run(plugin_world, out=tmp_path / "plugin")
+    for name in ("trace.csv", "formation.csv"):
+        assert filecmp.cmp(os.path.join(a.path, name), os.path.join(b.path, name), shallow=False), name
+        assert filecmp.cmp(os.path.join(a.path, name), os.path.join(c.path, name), shallow=False), name
+    assert a.summary["controller"]["type"] == "python" and c.summary["controller"]["type"] == "plugin"
+    assert a.summary["verdict"]["status"] == "converged"
+
+
+class Exploding(ArcFollower):
+    def decide(self):
+        if self.task.id == 1 and self.polar > 0.5:
+            raise ZeroDivisionError("robot 2 gave up")
+        return super().decide()
+
+
+def test_exception_stops_the_run_with_traceback(short_paper):
+    sim = formsim.Simulation(formsim.load_world(short_paper), Exploding)
+    with pytest.raises(ZeroDivisionError, match="robot 2 gave up") as err:
+        sim.step_until(3.0)
+    frames = [f.name for f in traceback.extract_tb(err.value.__traceback__)]
+    assert "decide" in frames  # the controller's own frame is in the traceback
+    assert 0.0 < sim.time < 3.0
+    assert "ZeroDivisionError" in sim.stopped or "robot 2 gave up" in sim.stopped
+    with pytest.raises(RuntimeError, match="stopped"):
+        sim.step()
+    assert sim.poses.shape == (3, 3)  # still readable
+
+
+def test_exception_in_formsim_run_marks_the_run_failed(short_paper, tmp_path):
+    out = tmp_path / "failed"
+    with pytest.raises(ZeroDivisionError):
+        formsim.run(short_paper, out=out, controller=Exploding)
+    run = json.loads((out / "run.json").read_text())
+    assert run["status"] == "failed" and "robot 2 gave up" in run["error"]
+
+
+@pytest.mark.parametrize("bad, error", [
+    ("return 'fast'", TypeError),                              # not a Command
+    ("return formsim.Message(values=range(17))", ValueError),  # 17 > 16 values
+])
+def test_bad_return_values_raise(short_paper, bad, error):
+    src = f"class Bad(ArcFollower):\n    def decide(self):\n        {bad}\n"
+    ns = {"ArcFollower": ArcFollower, "formsim": formsim}
+    exec(src, ns)
+    sim = formsim.Simulation(formsim.load_world(short_paper), ns["Bad"])
+    with pytest.raises(error):
+        sim.step()
+
+
+def test_instances_and_world_file_class(tmp_path):
+    world = formsim.load_world(str(PAPER.parent / "paper_three_robots_kinematic.yaml"))
+    instances = [ArcFollower.__new__(ArcFollower) for _ in range(3)]
+
+    class Late(ArcFollower):  # instances made before the task is known: the simulation sets .task
+        def __init__(self):
+            formsim.Controller.__init__(self)
+
+        def begin(self, inp):
+            if not hasattr(self, "polar"):
+                ArcFollower.__init__(self, self.task, self.params)
+            return super().begin(inp)
+
+    instances = [Late() for _ in range(3)]
+    sim = formsim.Simulation(world, instances)
+    assert [c.task.id for c in instances] == [0, 1, 2]
+    sim.step_until(2.0)
+    with pytest.raises(ValueError, match="2 instances for 3 robots"):
+        formsim.Simulation(world, instances[:2])
+    # the world file names the class; params come from controller.params
+    here = os.path.dirname(os.path.abspath(__file__))
+    wf = write_world(tmp_path, PAPER.parent / "paper_three_robots_kinematic.yaml", "py_ctl.yaml",
+                     [("  period: 0.15", "  type: python\n  class: arc_follower:ArcFollower\n  params: {k_arc: 2.0}\n  period: 0.15")])
+    w = formsim.load_world(wf)
+    assert w.controller_type == "python" and w.controller_class is ArcFollower
+    s = formsim.Simulation(w)
+    s.step_until(0.2)
+    assert s.controller_type == "python"
+    del here
+
+
+def test_iterative_controller_rounds(short_paper):
+    """max_rounds() > 1 and converged=False run several exchange rounds per step, as the Nash rounds do."""
+
+    class Iterating(ArcFollower):
+        def max_rounds(self):
+            return 4
+
+        def round(self, r, heard):
+            super().round(r, heard)
+            return formsim.RoundOutput(converged=r >= 3, change=1.0 / r, message=self.polar)
+
+    sim = formsim.Simulation(formsim.load_world(short_paper), Iterating)
+    sim.step_until(1.0)
+    assert sim.control["last_rounds"] == 3 and sim.control["rounds_max"] == 3

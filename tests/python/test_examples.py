@@ -1,0 +1,45 @@
+"""The examples in examples/python run and print what they promise; the README's Python example works."""
+import os
+import re
+import subprocess
+import sys
+
+from conftest import SOURCE_DIR
+
+EXAMPLES = SOURCE_DIR / "examples" / "python"
+
+
+def run(args, **kw):
+    p = subprocess.run([sys.executable] + [str(a) for a in args], capture_output=True, text=True, env=os.environ, **kw)
+    assert p.returncode == 0, p.stdout + p.stderr
+    return p.stdout
+
+
+def test_paper_separations(tmp_path):
+    out = run([EXAMPLES / "paper_separations.py", "--out", tmp_path / "run"])
+    png = tmp_path / "run" / "separations.png"
+    assert png.exists() and png.stat().st_size > 10000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the paper world's figures (docs/controllers.md: settle 12.20 / 16.40 s)
+    assert re.search(r"r1-r2: final error \d\.\d\d mm, settled at 12\.20 s", out), out
+    assert re.search(r"r2-r3: final error \d\.\d\d mm, settled at 16\.40 s", out), out
+
+
+def test_compare_with_nash(tmp_path):
+    out = run([EXAMPLES / "compare_with_nash.py", "--out", tmp_path])
+    assert "nash_dmpc" in out and "arc_follower" in out
+    lines = {line.split("  ")[1].strip(): line for line in out.splitlines() if line.startswith("  ")}
+    assert "12.20 / 16.40" in lines["settle [s]"]                # the Nash DMPC (docs/controllers.md)
+    assert "7.40 / 6.70" in lines["settle [s]"] or "7." in lines["settle [s]"]  # the follower: about 7 s
+    assert lines["verdict"].count("converged") == 2
+
+
+def test_readme_example(tmp_path):
+    """The README's Python section, pasted into an interpreter in the source tree."""
+    text = (SOURCE_DIR / "README.md").read_text()
+    block = re.search(r"## Python\n.*?```python\n(.*?)```", text, re.S)
+    assert block, "README.md has no '## Python' section with a python code block"
+    code = block.group(1)
+    assert len(code.strip().splitlines()) <= 10
+    out = run(["-c", code], cwd=SOURCE_DIR)
+    assert out.strip(), "the README example prints nothing"

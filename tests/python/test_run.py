@@ -1,0 +1,83 @@
+"""formsim.run writes the CLI's run directory (byte-identical trace.csv), and read_run reads one back."""
+import filecmp
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import formsim
+from conftest import KINEMATIC, PAPER, write_world
+
+
+@pytest.mark.parametrize("world", [PAPER, PAPER.parent / "paper_consensus_lossy.yaml"], ids=lambda p: p.stem)
+def test_same_bytes_as_the_cli(world, cli, tmp_path):
+    """The same world run from Python and from `formsim run` gives byte-identical trace.csv,
+    formation.csv and summary.json except for its timing fields."""
+    py = formsim.run(str(world), out=tmp_path / "py")
+    p = subprocess.run([cli, "run", str(world), "--out", str(tmp_path / "cli"), "--progress", "off"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    for name in ("trace.csv", "formation.csv", "scene.json", "world.yaml"):
+        assert filecmp.cmp(tmp_path / "py" / name, tmp_path / "cli" / name, shallow=False), name
+    a, b = py.summary, json.loads((tmp_path / "cli" / "summary.json").read_text())
+    for s in (a, b):
+        s.pop("real_time_factor")
+    assert a == b
+    assert py.result["status"] == "complete" and py.run["status"] == "complete"
+
+
+def test_read_run_tables(tmp_path):
+    run = formsim.run(str(KINEMATIC), out=tmp_path / "k")
+    n_robots, n_edges = 3, 2
+    records = round(45.0 * 60) + 1  # trace_rate 60 Hz over 45 s, the final state included
+    tr = run.trace
+    assert len(tr) == n_robots * records
+    assert {"tick", "t", "robot", "x", "y", "yaw", "est_x", "x_e", "y_e", "alpha_e"} <= set(tr.columns)
+    assert tr["t"].iloc[-1] == 45.0
+    assert len(run.formation) == n_edges * records
+    assert list(run.formation.columns) == ["tick", "t", "edge", "i", "j", "s_ij", "desired", "error"]
+    assert run.summary["world"] == "paper_three_robots_kinematic"
+    assert run.run["status"] == "complete"
+    assert isinstance(run.scene, dict)
+    # the numbers are exactly the file's (round-trip parsing)
+    first = open(os.path.join(run.path, "trace.csv")).readlines()[1].split(",")
+    assert repr(float(tr["x"].iloc[0])) == repr(float(first[3]))
+    # without pandas: NumPy structured arrays with the same values
+    raw = formsim.read_run(run.path, use_pandas=False)
+    assert isinstance(raw.trace, np.ndarray) and raw.trace.dtype.names[:3] == ("tick", "t", "robot")
+    assert np.array_equal(raw.trace["x"], tr["x"].to_numpy())
+    assert np.array_equal(raw.formation["error"], run.formation["error"].to_numpy())
+
+
+def test_read_run_errors(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        formsim.read_run(tmp_path / "nothing")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(FileNotFoundError, match="trace.csv"):
+        formsim.read_run(tmp_path / "empty").trace
+
+
+def test_plot_and_render(tmp_path):
+    short = write_world(tmp_path, KINEMATIC, "short.yaml", [("duration: 45.0", "duration: 2.0")])
+    run = formsim.run(short, out=tmp_path / "run")
+    plots = run.plot(tmp_path / "plots", dpi=50)
+    for png in ("path_errors.png", "separations.png", "trajectories.png"):
+        assert os.path.getsize(os.path.join(plots, png)) > 1000, png
+    frames = run.render(frames=tmp_path / "frames", args=["--width", "160", "--height", "120", "--fps", "5"])
+    pngs = sorted(os.listdir(frames))
+    assert len(pngs) == 11, pngs  # 2 s at 5 frames/s, both ends
+    assert formsim.separations_figure(run, tmp_path / "sep.png") is not None
+    assert os.path.getsize(tmp_path / "sep.png") > 1000
+
+
+def test_progress_callback(tmp_path):
+    seen = []
+    formsim.run(str(KINEMATIC), out=tmp_path / "p", progress=seen.append)
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and seen == sorted(seen) and len(seen) >= 100
+
+
+def test_world_overrides_rejected_for_world_objects(paper_world, tmp_path):
+    with pytest.raises(ValueError):
+        formsim.run(paper_world, out=tmp_path / "x", overrides={"seed": 2})
