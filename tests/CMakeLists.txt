@@ -25,3 +25,7 @@ foreach(dir unit/core unit/scenario unit/sim unit/estimation unit/comms unit/con
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+if(FORMSIM_HAVE_PYTHON_MODULE)  # python/CMakeLists.txt: pybind11 and the interpreter were found
+  add_subdirectory(python)
+endif()

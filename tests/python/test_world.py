@@ -89,3 +89,23 @@ def test_python_controller_in_cli_is_input_error(tmp_path, cli):
     assert "controller.type" in p.stderr and "runs only from Python" in p.stderr, p.stderr
     assert p.stderr.splitlines()[-1].startswith(world + ":")
     assert not out.exists()
+
+
+def test_overrides(cli, tmp_path):
+    """load_world's overrides are formsim run's --set: the same world, the same trace bytes."""
+    w = formsim.load_world(str(PAPER), overrides={"seed": 3, "duration": 2.0, "robots[1].start.heading_error": 0.1})
+    assert w.seed == 3 and w.duration == 2.0
+    run = formsim.run(w, out=tmp_path / "py")
+    p = subprocess.run([cli, "run", str(PAPER), "--out", str(tmp_path / "cli"), "--progress", "off", "--seed", "3",
+                        "--set", "duration=2.0", "--set", "robots[1].start.heading_error=0.1"], capture_output=True, text=True)
+    assert p.returncode in (0, 3), p.stderr  # 3: the world's expect: thresholds are not met in 2 s
+    assert (tmp_path / "py" / "trace.csv").read_bytes() == (tmp_path / "cli" / "trace.csv").read_bytes()
+    assert run.run["overrides"] and "seed" in str(run.run["overrides"])
+
+
+def test_bad_overrides_name_the_override():
+    with pytest.raises(formsim.InputError) as err:
+        formsim.load_world(str(PAPER), overrides={"comms.loss": 2.0})
+    assert str(err.value).startswith('overrides["comms.loss"]'), str(err.value)
+    with pytest.raises(formsim.InputError, match=r'overrides\["robots\[7\]\.path_radius"\]'):
+        formsim.load_world(str(PAPER), overrides={"robots[7].path_radius": 1.0})
