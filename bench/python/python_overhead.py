@@ -50,6 +50,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--plugin", default=os.path.join(SOURCE, "build", "tests", "integration", "libtest_plugin_follower.so"))
     a = ap.parse_args()
+    a.plugin = os.path.abspath(a.plugin)
     world = formsim.load_world(formsim.shipped_world("paper_three_robots"))
     print(f"load average before: {os.getloadavg()}")
 

@@ -41,6 +41,7 @@ def main():
     ap.add_argument("world", nargs="?", default=formsim.shipped_world("paper_three_robots"))
     ap.add_argument("--out", default=None, help="folder for the two run directories")
     a = ap.parse_args()
+    formsim.set_log_level("warn")  # formsim's [info] lines (URDF summaries, DMPC checks) off stderr
     out = a.out or tempfile.mkdtemp(prefix="formsim_compare_")
     world = formsim.load_world(a.world)
     rows = []

@@ -26,6 +26,7 @@ def main():
     ap.add_argument("--out", default=None, help="run directory (default: a temporary folder)")
     ap.add_argument("--png", default=None, help="the plot (default: OUT/separations.png)")
     a = ap.parse_args()
+    formsim.set_log_level("warn")  # formsim's [info] lines (URDF summaries, DMPC checks) off stderr
     out = a.out or tempfile.mkdtemp(prefix="formsim_paper_")
     png = a.png or os.path.join(out, "separations.png")
 

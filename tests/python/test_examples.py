@@ -29,8 +29,10 @@ def test_compare_with_nash(tmp_path):
     out = run([EXAMPLES / "compare_with_nash.py", "--out", tmp_path])
     assert "nash_dmpc" in out and "arc_follower" in out
     lines = {line.split("  ")[1].strip(): line for line in out.splitlines() if line.startswith("  ")}
-    assert "12.20 / 16.40" in lines["settle [s]"]                # the Nash DMPC (docs/controllers.md)
-    assert "7.40 / 6.70" in lines["settle [s]"] or "7." in lines["settle [s]"]  # the follower: about 7 s
+    # the Nash DMPC's figures (docs/controllers.md) and the follower's, which are the C++ plug-in's
+    # (docs/controllers.md, "The example": settled at 7.4 / 6.7 s, RMS 1.5 / 1.2 mm)
+    assert "12.20 / 16.40" in lines["settle [s]"] and "7.40 / 6.70" in lines["settle [s]"], out
+    assert "3.0 / 1.9" in lines["RMS last 10 s [mm]"] and "1.5 / 1.2" in lines["RMS last 10 s [mm]"], out
     assert lines["verdict"].count("converged") == 2
 
 
