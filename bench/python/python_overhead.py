@@ -6,9 +6,11 @@
 1. sim.run() from Python against the C++ loop (runner::Simulation::Run in one C++ call, the same
    compiled code, formsim._formsim._cpp_loop_seconds) on the paper's world: ratio of the medians of
    interleaved repeats (target <= 1.10). Construction is outside both timings.
-2. A controller written in Python against the same law in C++ (examples/python/arc_follower.py and the
+2. A controller written in Python against the same law in C++ on the kinematic paper world (cheap plant,
+   so the controller's share is large) (examples/python/arc_follower.py and the
    plug-in examples/controllers/proportional_follower.cpp): the extra wall time per robot per control
    step [us], and per call (begin + round + decide: 3 calls per robot per step).
+Times are CPU seconds of this process (time.process_time), less disturbed by other load than wall time.
 The machine is shared: only ratios and differences measured in the same run mean anything; the load
 average is printed beside them.
 """
@@ -29,14 +31,25 @@ from arc_follower import ArcFollower  # noqa: E402
 
 
 def timed_run(world, controller=None):
+    """CPU seconds of sim.run() (this process; the stepping thread is the only busy one)."""
     sim = formsim.Simulation(world, controller)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     sim.run()
-    return time.perf_counter() - t0, sim
+    return time.process_time() - t0, sim
+
+
+def timed_cpp_loop(world):
+    """CPU seconds of Simulation::Run in one C++ call (its construction, measured apart, taken off)."""
+    t0 = time.process_time()
+    formsim.Simulation(world)
+    build = time.process_time() - t0
+    t0 = time.process_time()
+    _formsim._cpp_loop_seconds(world)
+    return time.process_time() - t0 - build
 
 
 def plugin_world(plugin, folder):
-    text = open(formsim.shipped_world("paper_three_robots")).read()
+    text = open(formsim.shipped_world("paper_three_robots_kinematic")).read()
     text = text.replace("../models/", os.path.join(SOURCE, "models") + "/")
     text = text.replace("  period: 0.15", f"  type: plugin\n  library: {plugin}\n  period: 0.15")
     path = os.path.join(folder, "plugin.yaml")
@@ -56,10 +69,11 @@ def main():
 
     cpp, py = [], []
     for _ in range(a.repeats):  # interleaved, so that a change of load hits both
-        cpp.append(_formsim._cpp_loop_seconds(world))
+        cpp.append(timed_cpp_loop(world))
         py.append(timed_run(world)[0])
     mc, mp = statistics.median(cpp), statistics.median(py)
     print(f"paper world, {world.duration:g} s, {round(world.duration / world.dt)} ticks, {a.repeats} repeats each")
+    print("  CPU time [s] of the stepping loop:")
     print(f"  C++ loop (Simulation::Run)  median {mc:.3f} s  (min {min(cpp):.3f}, max {max(cpp):.3f})")
     print(f"  sim.run() from Python       median {mp:.3f} s  (min {min(py):.3f}, max {max(py):.3f})")
     print(f"  ratio Python / C++          {mp / mc:.3f}  (of the minima: {min(py) / min(cpp):.3f})")
@@ -67,17 +81,18 @@ def main():
     if os.path.exists(a.plugin):
         with tempfile.TemporaryDirectory() as d:
             pw = formsim.load_world(plugin_world(a.plugin, d))
+            kin = formsim.load_world(formsim.shipped_world("paper_three_robots_kinematic"))
             tc, tp = [], []
             steps = None
             for _ in range(a.repeats):
                 tc.append(timed_run(pw)[0])
-                t, sim = timed_run(world, ArcFollower)
+                t, sim = timed_run(kin, ArcFollower)
                 tp.append(t)
                 steps = sim.control["steps"]
             n = sim.n_robots
             extra = statistics.median(tp) - statistics.median(tc)
             per_robot_step = extra / (steps * n) * 1e6
-            print(f"controller: {steps} control steps x {n} robots")
+            print(f"controller, kinematic paper world: {steps} control steps x {n} robots")
             print(f"  C++ plug-in (same law)      median {statistics.median(tc):.3f} s")
             print(f"  Python ArcFollower          median {statistics.median(tp):.3f} s")
             print(f"  extra per robot per control step {per_robot_step:.1f} us "
