@@ -93,6 +93,8 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   for (const std::string& s : a.set) overrides.push_back(scenario::ParseOverride(s, {"--set " + s, 0, 0, ""}));
   if (a.seed) overrides.push_back({"seed", std::to_string(*a.seed), {"--seed " + std::to_string(*a.seed), 0, 0, ""}});
   runner::PreparedWorld pw = runner::Prepare(path, overrides);
+  if (pw.scenario.controller.enabled && pw.scenario.controller.type == "python")  // before any output
+    throw InputError(pw.scenario.controller.type_location, runner::PythonControllerError(pw.scenario));
   for (const std::string& e : a.expect) {  // flags add to (and for the same metric, replace) the world's `expect:`
     const scenario::Expectation x = scenario::ParseExpectation(e, {"", 0, 0, "--expect " + e});
     auto& list = pw.scenario.expect;
