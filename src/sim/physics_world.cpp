@@ -346,11 +346,19 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
     collider->setCollisionShape(used);
     collider->setCollisionFlags(collider->getCollisionFlags() | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
     collider->setFriction(btScalar(MaterialFor(shapes[0], surfaces).lateral_friction));
-    w.world->addCollisionObject(collider.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
     if (b == 0) r->mb->setBaseCollider(collider.get());
     else r->mb->getLink(b - 1).m_collider = collider.get();
     r->colliders.push_back(std::move(collider));
   }
+  // The colliders enter the broadphase at their final poses: added at the origin (a new collider's
+  // transform), every robot's AABBs would overlap every earlier robot's and the pair cache would grow as N^2.
+  {
+    btAlignedObjectArray<btQuaternion> scratch_q;
+    btAlignedObjectArray<btVector3> scratch_v;
+    r->mb->forwardKinematics(scratch_q, scratch_v);
+    r->mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
+  }
+  for (auto& c : r->colliders) w.world->addCollisionObject(c.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
 
   // Motors: drive wheels are velocity-controlled with a torque limit; passive joints get their URDF
   // Coulomb friction as a zero-speed motor and their position limits.
