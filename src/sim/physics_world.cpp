@@ -6,6 +6,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyInplaceSolverIslandCallback.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -77,6 +78,71 @@ class WheelMotor : public btMultiBodyJointMotor {
   double AppliedImpulseOrZero() const { return m_data.size() > 0 && m_numRows > 0 ? double(m_data[0]) : 0.0; }
 };
 
+// Bullet's island callback finds each island's joint motors and limits by scanning every multibody
+// constraint of the world (O(islands x constraints) = N^2 per step for N one-robot islands). The constraints
+// arrive sorted by island, so one pass in setup() gives every island's contiguous run; processIsland then
+// hands the solver exactly what Bullet's own would (same constraints, same order).
+class IndexedIslandCallback final : public MultiBodyInplaceSolverIslandCallback {
+ public:
+  using MultiBodyInplaceSolverIslandCallback::MultiBodyInplaceSolverIslandCallback;
+
+  void setup(btContactSolverInfo* solver_info, btTypedConstraint** sorted, int num, btMultiBodyConstraint** sorted_mb,
+             int num_mb, btIDebugDraw* debug_drawer) override {
+    MultiBodyInplaceSolverIslandCallback::setup(solver_info, sorted, num, sorted_mb, num_mb, debug_drawer);
+    IndexRuns(num, [&](int i) { return btGetConstraintIslandId2(sorted[i]); }, typed_runs_);
+    IndexRuns(num_mb, [&](int i) { return btGetMultiBodyConstraintIslandId(sorted_mb[i]); }, mb_runs_);
+  }
+
+  void processIsland(btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds, int num_manifolds,
+                     int island) override {
+    if (island < 0) {
+      MultiBodyInplaceSolverIslandCallback::processIsland(bodies, num_bodies, manifolds, num_manifolds, island);
+      return;
+    }
+    for (int i = 0; i < num_bodies; ++i) {
+      if (bodies[i]->getInternalType() & btCollisionObject::CO_SOFT_BODY) m_softBodies.push_back(bodies[i]);
+      else m_bodies.push_back(bodies[i]);
+    }
+    for (int i = 0; i < num_manifolds; ++i) m_manifolds.push_back(manifolds[i]);
+    const Run typed = RunOf(typed_runs_, island), mb = RunOf(mb_runs_, island);
+    for (int i = 0; i < typed.count; ++i) m_constraints.push_back(m_sortedConstraints[typed.start + i]);
+    for (int i = 0; i < mb.count; ++i) m_multiBodyConstraints.push_back(m_multiBodySortedConstraints[mb.start + i]);
+    if (m_multiBodyConstraints.size() + m_constraints.size() + m_manifolds.size() > m_solverInfo->m_minimumSolverBatchSize)
+      processConstraints(island);
+  }
+
+ private:
+  struct Run {
+    int start = 0, count = 0;
+  };
+  // runs[id] = the run of island id in an array sorted by island id (ids < 0 are not indexed).
+  template <class IdOf>
+  static void IndexRuns(int n, IdOf id_of, std::vector<Run>& runs) {
+    runs.clear();
+    for (int i = 0; i < n; ++i) {
+      const int id = id_of(i);
+      if (id < 0) continue;
+      if (static_cast<std::size_t>(id) >= runs.size()) runs.resize(static_cast<std::size_t>(id) + 1);
+      if (runs[id].count++ == 0) runs[id].start = i;
+    }
+  }
+  static Run RunOf(const std::vector<Run>& runs, int id) {
+    return static_cast<std::size_t>(id) < runs.size() ? runs[id] : Run{};
+  }
+  std::vector<Run> typed_runs_, mb_runs_;
+};
+
+// A multibody world with the indexed island callback in place of Bullet's.
+class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
+ public:
+  MultiBodyWorld(btDispatcher* dispatcher, btBroadphaseInterface* broadphase, btMultiBodyConstraintSolver* solver,
+                 btCollisionConfiguration* config)
+      : btMultiBodyDynamicsWorld(dispatcher, broadphase, solver, config) {
+    delete m_solverMultiBodyIslandCallback;  // the base's destructor deletes ours
+    m_solverMultiBodyIslandCallback = new IndexedIslandCallback(solver, dispatcher);
+  }
+};
+
 struct RobotSim {
   const RobotModel* model = nullptr;
   btMultiBody* mb = nullptr;
@@ -121,7 +187,7 @@ PhysicsWorld::PhysicsWorld(const PhysicsSettings& s, const GroundSettings& g) : 
   } else {
     w.solver = std::make_unique<btMultiBodyConstraintSolver>();
   }
-  w.world = std::make_unique<btMultiBodyDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(), w.config.get());
+  w.world = std::make_unique<MultiBodyWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(), w.config.get());
   w.world->setGravity(Bt(s.gravity));
   btContactSolverInfo& info = w.world->getSolverInfo();
   info.m_numIterations = s.solver_iterations;

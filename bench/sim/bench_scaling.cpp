@@ -1,0 +1,80 @@
+// Cost per robot-step against N (not a test). N robots on a grid 3 m apart, each on its own 1 m circle at
+// 1.5 m/s, past spin-up; formsim's full PhysicsWorld::Step. All worlds live at once and are measured in
+// interleaved rounds so that the load of a shared machine hits every N alike; prints the median over the
+// rounds of CPU time (whole process) and wall time per robot-step, and each N's ratio to the first N.
+//   ./build/bench/sim/bench_scaling [--threads T] [--rounds R] N...
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formsim/sim/diff_drive.hpp"
+#include "formsim/sim/physics_world.hpp"
+#include "formsim/sim/urdf_loader.hpp"
+
+namespace {
+
+using namespace formsim;
+
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int threads = 1, rounds = 5;
+  std::vector<int> ns;
+  for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--threads") && a + 1 < argc) threads = std::atoi(argv[++a]);
+    else if (!std::strcmp(argv[a], "--rounds") && a + 1 < argc) rounds = std::atoi(argv[++a]);
+    else ns.push_back(std::atoi(argv[a]));
+  }
+  if (ns.empty()) ns = {10, 100, 300, 1000};
+  const sim::RobotModel model = sim::LoadRobotModel(std::string(FORMSIM_SOURCE_DIR) + "/models/formsim_diffbot.urdf");
+  const auto targets = sim::TwistToWheelTargets(model.drive, {1.5, 1.5});
+  sim::PhysicsSettings ps;
+  (void)threads;  // THREADS
+  std::vector<std::unique_ptr<sim::PhysicsWorld>> worlds;
+  for (int n : ns) {
+    auto w = std::make_unique<sim::PhysicsWorld>(ps, sim::GroundSettings{});
+    const int side = static_cast<int>(std::ceil(std::sqrt(n)));
+    for (int i = 0; i < n; ++i) w->SetWheelCommands(w->AddRobot(model, {3.0 * (i % side), 3.0 * (i / side), 0.0}, {}), targets.speeds);
+    for (int k = 0; k < 240; ++k) w->Step();  // past spin-up
+    worlds.push_back(std::move(w));
+  }
+  constexpr double kRobotStepsPerBlock = 20000;  // about 0.2 s of work per world and round
+  std::vector<std::vector<double>> cpu(ns.size()), wall(ns.size());
+  for (int r = 0; r < rounds; ++r) {
+    for (std::size_t i = 0; i < ns.size(); ++i) {
+      const int steps = std::max(20, static_cast<int>(kRobotStepsPerBlock / ns[i]));
+      const double c0 = CpuSeconds();
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < steps; ++k) worlds[i]->Step();
+      const double dw = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double dc = CpuSeconds() - c0;
+      cpu[i].push_back(dc / (steps * ns[i]) * 1e6);
+      wall[i].push_back(dw / (steps * ns[i]) * 1e6);
+    }
+  }
+  std::printf("threads=%d rounds=%d\n%8s %14s %14s %12s %12s\n", threads, rounds, "N", "cpu_us/rstep", "wall_us/rstep",
+              "cpu_ratio", "wall_ratio");
+  for (std::size_t i = 0; i < ns.size(); ++i)
+    std::printf("%8d %14.2f %14.2f %12.3f %12.3f\n", ns[i], Median(cpu[i]), Median(wall[i]), Median(cpu[i]) / Median(cpu[0]),
+                Median(wall[i]) / Median(wall[0]));
+  return 0;
+}
