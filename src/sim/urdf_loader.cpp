@@ -18,7 +18,9 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <sstream>
+#include <tuple>
 
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/core/logging.hpp"
@@ -203,6 +205,59 @@ double WheelRadius(const std::vector<PlacedShape>& shapes, const Eigen::Vector3d
   return r;
 }
 
+// urdfdom's tree of a URDF text and what it logged while parsing.
+struct ParsedUrdf {
+  urdf::ModelInterfaceSharedPtr model;  // nullptr if the text is not a valid URDF
+  CapturingHandler log;
+};
+
+// Parses each distinct URDF text once per process (a team of N robots from one file parses it once); the
+// tree is only read afterwards. Keyed by the text itself, so an edited file is parsed again.
+ParsedUrdf ParseCached(const std::string& text) {
+  static std::mutex mutex;
+  static std::map<std::string, ParsedUrdf> cache;
+  const std::lock_guard<std::mutex> lock(mutex);  // also serializes console_bridge's global handler
+  if (const auto it = cache.find(text); it != cache.end()) return it->second;
+  ParsedUrdf p;
+  console_bridge::useOutputHandler(&p.log);
+  try {
+    p.model = urdf::parseURDF(text);
+  } catch (const std::exception& e) {
+    p.log.messages.push_back(e.what());
+  }
+  console_bridge::restorePreviousOutputHandler();
+  return cache.emplace(text, std::move(p)).first->second;
+}
+
+// LoadMeshHull once per distinct (file contents, scale): robots of one model share their hulls.
+bool LoadMeshHullCached(const std::string& path, const Eigen::Vector3d& scale, std::vector<Eigen::Vector3d>& out,
+                        std::string& error) {
+  struct Entry {
+    bool ok;
+    std::vector<Eigen::Vector3d> points;
+    std::string error;
+  };
+  static std::mutex mutex;
+  static std::map<std::tuple<std::string, double, double, double>, Entry> cache;
+  std::string bytes;
+  try {
+    bytes = ReadFile(path);
+  } catch (const std::exception&) {
+    return LoadMeshHull(path, scale, out, error);  // let assimp say why
+  }
+  const auto key = std::make_tuple(path + '\n' + bytes, scale.x(), scale.y(), scale.z());
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    Entry e;
+    e.ok = LoadMeshHull(path, scale, e.points, e.error);
+    it = cache.emplace(key, std::move(e)).first;
+  }
+  out = it->second.points;
+  error = it->second.error;
+  return it->second.ok;
+}
+
 class Loader {
  public:
   Loader(std::string path, const ModelOptions& options) : path_(std::move(path)), opt_(options) {}
@@ -230,15 +285,9 @@ class Loader {
 
  private:
   urdf::ModelInterfaceSharedPtr Parse() {
-    CapturingHandler handler;
-    console_bridge::useOutputHandler(&handler);
-    urdf::ModelInterfaceSharedPtr urdf;
-    try {
-      urdf = urdf::parseURDF(text_);
-    } catch (const std::exception& e) {
-      handler.messages.push_back(e.what());
-    }
-    console_bridge::restorePreviousOutputHandler();
+    const ParsedUrdf parsed = ParseCached(text_);
+    const urdf::ModelInterfaceSharedPtr& urdf = parsed.model;
+    const CapturingHandler& handler = parsed.log;
     const auto leftovers = FindXacroLeftovers(text_);
     if (!urdf) {
       std::string reason;
@@ -319,7 +368,7 @@ class Loader {
           return;
         }
         std::string error;
-        if (!LoadMeshHull(file, Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z), ps.shape.points, error)) {
+        if (!LoadMeshHullCached(file, Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z), ps.shape.points, error)) {
           const std::string msg = "link '" + link + "': " + what + " mesh '" + file + "' could not be read (" + error + ")";
           if (for_collision) throw InputError(where, msg);
           warnings_.Warning(where, msg + "; left out");
