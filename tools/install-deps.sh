@@ -6,7 +6,7 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PACKAGES=(
   build-essential cmake pkg-config git
   libbullet-dev liburdfdom-dev libeigen3-dev libspdlog-dev libyaml-cpp-dev
-  nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev
+  libtbb-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core ffmpeg python3-matplotlib python3-numpy
   python3-scipy python3-cvxopt
 )

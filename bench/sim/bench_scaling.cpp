@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   const sim::RobotModel model = sim::LoadRobotModel(std::string(FORMSIM_SOURCE_DIR) + "/models/formsim_diffbot.urdf");
   const auto targets = sim::TwistToWheelTargets(model.drive, {1.5, 1.5});
   sim::PhysicsSettings ps;
-  (void)threads;  // THREADS
+  ps.threads = threads;
   std::vector<std::unique_ptr<sim::PhysicsWorld>> worlds;
   for (int n : ns) {
     auto w = std::make_unique<sim::PhysicsWorld>(ps, sim::GroundSettings{});

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   }
   const int n = std::atoi(argv[1]);
   sim::PhysicsSettings ps;
-  // THREADS_ARG
+  if (argc > 2) ps.threads = std::atoi(argv[2]);
   const sim::RobotModel model = sim::LoadRobotModel(std::string(FORMSIM_SOURCE_DIR) + "/models/formsim_diffbot.urdf");
   const auto t0 = Clock::now();
   sim::PhysicsWorld w(ps, sim::GroundSettings{});

@@ -13,12 +13,18 @@
 #include <BulletDynamics/Featherstone/btMultiBodyMLCPConstraintSolver.h>
 #include <BulletDynamics/MLCPSolvers/btDantzigSolver.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <unordered_map>
 
 #include "formsim/core/diagnostics.hpp"
+#include "shard_layout.hpp"
 
 namespace formsim::sim {
 namespace {
@@ -157,11 +163,12 @@ struct RobotSim {
   double lag_alpha = 1.0;                                 // first-order lag factor per step
   RobotState state;
   double last_yaw = 0.0;
+  int shard = -1;                                         // the Bullet world it is in; -1 before the layout
 };
 
-}  // namespace
-
-struct PhysicsWorld::Impl {
+// One Bullet world over the common ground plane, holding robots that may touch each other (and no robot
+// that may touch one outside it). Shards are stepped independently.
+struct Shard {
   std::unique_ptr<btDefaultCollisionConfiguration> config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btBroadphaseInterface> broadphase;
@@ -170,12 +177,57 @@ struct PhysicsWorld::Impl {
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btCollisionShape> ground_shape;
   std::unique_ptr<btCollisionObject> ground;
+  std::vector<int> robots;  // robot indices, ascending
+  ~Shard() {
+    if (world && ground) world->removeCollisionObject(ground.get());
+  }
+};
+
+// A robot's reach box grows by this beyond Bullet's own AABB margin (the contact breaking threshold) [m]:
+// Bullet pairs objects from their poses at the start of a step, the same poses the layout reads, so any
+// positive slack is safe; it absorbs rounding between the two AABB computations.
+constexpr double kShardSlackM = 0.05;
+
+}  // namespace
+
+struct PhysicsWorld::Impl {
+  PhysicsSettings settings;
+  GroundSettings ground;
   SurfaceMaterial ground_material;
-  std::vector<std::unique_ptr<RobotSim>> robots;
+  std::vector<std::unique_ptr<RobotSim>> robots;  // destroyed after the shards (declared first)
+  std::vector<std::unique_ptr<Shard>> shards;
+  int attached = 0;  // robots [0, attached) are in a shard; later ones wait for the next layout
+  std::vector<int> shard_of;
+  std::vector<detail::Box2> boxes;
+  std::vector<int> comp;
+  detail::LayoutScratch scratch;
+  std::unique_ptr<tbb::task_arena> arena;  // threads > 1: a private arena of that many threads
+
+  ~Impl();
+  std::unique_ptr<Shard> MakeShard() const;
+  void Layout();
+  void ComputeBoxes();
+  void Attach(int robot, int shard);
+  void Detach(int robot);
+  template <class F>
+  void ForEachShard(const F& f);
 };
 
 PhysicsWorld::PhysicsWorld(const PhysicsSettings& s, const GroundSettings& g) : settings_(s), impl_(std::make_unique<Impl>()) {
-  Impl& w = *impl_;
+  FORMSIM_ASSERT(s.threads >= 0, "PhysicsSettings::threads is 0 (the caller's TBB arena) or a thread count");
+  FORMSIM_ASSERT(s.shard_capacity >= 1, "PhysicsSettings::shard_capacity is at least 1");
+  impl_->settings = s;
+  impl_->ground = g;
+  impl_->ground_material = g.material;
+  if (s.threads > 1) impl_->arena = std::make_unique<tbb::task_arena>(s.threads);
+  gContactAddedCallback = &ContactAdded;
+}
+
+std::unique_ptr<Shard> PhysicsWorld::Impl::MakeShard() const {
+  const PhysicsSettings& s = settings;
+  const GroundSettings& g = ground;
+  auto out = std::make_unique<Shard>();
+  Shard& w = *out;
   w.config = std::make_unique<btDefaultCollisionConfiguration>();
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.config.get());
   // Absolute contact breaking threshold: contacts persist between steps and are warm-started.
@@ -198,11 +250,9 @@ PhysicsWorld::PhysicsWorld(const PhysicsSettings& s, const GroundSettings& g) : 
   if (s.warm_starting) info.m_solverMode |= SOLVER_USE_WARMSTARTING | SOLVER_USE_ARTICULATED_WARMSTARTING;
   // Determinism: no randomized solver order (the flag is not set) and sorted overlapping pairs.
   w.world->getDispatchInfo().m_deterministicOverlappingPairs = true;
-  gContactAddedCallback = &ContactAdded;
 
-  w.ground_material = g.material;
   w.ground_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
-  w.ground_shape->setUserPointer(&w.ground_material);
+  w.ground_shape->setUserPointer(const_cast<SurfaceMaterial*>(&ground_material));
   w.ground = std::make_unique<btCollisionObject>();
   w.ground->setCollisionShape(w.ground_shape.get());
   w.ground->setCollisionFlags(btCollisionObject::CF_STATIC_OBJECT | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
@@ -211,17 +261,104 @@ PhysicsWorld::PhysicsWorld(const PhysicsSettings& s, const GroundSettings& g) : 
   if (g.contact_stiffness > 0) w.ground->setContactStiffnessAndDamping(btScalar(g.contact_stiffness), btScalar(g.contact_damping));
   w.world->addCollisionObject(w.ground.get(), btBroadphaseProxy::StaticFilter,
                               btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+  return out;
 }
 
-PhysicsWorld::~PhysicsWorld() {
-  Impl& w = *impl_;
-  for (auto& r : w.robots) {
-    for (auto& c : r->constraints) w.world->removeMultiBodyConstraint(c.get());
-    for (auto& c : r->colliders) w.world->removeCollisionObject(c.get());
-    w.world->removeMultiBody(r->mb);
-    delete r->mb;
+PhysicsWorld::Impl::~Impl() {
+  for (int i = 0; i < static_cast<int>(robots.size()); ++i) {
+    if (robots[i]->shard >= 0) Detach(i);
+    delete robots[i]->mb;
   }
-  w.world->removeCollisionObject(w.ground.get());
+}
+
+PhysicsWorld::~PhysicsWorld() = default;
+
+// Adds a robot's multibody, colliders and constraints to a shard's world, in the order a single world
+// has always received them (so a one-shard world is the world formsim had before shards).
+void PhysicsWorld::Impl::Attach(int robot, int shard) {
+  RobotSim& r = *robots[robot];
+  Shard& s = *shards[shard];
+  s.world->addMultiBody(r.mb);
+  for (auto& c : r.colliders) s.world->addCollisionObject(c.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
+  for (auto& c : r.constraints) s.world->addMultiBodyConstraint(c.get());
+  s.robots.insert(std::upper_bound(s.robots.begin(), s.robots.end(), robot), robot);
+  r.shard = shard;
+}
+
+void PhysicsWorld::Impl::Detach(int robot) {
+  RobotSim& r = *robots[robot];
+  Shard& s = *shards[r.shard];
+  for (auto& c : r.constraints) s.world->removeMultiBodyConstraint(c.get());
+  for (auto& c : r.colliders) s.world->removeCollisionObject(c.get());
+  s.world->removeMultiBody(r.mb);
+  s.robots.erase(std::lower_bound(s.robots.begin(), s.robots.end(), robot));
+  r.shard = -1;
+}
+
+// Every robot's reach box: its colliders' AABBs at their current poses, grown by the contact breaking
+// threshold (as Bullet grows its broadphase AABBs) and the slack.
+void PhysicsWorld::Impl::ComputeBoxes() {
+  const double grow = settings.contact_breaking_threshold + kShardSlackM;
+  boxes.resize(robots.size());
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    detail::Box2 b{1e300, 1e300, -1e300, -1e300};
+    for (const auto& c : robots[i]->colliders) {
+      btVector3 lo, hi;
+      c->getCollisionShape()->getAabb(c->getWorldTransform(), lo, hi);
+      b = {std::min(b.min_x, double(lo.x())), std::min(b.min_y, double(lo.y())), std::max(b.max_x, double(hi.x())),
+           std::max(b.max_y, double(hi.y()))};
+    }
+    if (robots[i]->colliders.empty()) {  // no geometry: its base position
+      const btVector3 p = robots[i]->mb->getBasePos();
+      b = {p.x(), p.y(), p.x(), p.y()};
+    }
+    boxes[i] = {b.min_x - grow, b.min_y - grow, b.max_x + grow, b.max_y + grow};
+  }
+}
+
+// Puts robots added since the last call into shards (the first time: components packed by position), then
+// moves robots so that every group of robots that may touch is in one shard.
+void PhysicsWorld::Impl::Layout() {
+  const int n = static_cast<int>(robots.size());
+  if (attached == n && shards.size() <= 1) return;  // one world: nothing can span shards
+  ComputeBoxes();
+  detail::OverlapComponents(boxes, scratch, comp);
+  if (attached < n) {
+    if (attached == 0) {
+      shard_of = detail::PackComponents(boxes, comp, settings.shard_capacity);
+    } else {
+      shard_of.resize(static_cast<std::size_t>(n));
+      int last = static_cast<int>(shards.size()) - 1;
+      for (int i = attached; i < n; ++i) {
+        const int used = last < 0 ? settings.shard_capacity : static_cast<int>(shards[last]->robots.size()) + (i - attached);
+        shard_of[i] = used < settings.shard_capacity ? last : ++last;
+      }
+    }
+    for (int i = attached; i < n; ++i) {
+      while (static_cast<int>(shards.size()) <= shard_of[i]) shards.push_back(MakeShard());
+      Attach(i, shard_of[i]);
+    }
+    attached = n;
+  }
+  for (const auto& [robot, target] : detail::MergeMoves(comp, shard_of, scratch)) {
+    Detach(robot);
+    Attach(robot, target);
+    shard_of[robot] = target;
+  }
+}
+
+// Runs f(shard) for every non-empty shard: in turn (threads == 1), in the caller's TBB arena (0) or in
+// the world's own arena. Shards share no mutable state, so the result does not depend on the order.
+template <class F>
+void PhysicsWorld::Impl::ForEachShard(const F& f) {
+  const std::size_t n = shards.size();
+  auto body = [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t k = range.begin(); k < range.end(); ++k)
+      if (!shards[k]->robots.empty()) f(*shards[k]);
+  };
+  if (settings.threads == 1 || n <= 1) body(tbb::blocked_range<std::size_t>(0, n));
+  else if (arena) arena->execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), body); });
+  else tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), body);
 }
 
 namespace {
@@ -378,7 +515,6 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
     r->mb->getLink(link).m_jointFriction = btScalar(j.friction);
   }
   r->mb->finalizeMultiDof();
-  w.world->addMultiBody(r->mb);
 
   // Colliders: one per body; a single centred shape is used directly, several go into a compound.
   for (int b = 0; b <= n_links; ++b) {
@@ -424,7 +560,6 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
     r->mb->forwardKinematics(scratch_q, scratch_v);
     r->mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
   }
-  for (auto& c : r->colliders) w.world->addCollisionObject(c.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
 
   // Motors: drive wheels are velocity-controlled with a torque limit; passive joints get their URDF
   // Coulomb friction as a zero-speed motor and their position limits.
@@ -436,7 +571,6 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
     auto motor = std::make_unique<WheelMotor>(r->mb, link, 0, btScalar(model.drive.max_torque * dt));
     r->wheel_motors.push_back(motor.get());
     r->wheel_links.push_back(link);
-    w.world->addMultiBodyConstraint(motor.get());
     r->constraints.push_back(std::move(motor));
   }
   for (std::size_t ji = 0; ji < model.joints.size(); ++ji) {
@@ -444,12 +578,10 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
     const int link = j.child_body - 1;
     if (!driven[ji] && j.friction > 0) {
       auto fr = std::make_unique<btMultiBodyJointMotor>(r->mb, link, 0, btScalar(j.friction * dt));
-      w.world->addMultiBodyConstraint(fr.get());
       r->constraints.push_back(std::move(fr));
     }
     if (!driven[ji] && j.type != JointType::kContinuous && j.upper > j.lower) {  // a drive wheel turns freely
       auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(r->mb, link, btScalar(j.lower), btScalar(j.upper));
-      w.world->addMultiBodyConstraint(lim.get());
       r->constraints.push_back(std::move(lim));
     }
   }
@@ -534,50 +666,74 @@ void ReadState(RobotSim& r, double dt, double tip_angle, bool after_step) {
 
 }  // namespace
 
+namespace {
+
+// Motor lag and slew, joint damping and friction: what formsim adds to Bullet before each step.
+void ApplyDrive(RobotSim& r, double dt) {
+  const RobotModel& m = *r.model;
+  for (std::size_t k = 0; k < r.command.size(); ++k) {
+    double& target = r.state.wheel_target[k];
+    double step = r.lag_alpha * (r.command[k] - target);
+    if (m.drive.max_acceleration > 0) {  // the motor controller's acceleration limit
+      const double max_step = m.drive.max_acceleration * dt;
+      step = std::clamp(step, -max_step, max_step);
+    }
+    target += step;
+    r.wheel_motors[k]->setVelocityTarget(btScalar(target));
+  }
+  // URDF <dynamics>: viscous damping on every joint; Coulomb friction on driven joints (the passive
+  // ones have it as a zero-speed motor).
+  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+    const Joint& j = m.joints[ji];
+    const int link = j.child_body - 1;
+    const double qd = r.mb->getJointVel(link);
+    double tau = -j.damping * qd;
+    for (int wl : r.wheel_links)
+      if (wl == link) tau -= j.friction * std::tanh(qd / kFrictionSmoothingRadps);
+    if (tau != 0.0) r.mb->addJointTorque(link, btScalar(tau));
+  }
+}
+
+}  // namespace
+
 void PhysicsWorld::Step() {
   Impl& w = *impl_;
   const double dt = settings_.dt;
-  for (auto& rp : w.robots) {
-    RobotSim& r = *rp;
-    const RobotModel& m = *r.model;
-    for (std::size_t k = 0; k < r.command.size(); ++k) {
-      double& target = r.state.wheel_target[k];
-      double step = r.lag_alpha * (r.command[k] - target);
-      if (m.drive.max_acceleration > 0) {  // the motor controller's acceleration limit
-        const double max_step = m.drive.max_acceleration * dt;
-        step = std::clamp(step, -max_step, max_step);
-      }
-      target += step;
-      r.wheel_motors[k]->setVelocityTarget(btScalar(target));
-    }
-    // URDF <dynamics>: viscous damping on every joint; Coulomb friction on driven joints (the passive
-    // ones have it as a zero-speed motor).
-    for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
-      const Joint& j = m.joints[ji];
-      const int link = j.child_body - 1;
-      const double qd = r.mb->getJointVel(link);
-      double tau = -j.damping * qd;
-      for (int wl : r.wheel_links)
-        if (wl == link) tau -= j.friction * std::tanh(qd / kFrictionSmoothingRadps);
-      if (tau != 0.0) r.mb->addJointTorque(link, btScalar(tau));
-    }
-  }
-  gContactBreakingThreshold = btScalar(settings_.contact_breaking_threshold);
-  w.world->stepSimulation(btScalar(dt), 0, btScalar(dt));
-  for (auto& rp : w.robots) ReadState(*rp, dt, settings_.tip_angle, true);
+  w.Layout();
+  gContactBreakingThreshold = btScalar(settings_.contact_breaking_threshold);  // the same for every shard
+  w.ForEachShard([&](Shard& s) {
+    for (int i : s.robots) ApplyDrive(*w.robots[i], dt);
+    s.world->stepSimulation(btScalar(dt), 0, btScalar(dt));
+    for (int i : s.robots) ReadState(*w.robots[i], dt, settings_.tip_angle, true);
+  });
+}
+
+int PhysicsWorld::ShardCount() {
+  impl_->Layout();
+  int n = 0;
+  for (const auto& s : impl_->shards) n += s->robots.empty() ? 0 : 1;
+  return n;
+}
+
+int PhysicsWorld::ShardOf(int robot) {
+  impl_->Layout();
+  return impl_->robots.at(robot)->shard;
 }
 
 std::vector<std::pair<int, int>> PhysicsWorld::OverlappingRobots(double tolerance) {
   Impl& w = *impl_;
-  w.world->performDiscreteCollisionDetection();
+  w.Layout();  // robots that overlap share a shard
+  std::unordered_map<const btMultiBody*, int> index;
+  for (std::size_t i = 0; i < w.robots.size(); ++i) index.emplace(w.robots[i]->mb, static_cast<int>(i));
   auto robot_of = [&](const btCollisionObject* o) {
     const auto* link = btMultiBodyLinkCollider::upcast(o);
-    for (std::size_t i = 0; link && i < w.robots.size(); ++i)
-      if (w.robots[i]->mb == link->m_multiBody) return static_cast<int>(i);
-    return -1;
+    const auto it = link ? index.find(link->m_multiBody) : index.end();
+    return it == index.end() ? -1 : it->second;
   };
   std::vector<std::pair<int, int>> out;
-  btDispatcher* d = w.world->getDispatcher();
+  for (const auto& shard : w.shards) {
+  shard->world->performDiscreteCollisionDetection();
+  btDispatcher* d = shard->world->getDispatcher();
   for (int m = 0; m < d->getNumManifolds(); ++m) {
     const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
     const int a = robot_of(pm->getBody0()), b = robot_of(pm->getBody1());
@@ -587,13 +743,15 @@ std::vector<std::pair<int, int>> PhysicsWorld::OverlappingRobots(double toleranc
     const std::pair<int, int> pair{std::min(a, b), std::max(a, b)};
     if (deep && std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
   }
+  }
   std::sort(out.begin(), out.end());
   return out;
 }
 
 void PhysicsWorld::StepEngineOnly() {
+  impl_->Layout();
   gContactBreakingThreshold = btScalar(settings_.contact_breaking_threshold);
-  impl_->world->stepSimulation(btScalar(settings_.dt), 0, btScalar(settings_.dt));
+  impl_->ForEachShard([&](Shard& s) { s.world->stepSimulation(btScalar(settings_.dt), 0, btScalar(settings_.dt)); });
 }
 
 }  // namespace formsim::sim

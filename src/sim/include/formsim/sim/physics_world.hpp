@@ -36,6 +36,16 @@ struct PhysicsSettings {
   double max_joint_speed = 1000.0;                  // [rad/s] Bullet's clamp on any joint speed
   bool sphere_wheels = true;                        // drive wheels collide as spheres (see worlds/README.md)
   double tip_angle = 1.0471975511965976;            // [rad] tilt past which a robot counts as tipped (60 deg)
+  // Threads for the physics step: 1 = in turn on the calling thread; n > 1 = a private TBB arena of n
+  // threads; 0 = the caller's current TBB arena (e.g. one the runner set up with tbb::task_arena or limited
+  // with tbb::global_control). Results are byte-identical for every value (see "Shards" below).
+  int threads = 1;
+  // Shards: robots live in several Bullet worlds; robots that may touch within the next step always share
+  // one, and worlds are stepped independently. At the first step robots are packed into shards of up to
+  // this many robots (groups that touch kept whole, nearby groups together); as robots move, a group that
+  // comes within reach of another shard's robots moves into one shard. The layout depends only on the
+  // robots' poses, never on `threads`. A world of at most this many robots is one Bullet world, as before.
+  int shard_capacity = 32;
 };
 
 // Contact material of a surface. Combined with the ground's by multiplication (as Bullet does).
@@ -81,6 +91,10 @@ struct RobotState {
   double tilt = 0.0;                   // current tilt of the robot's z axis from vertical [rad]
 };
 
+// Bullet's globals: gContactAddedCallback (set by every PhysicsWorld to the same function) and
+// gContactBreakingThreshold (set before each step from the settings). Two PhysicsWorlds may be stepped
+// from two threads at once only if their contact_breaking_threshold is the same; one world steps its own
+// shards on several threads (PhysicsSettings::threads) safely.
 class PhysicsWorld {
  public:
   PhysicsWorld(const PhysicsSettings& settings, const GroundSettings& ground);
@@ -108,6 +122,9 @@ class PhysicsWorld {
   const PhysicsSettings& settings() const { return settings_; }
   // Total number of multibody links + bases (for benchmarks).
   int BodyCount() const;
+  // Shards in use and robot `robot`'s shard (tests and benchmarks); both lay out robots added so far.
+  int ShardCount();
+  int ShardOf(int robot);
   // Pairs of robots (i < j) whose collision shapes intersect by more than `tolerance` [m] now (call it
   // before the first Step: overlapping start poses). Runs Bullet's collision detection, so use it on a
   // world made for the check, not on one being simulated.
