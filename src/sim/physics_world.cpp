@@ -187,6 +187,9 @@ struct Shard {
 // Bullet pairs objects from their poses at the start of a step, the same poses the layout reads, so any
 // positive slack is safe; it absorbs rounding between the two AABB computations.
 constexpr double kShardSlackM = 0.05;
+// Collision pool entries per robot of shard capacity, and the smallest pool (manifolds, algorithms).
+constexpr int kPoolPerRobot = 16;
+constexpr int kMinPoolSize = 256;
 
 }  // namespace
 
@@ -228,7 +231,12 @@ std::unique_ptr<Shard> PhysicsWorld::Impl::MakeShard() const {
   const GroundSettings& g = ground;
   auto out = std::make_unique<Shard>();
   Shard& w = *out;
-  w.config = std::make_unique<btDefaultCollisionConfiguration>();
+  // Pools sized for a shard (a robot has a few ground contacts and a few neighbours); Bullet's default of
+  // 4096 manifolds and algorithms is about 4 MB per world. Past the pool Bullet allocates from the heap.
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = std::max(kMinPoolSize, kPoolPerRobot * s.shard_capacity);
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = std::max(kMinPoolSize, kPoolPerRobot * s.shard_capacity);
+  w.config = std::make_unique<btDefaultCollisionConfiguration>(pools);
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.config.get());
   // Absolute contact breaking threshold: contacts persist between steps and are warm-started.
   w.dispatcher->setDispatcherFlags(w.dispatcher->getDispatcherFlags() & ~btCollisionDispatcher::CD_USE_RELATIVE_CONTACT_BREAKING_THRESHOLD);
