@@ -180,6 +180,7 @@ int main(int argc, char** argv) {
               "formsim/ode");
   for (std::size_t i = 0; i < ns.size(); ++i)
     std::printf("%8d %12.2f %12.2f %14.3f\n", ns[i], Median(tb[i]), Median(to[i]), Median(tb[i]) / Median(to[i]));
+  ode.clear();  // before dCloseODE
   dCloseODE();
   return 0;
 }

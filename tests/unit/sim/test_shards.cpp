@@ -81,6 +81,22 @@ TEST(PhysicsShards, StateIsByteIdenticalForOneTwoAndThreeThreads) {
   }
 }
 
+TEST(PhysicsShards, SmallWorldsAreOneBulletWorldAndTouchingRobotsShareAShard) {
+  auto shards_for = [](int n, double spacing, int capacity) {
+    PhysicsSettings ps;
+    ps.shard_capacity = capacity;
+    PhysicsWorld w(ps, GroundSettings{});
+    for (int i = 0; i < n; ++i) w.AddRobot(Model(), {spacing * i, 0.0, 0.0}, {});
+    return w.ShardCount();
+  };
+  const int capacity = PhysicsSettings{}.shard_capacity;
+  EXPECT_EQ(shards_for(capacity, 3.0, capacity), 1);      // as before shards: one world
+  EXPECT_EQ(shards_for(capacity + 1, 3.0, capacity), 2);  // apart: packed by capacity
+  // A chain of robots 0.35 m apart (their 0.30 m chassis boxes 5 cm apart, within reach) is one group
+  // and is never split, whatever the capacity.
+  EXPECT_EQ(shards_for(6, 0.35, 2), 1);
+}
+
 TEST(PhysicsShards, RobotsInDifferentShardsCollideWhenTheyMeet) {
   PhysicsSettings ps;
   ps.threads = 2;
