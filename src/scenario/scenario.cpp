@@ -12,6 +12,7 @@
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/scenario/ranges.hpp"
 #include "formsim/scenario/yaml_reader.hpp"
+#include "team.hpp"
 
 namespace formsim::scenario {
 namespace {
@@ -384,7 +385,10 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
     fs.base_radius = f.RequiredNumber("base_radius", Range::Positive(), "m");
     fs.virtual_vehicle = f.String("virtual_vehicle", fs.virtual_vehicle, {"path_following", "trajectory"});
     edges_node = f.Child("edges");
-    if (!edges_node.IsDefined() || !edges_node.IsSequence()) f.Error("edges", "expected 'edges': a list of {i, j, separation, weight}");
+    if (top.Has("team") && edges_node.IsDefined())  // team.cpp generates the edges
+      f.Error("edges", "a generated 'team' makes its own edges ('team.graph'): leave out 'formation.edges'");
+    else if (!top.Has("team") && (!edges_node.IsDefined() || !edges_node.IsSequence()))
+      f.Error("edges", "expected 'edges': a list of {i, j, separation, weight}");
     f.Finish();
   }
   if (top.Has("controller")) {
@@ -472,7 +476,10 @@ Scenario ParseScenario(const std::string& text, const std::string& path) {
     sc.comms.range = co.Number("range", sc.comms.range, Range::NonNegative(), "m");
     co.Finish();
   }
-  {
+  if (top.Has("team")) {
+    if (top.Has("robots")) top.Error("robots", "give the robots either as 'robots' or as a generated 'team', not both");
+    ReadTeam(top, sc, base, diags);  // team.cpp: robots on rings, and the formation's edges
+  } else {
     const YAML::Node robots = top.Child("robots");
     if (!robots.IsDefined() || robots.IsNull()) {
       diags.Error(top.Location("robots"), "missing required key 'robots' (a list of robots)");

@@ -1,0 +1,35 @@
+# A generated team of 100 own robots in Bullet (worlds/README.md, "team"): five concentric rings of radius
+# 2, 3, 4, 5, 6 m holding 12, 18, 25, 31 and 14 robots (one per metre of arc, the last ring holds the
+# rest), a chain graph r1 - r2 - ... - r100 with the separations of their places, EKF estimates and the
+# paper's Nash DMPC. omega_r = 0.25 rad/s keeps the outer ring at 1.5 m/s. Each robot starts off its place
+# by up to 0.1 m across and along its ring and 0.1 rad of heading (a fixed low-discrepancy pattern).
+name: swarm_100
+seed: 100
+duration: 10.0
+physics:
+  dt: 0.004166666666666667
+formation:
+  center: [0.0, 0.0]
+  omega_r: 0.25
+  base_radius: 2.0
+team:
+  count: 100
+  urdf: ../models/formsim_diffbot.urdf
+  layout: rings
+  inner_radius: 2.0
+  ring_spacing: 1.0
+  arc_spacing: 1.0
+  graph: chain
+  weight: 100
+  start_offset: {distance: 0.1, arc: 0.1, heading_error: 0.1}
+controller:
+  period: 0.15
+  prediction_horizon: 3
+  control_horizon: 1
+  Q: 100
+  S: 1
+  arc_progress: omega
+  eps: 1.0e-6
+  max_iter: 1000
+output:
+  trace_rate: 10
