@@ -8,7 +8,7 @@ PACKAGES=(
   libbullet-dev liburdfdom-dev libeigen3-dev libspdlog-dev libyaml-cpp-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core ffmpeg python3-matplotlib python3-numpy
-  python3-scipy python3-cvxopt
+  python3-scipy python3-cvxopt libspectra-dev libtbb-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -5,6 +5,9 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <Spectra/GenEigsSolver.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <algorithm>
@@ -162,39 +165,151 @@ Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition
   return a;
 }
 
-ClosedLoopReport CheckClosedLoop(const DmpcParams& p, ErrorDefinition definition) {
+namespace {
+
+// Up to this many robots the closed loop is a dense 3N x 3N eigenvalue problem (shipped worlds: their figures
+// bit for bit); above it the Arnoldi iteration on the operator below (equal to 1e-9, tested).
+constexpr int kMaxRobotsForDenseClosedLoop = 64;
+// Arnoldi: relative residual of the Ritz pair, restarts, Krylov subspace size (measured: the 100-robot chain,
+// whose slowest modes cluster at 0.99998, converges in ~30 restarts at 60).
+constexpr double kClosedLoopTol = 1e-12;
+constexpr int kClosedLoopMaxRestarts = 20000;
+constexpr int kClosedLoopSubspace = 60;
+
+// Per connected component of the coupling graph, its root (the lowest id) for every robot, and the roots.
+std::vector<int> ComponentRoots(const DmpcParams& p, std::vector<int>& roots) {
+  const int n = p.N;
+  std::vector<SeparationEdge> edges;
+  for (const Coupling& c : p.couplings) edges.push_back({c.i, c.j, 0.0});
+  const Forest f = SpanningForest(n, edges);
+  std::vector<int> root(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    int r = i;
+    while (f.parent[r] >= 0) r = f.parent[r];
+    root[static_cast<std::size_t>(i)] = r;
+    if (r == i) roots.push_back(i);
+  }
+  return root;
+}
+
+// Neutral modes: per connected component, every robot advanced by the same angle (s~_i = R_i c); column c
+// of the 3N x (components) matrix has R_i at row 3 i + 2 of the component's robots.
+Eigen::MatrixXd NeutralModes(const DmpcParams& p) {
+  std::vector<int> roots;
+  const std::vector<int> root = ComponentRoots(p, roots);
+  const int n = p.N;
+  Eigen::MatrixXd v = Eigen::MatrixXd::Zero(3 * n, static_cast<Eigen::Index>(roots.size()));
+  for (int i = 0; i < n; ++i) {
+    const auto c = std::find(roots.begin(), roots.end(), root[static_cast<std::size_t>(i)]) - roots.begin();
+    v(3 * i + 2, c) = p.radii[static_cast<std::size_t>(i)];
+  }
+  return v;
+}
+
+double DenseClosedLoopRho(const DmpcParams& p, ErrorDefinition definition, int& states) {
   const Eigen::MatrixXd a = ClosedLoopMatrix(p, definition);
   const int n = p.N;
   Eigen::MatrixXd reduced = a;
   if (definition == ErrorDefinition::kPathFollowing) {
-    // Neutral modes: per connected component, every robot advanced by the same angle (s~_i = R_i c).
-    std::vector<SeparationEdge> edges;
-    for (const Coupling& c : p.couplings) edges.push_back({c.i, c.j, 0.0});
-    const Forest f = SpanningForest(n, edges);
-    std::vector<int> root(static_cast<std::size_t>(n));
-    std::vector<int> roots;
-    for (int i = 0; i < n; ++i) {
-      int r = i;
-      while (f.parent[r] >= 0) r = f.parent[r];
-      root[static_cast<std::size_t>(i)] = r;
-      if (r == i) roots.push_back(i);
-    }
-    Eigen::MatrixXd v = Eigen::MatrixXd::Zero(3 * n, static_cast<Eigen::Index>(roots.size()));
-    for (int i = 0; i < n; ++i) {
-      const auto c = std::find(roots.begin(), roots.end(), root[static_cast<std::size_t>(i)]) - roots.begin();
-      v(3 * i + 2, c) = p.radii[static_cast<std::size_t>(i)];
-    }
+    const Eigen::MatrixXd v = NeutralModes(p);
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(v);
     const Eigen::MatrixXd q = qr.householderQ();
     const Eigen::MatrixXd w = q.rightCols(3 * n - v.cols());  // orthonormal complement of the neutral modes
     reduced = w.transpose() * a * w;  // A keeps span(v) invariant, so these are the other eigenvalues
   }
-  ClosedLoopReport r;
-  r.states = static_cast<int>(reduced.rows());
-  if (r.states > 0) {
-    const Eigen::EigenSolver<Eigen::MatrixXd> es(reduced, /*computeEigenvectors=*/false);
-    r.spectral_radius = es.eigenvalues().cwiseAbs().maxCoeff();
+  states = static_cast<int>(reduced.rows());
+  if (states == 0) return 0.0;
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(reduced, /*computeEigenvectors=*/false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// z -> P A P z without forming A (3N x 3N, dense because (G + T)^-1 is): A z = diag(A_i) z + B_i (first
+// input of robot i's plan in U), U = -(G + T)^-1 L z by one sparse LU solve, and P = I - V V^T removes the
+// neutral modes (V orthonormal: the components' columns have disjoint support). P A P has the eigenvalues
+// of the reduced matrix W^T A W of the dense check and zeros for the neutral modes.
+class ClosedLoopOperator {
+ public:
+  using Scalar = double;
+  ClosedLoopOperator(const DmpcParams& p, ErrorDefinition definition) : n_(p.N), nu_(2 * p.M) {
+    const bool traj = definition == ErrorDefinition::kTrajectory;
+    const double sigma = p.omega_r >= 0.0 ? 1.0 : -1.0;
+    const int s_col = traj ? 0 : 2;
+    const double s_factor = traj ? -sigma : 1.0;
+    std::vector<Eigen::Triplet<double>> gt, l;
+    auto add = [](std::vector<Eigen::Triplet<double>>& t, int r0, int c0, const Eigen::MatrixXd& b) {
+      for (Eigen::Index r = 0; r < b.rows(); ++r)
+        for (Eigen::Index c = 0; c < b.cols(); ++c)
+          if (b(r, c) != 0.0) t.emplace_back(r0 + static_cast<int>(r), c0 + static_cast<int>(c), b(r, c));
+    };
+    for (RobotId i = 0; i < n_; ++i) {
+      const LocalProblem lp(p, i);
+      add(gt, i * nu_, i * nu_, lp.G());
+      add(l, i * nu_, 3 * i, traj ? Eigen::MatrixXd(lp.H()) : Eigen::MatrixXd(lp.H().rightCols(2)));
+      for (const LocalProblem::Term& t : lp.terms()) {
+        add(gt, i * nu_, t.j * nu_, -t.w * lp.psi() * t.psi_j.transpose());
+        add(l, i * nu_, 3 * i + s_col, t.w * lp.scale() * s_factor * lp.psi());
+        add(l, i * nu_, 3 * t.j + s_col, -t.w * t.scale_j * s_factor * lp.psi());
+      }
+      const PlantLinearization pl = TruePlantModel(p.radii[static_cast<std::size_t>(i)], p.omega_r, p.T, definition);
+      a_.push_back(pl.A);
+      b_.push_back(pl.B);
+    }
+    Eigen::SparseMatrix<double> g(n_ * nu_, n_ * nu_);
+    g.setFromTriplets(gt.begin(), gt.end());
+    g.makeCompressed();
+    lu_.compute(g);
+    FORMSIM_ASSERT(lu_.info() == Eigen::Success, "closed-loop check: G + T is singular");
+    l_.resize(n_ * nu_, 3 * n_);
+    l_.setFromTriplets(l.begin(), l.end());
+    if (!traj) {
+      v_ = NeutralModes(p).sparseView();
+      for (Eigen::Index c = 0; c < v_.cols(); ++c) v_.col(c) /= v_.col(c).norm();
+    }
   }
+  Eigen::Index rows() const { return 3 * n_; }
+  Eigen::Index cols() const { return 3 * n_; }
+  void perform_op(const double* x_in, double* y_out) const {
+    Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(x_in, 3 * n_);
+    Project(z);
+    const Eigen::VectorXd u = -lu_.solve(l_ * z);
+    Eigen::Map<Eigen::VectorXd> y(y_out, 3 * n_);
+    for (int i = 0; i < n_; ++i)
+      y.segment<3>(3 * i) = a_[static_cast<std::size_t>(i)] * z.segment<3>(3 * i) +
+                            b_[static_cast<std::size_t>(i)] * u.segment<2>(static_cast<Eigen::Index>(i) * nu_);
+    Eigen::VectorXd out = y;
+    Project(out);
+    y = out;
+  }
+
+ private:
+  void Project(Eigen::VectorXd& z) const {
+    if (v_.cols() > 0) z -= v_ * (v_.transpose() * z);
+  }
+  int n_, nu_;
+  std::vector<Eigen::Matrix3d> a_;
+  std::vector<Matrix32> b_;
+  mutable Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+  Eigen::SparseMatrix<double> l_, v_;
+};
+
+// Returns a negative value if Arnoldi did not converge.
+double IterativeClosedLoopRho(const DmpcParams& p, ErrorDefinition definition, int& states) {
+  ClosedLoopOperator op(p, definition);
+  states = 3 * p.N - (definition == ErrorDefinition::kPathFollowing ? static_cast<int>(NeutralModes(p).cols()) : 0);
+  const Eigen::Index ncv = std::min<Eigen::Index>(op.rows(), kClosedLoopSubspace);
+  Spectra::GenEigsSolver<ClosedLoopOperator> eigs(op, 1, ncv);
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestMagn, kClosedLoopMaxRestarts, kClosedLoopTol);
+  return eigs.info() == Spectra::CompInfo::Successful ? std::abs(eigs.eigenvalues()(0)) : -1.0;
+}
+
+}  // namespace
+
+ClosedLoopReport CheckClosedLoop(const DmpcParams& p, ErrorDefinition definition, RhoMethod method) {
+  ClosedLoopReport r;
+  const bool dense = method == RhoMethod::kDense || (method == RhoMethod::kAuto && p.N <= kMaxRobotsForDenseClosedLoop);
+  r.spectral_radius = dense ? -1.0 : IterativeClosedLoopRho(p, definition, r.states);
+  if (r.spectral_radius < 0.0) r.spectral_radius = DenseClosedLoopRho(p, definition, r.states);
   return r;
 }
 

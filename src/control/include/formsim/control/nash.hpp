@@ -26,6 +26,12 @@ struct ConvergenceReport {
 // rho(G^{-1} T) of dense G (block diagonal, invertible) and T, by a general eigenvalue solve.
 double JacobiSpectralRadius(const Eigen::MatrixXd& G, const Eigen::MatrixXd& T);
 
+// rho(G^{-1} T) = rho(W D) from d_i = Psi_i G_i^{-1} Psi_i^T (N) and the couplings (W): kDense solves the
+// N x N eigenvalue problem (O(N^3)); kIterative uses restarted Lanczos (W symmetric) or Arnoldi on the sparse
+// matrix (O(N) per iteration; equal to the dense figure to 1e-12, tested); kAuto is dense up to 200 robots.
+enum class RhoMethod { kAuto, kDense, kIterative };
+double JacobiRho(const Eigen::VectorXd& d, std::span<const Coupling> couplings, RhoMethod method = RhoMethod::kAuto);
+
 // Logs rho through formsim::Logger() (info when < 1, warn when >= 1) and returns the report for `rho`, `bound`.
 ConvergenceReport ReportConvergence(double rho, double bound);
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "formsim/control/controller.hpp"
+#include "formsim/control/nash.hpp"
 #include "formsim/control/params.hpp"
 
 namespace formsim::control {
@@ -68,6 +69,9 @@ Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition
 
 // Its spectral radius without the neutral modes (one per connected component of the coupling graph, for
 // path_following: every robot of the component advanced by the same angle, which changes no cost term).
-ClosedLoopReport CheckClosedLoop(const DmpcParams& p, ErrorDefinition definition);
+// kDense: the dense 3N x 3N eigenvalue problem (O(N^3)); kIterative: Arnoldi on the closed-loop operator, one
+// sparse solve with G + T per iteration (equal to the dense figure to 1e-9, tested); kAuto: dense up to 64
+// robots. The iterative solve falls back to the dense one if it does not converge.
+ClosedLoopReport CheckClosedLoop(const DmpcParams& p, ErrorDefinition definition, RhoMethod method = RhoMethod::kAuto);
 
 }  // namespace formsim::control
