@@ -12,6 +12,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)  # oneTBB: per-robot stages on several threads (runner::Parallel)
 
 if(FORMSIM_WITH_RENDER)
   # OSMesa exports the GL entry points itself; never link libGL as well (glGetString then returns NULL).

@@ -2,6 +2,7 @@
 // directory; optionally renders while simulating (the same frames `formsim render DIR` makes later).
 
 #include <algorithm>
+#include <chrono>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -69,6 +70,7 @@ void PrepareOutputFolder(const fs::path& dir, const std::string& flag) {
 struct RunArgs {
   std::string world, out, progress = "auto";
   std::vector<std::string> expect;
+  int threads = 0;  // 0 = the cores available
 #ifdef FORMSIM_HAVE_RENDER
   RenderArgs render;
 #endif
@@ -87,7 +89,9 @@ render::TickSample ToSample(const runner::RecordedTick& r) {
 
 int RunCommand(RunArgs a, CLI::App* cmd) {
   const std::string path = a.world.empty() ? DefaultWorld() : a.world;
+  const auto prepare0 = std::chrono::steady_clock::now();
   runner::PreparedWorld pw = runner::Prepare(path);
+  const double prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare0).count();
   for (const std::string& e : a.expect) {  // flags add to (and for the same metric, replace) the world's `expect:`
     const scenario::Expectation x = scenario::ParseExpectation(e, {"", 0, 0, "--expect " + e});
     auto& list = pw.scenario.expect;
@@ -108,6 +112,8 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   runner::RunOptions opt;
   opt.out_dir = dir;
   opt.stop = &g_stop;
+  opt.threads = a.threads;
+  opt.prepare_time = prepare_s;
 #ifdef FORMSIM_HAVE_RENDER
   // Render while simulating: set up (and check the outputs, fonts, ffmpeg) before anything runs.
   std::unique_ptr<render::RenderPipeline> pipeline;
@@ -190,6 +196,11 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
                   "a violated one exits with code 3. Metrics: formation_rms_max, formation_max, formation_run_max, "
                   "settle_time_max, y_e_rms_max, alpha_e_rms_max, estimation_error_rms_max, saturated_ticks_max, "
                   "not_converged_steps_max, verdict=converged|not_converged");
+  cmd->add_option("--threads", args->threads,
+                  "Threads for the per-robot stages (sensing, estimation, the controllers' rounds); 0 = the cores "
+                  "available. Results are the same bytes for every count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   cmd->add_option("--progress", args->progress, "auto (bar on a terminal), bar, lines or off")
       ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
       ->capture_default_str();

@@ -3,14 +3,16 @@
 #include <algorithm>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/runner/parallel.hpp"
 
 namespace formsim::runner {
 
 static_assert(control::kMaxMessageValues == comms::kMaxPlan, "a controller message must fit a radio message");
 
 Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> team,
-                   const std::vector<control::RobotTask>& tasks, Tick period_ticks, std::optional<RadioSettings> radio)
-    : team_(team), period_ticks_(period_ticks) {
+                   const std::vector<control::RobotTask>& tasks, Tick period_ticks, std::optional<RadioSettings> radio,
+                   const Parallel* parallel)
+    : team_(team), parallel_(parallel), period_ticks_(period_ticks) {
   const std::size_t n = team.size();
   FORMSIM_ASSERT(tasks.size() == n, "Exchange: one task per controller");
   int max_rounds = 1;
@@ -31,6 +33,8 @@ Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> te
   sent_.resize(n);
   next_.resize(n);
   sends_.assign(n, false);
+  outs_.resize(n);
+  begun_.assign(n, 0);
   sent_round_.assign(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     heard_.emplace_back(nbr_ids_[i].size());
@@ -83,17 +87,31 @@ void Exchange::GatherRadio(std::size_t i) {
   }
 }
 
+void Exchange::ForEachRobot(const std::function<void(std::size_t)>& f) const {
+  if (!parallel_) {
+    for (std::size_t i = 0; i < team_.size(); ++i) f(i);
+    return;
+  }
+  parallel_->For(team_.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) f(i);
+  });
+}
+
 void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
-  if (net_) net_->Deliver(tick);
+  if (net_) {
+    net_->Deliver(tick);
+    for (std::size_t i = 0; i < team_.size(); ++i) GatherRadio(i);  // the mailboxes update the shared network
+  }
+  ForEachRobot([&](std::size_t i) {  // each robot reads what it heard and writes only its own slots
+    if (!net_) GatherIdeal(i);
+    outs_[i] = team_[i]->Round(round_, heard_[i], next_[i]);
+  });
   double change = 0.0;
   bool converged = true;
   for (std::size_t i = 0; i < team_.size(); ++i) {
-    if (net_) GatherRadio(i);
-    else GatherIdeal(i);
-    const control::RoundOutput o = team_[i]->Round(round_, heard_[i], next_[i]);
-    sends_[i] = o.send;
-    change = std::max(change, o.change);
-    converged = converged && o.converged;
+    sends_[i] = outs_[i].send;
+    change = std::max(change, outs_[i].change);
+    converged = converged && outs_[i].converged;
   }
   for (std::size_t i = 0; i < team_.size(); ++i)
     if (sends_[i]) std::swap(sent_[i], next_[i]);
@@ -108,7 +126,8 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
   if (tick % period_ticks_ == 0) {
     ++step_;
     step_start_ = tick;
-    for (std::size_t i = 0; i < team_.size(); ++i) sends_[i] = team_[i]->Begin(inputs[i], sent_[i]);
+    ForEachRobot([&](std::size_t i) { begun_[i] = team_[i]->Begin(inputs[i], sent_[i]); });
+    for (std::size_t i = 0; i < team_.size(); ++i) sends_[i] = begun_[i] != 0;
     Send(tick, 0, false, positions);
     round_ = 1;
   }
@@ -118,8 +137,7 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
     Round(tick, positions);
     if (round_ == 0) finished = true;
   }
-  if (finished)
-    for (std::size_t i = 0; i < team_.size(); ++i) commands[i] = team_[i]->Decide();
+  if (finished) ForEachRobot([&](std::size_t i) { commands[i] = team_[i]->Decide(); });
   return finished;
 }
 

@@ -1,5 +1,7 @@
 #include "formsim/runner/run_writer.hpp"
 
+#include <sys/resource.h>
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -23,6 +25,19 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
+
+// Set-up time, the end-to-end real-time factor (set-up + loop) beside the loop's, the threads and the peak
+// resident memory of the process (getrusage; Linux reports kB), also per robot.
+void AddCostFigures(Json& run, double sim_time, const RunTiming& timing, std::size_t robots) {
+  run["setup_time_s"] = timing.setup_time;
+  const double total = timing.setup_time + timing.wall_time;
+  run["real_time_factor_end_to_end"] = total > 0 ? sim_time / total : 0.0;
+  run["threads"] = timing.threads;
+  rusage usage{};
+  const double peak = getrusage(RUSAGE_SELF, &usage) == 0 ? static_cast<double>(usage.ru_maxrss) * 1024.0 : 0.0;
+  run["peak_rss_bytes"] = peak;
+  run["peak_rss_per_robot_bytes"] = robots ? peak / static_cast<double>(robots) : 0.0;
+}
 
 // Format version of the run directory (docs/run-directory.md).
 constexpr int kRunFormatVersion = 1;
@@ -350,6 +365,7 @@ RunJudgement RunWriter::WriteSummary(const Simulation& sim, const std::string& s
   run["sim_time_s"] = sim_time;
   run["wall_time_s"] = timing.wall_time;
   run["real_time_factor"] = rtf;
+  AddCostFigures(run, sim_time, timing, n);
   run["trace_rate_hz"] = 1.0 / (static_cast<double>(sim.record_every()) * sc.physics.dt);
   run["files"] = {{"trace", complete ? "trace.csv" : "trace.csv.partial"},
                   {"formation", formation ? (complete ? "formation.csv" : "formation.csv.partial") : ""},

@@ -1,5 +1,7 @@
 #include "formsim/runner/runner.hpp"
 
+#include "formsim/runner/parallel.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -117,13 +119,16 @@ class RecordCallback final : public Observer {
 }  // namespace
 
 RunResult Run(const PreparedWorld& world, const RunOptions& options) {
+  const auto setup0 = std::chrono::steady_clock::now();
   Simulation sim(world);
+  sim.SetThreads(options.threads);
   RunWriter writer(sim, options.out_dir);
   sim.AddObserver(&writer);
   RecordCallback forward(options.on_record);
   if (options.on_record) sim.AddObserver(&forward);
 
   const auto wall0 = std::chrono::steady_clock::now();
+  const double setup = options.prepare_time + std::chrono::duration<double>(wall0 - setup0).count();
   const long long total = sim.total_ticks();
   const long long progress_every = std::max<long long>(1, total / 100);
   while (!sim.Done() && !sim.failed()) {
@@ -145,12 +150,13 @@ RunResult Run(const PreparedWorld& world, const RunOptions& options) {
   for (const auto& w : sim.state().warnings) result.warnings.push_back(w);
   result.status = sim.failed() ? "failed" : complete ? "complete" : "interrupted";
   if (sim.failed()) result.error = sim.failure();
-  RunJudgement j = writer.WriteSummary(sim, result.status, {wall}, result.warnings);
+  RunJudgement j = writer.WriteSummary(sim, result.status, {wall, setup, sim.parallel().threads()}, result.warnings);
   result.verdict = j.verdict;
   result.expectation_failures = std::move(j.failures);
   result.steps = sim.tick();
   result.sim_time = static_cast<double>(sim.tick()) * world.scenario.physics.dt;
   result.wall_time = wall;
+  result.setup_time = setup;
   result.real_time_factor = wall > 0 ? result.sim_time / wall : 0.0;
   const RunMetrics& m = sim.metrics();
   for (std::size_t i = 0; i < world.models.size(); ++i) {

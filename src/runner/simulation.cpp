@@ -9,6 +9,7 @@
 
 #include "formsim/estimation/ekf.hpp"
 #include "formsim/runner/exchange.hpp"
+#include "formsim/runner/parallel.hpp"
 #include "formsim/sim/health.hpp"
 #include "health_hook.hpp"
 #include "formsim/runner/settings.hpp"
@@ -42,7 +43,7 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory& make
     : Simulation(world, &make, std::move(type)) {}
 
 Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make, std::string type)
-    : world_(world), n_(world.scenario.robots.size()), dt_(world.scenario.physics.dt) {
+    : world_(world), n_(world.scenario.robots.size()), dt_(world.scenario.physics.dt), parallel_(std::make_unique<Parallel>(1)) {
   const scenario::Scenario& sc = world.scenario;
   plant_ = MakePlant(world);
   if (plant_->physics_world()) health_ = MakeHealth(world, ToPhysics(sc.physics));
@@ -85,7 +86,7 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
       radio->dt = dt_;
       radio->deadline_ticks = std::llround(sc.comms.command_deadline / dt_);
     }
-    exchange_ = std::make_unique<Exchange>(ctl_.team, ctl_.tasks, control_every_, radio);
+    exchange_ = std::make_unique<Exchange>(ctl_.team, ctl_.tasks, control_every_, radio, parallel_.get());
   }
   // Sensors and estimators: each robot believes what its encoders, gyro and pose fixes tell its EKF.
   for (std::size_t i = 0; ctl_.formation && i < n_; ++i) {
@@ -122,6 +123,10 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
 
 Simulation::~Simulation() = default;
 
+void Simulation::SetThreads(int threads) {
+  parallel_->SetThreads(threads);  // in place: the exchange holds its address
+}
+
 const sim::RobotSensors* Simulation::sensors(std::size_t i) const { return sensors_.empty() ? nullptr : sensors_[i].get(); }
 const estimation::Estimator* Simulation::estimator(std::size_t i) const {
   return estimators_.empty() ? nullptr : estimators_[i].get();
@@ -145,27 +150,32 @@ void Simulation::UpdateTruthErrors() {
 
 // Sense: each robot's sensors sample the truth at this tick; its estimator predicts and updates.
 void Simulation::Sense() {
-  for (std::size_t i = 0; i < estimators_.size(); ++i) {
-    RobotSimState& r = state_.robots[i];
-    estimation::Estimator& est = *estimators_[i];
-    if (!sensors_.empty()) {
-      sim::RobotSensors& sen = *sensors_[i];
-      sen.Sample(state_.tick, r.truth.pose, r.truth.wheels->wheel_angle);
-      if (sen.has_odometry()) {
-        const sim::OdometryReading& o = sen.odometry();
-        est.Predict({o.tick, o.dt, o.d_left, o.d_right, o.has_gyro, o.gyro_rate});
-      }
-      for (const sim::PoseFixReading& f : sen.arrived_fixes())
-        est.Update({f.tick_measured, f.pose, f.has_heading, estimation::FixCovariance(f.pos_std, f.yaw_std)});
-    } else {
-      est.ObserveTruth(state_.tick, r.truth.pose);
+  parallel_->For(estimators_.size(), [this](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) SenseRobot(i);
+  });
+}
+
+// One robot's sensors and estimator: touches only robot i's state (own RNG streams), so robots run in parallel.
+void Simulation::SenseRobot(std::size_t i) {
+  RobotSimState& r = state_.robots[i];
+  estimation::Estimator& est = *estimators_[i];
+  if (!sensors_.empty()) {
+    sim::RobotSensors& sen = *sensors_[i];
+    sen.Sample(state_.tick, r.truth.pose, r.truth.wheels->wheel_angle);
+    if (sen.has_odometry()) {
+      const sim::OdometryReading& o = sen.odometry();
+      est.Predict({o.tick, o.dt, o.d_left, o.d_right, o.has_gyro, o.gyro_rate});
     }
-    const estimation::PoseEstimate e = est.Estimate();
-    const Pose2& b = world_.scenario.robots[i].estimate_bias;
-    r.belief = {e.pose.x + b.x, e.pose.y + b.y, e.pose.yaw + b.yaw};
-    r.covariance = e.covariance;
-    positions_[i] = r.truth.pose;
+    for (const sim::PoseFixReading& f : sen.arrived_fixes())
+      est.Update({f.tick_measured, f.pose, f.has_heading, estimation::FixCovariance(f.pos_std, f.yaw_std)});
+  } else {
+    est.ObserveTruth(state_.tick, r.truth.pose);
   }
+  const estimation::PoseEstimate e = est.Estimate();
+  const Pose2& b = world_.scenario.robots[i].estimate_bias;
+  r.belief = {e.pose.x + b.x, e.pose.y + b.y, e.pose.yaw + b.yaw};
+  r.covariance = e.covariance;
+  positions_[i] = r.truth.pose;
 }
 
 // Control: the controllers run on the beliefs (their rounds over the exchange); commands are held between steps.

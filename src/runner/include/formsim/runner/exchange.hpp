@@ -10,6 +10,7 @@
 // links both give the same bytes (tested). In both, the step ends after the round in which every robot
 // reports converged, or after the last scheduled round; its commands take effect then.
 #pragma once
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -21,6 +22,8 @@
 
 namespace formsim::runner {
 
+class Parallel;
+
 struct RadioSettings {
   comms::LinkDef link;
   std::uint64_t seed = 0;
@@ -31,9 +34,11 @@ struct RadioSettings {
 class Exchange {
  public:
   // `team` (one controller per task, in robot id order) must outlive the exchange. `period_ticks`: the
-  // control period in physics ticks. `radio`: none = in process.
+  // control period in physics ticks. `radio`: none = in process. `parallel` (optional, must outlive the
+  // exchange): the robots' Begin, Round and Decide calls run on its threads (the radio's delivery and the
+  // mailboxes stay on the calling thread); what a round reports is reduced in id order afterwards.
   Exchange(std::span<const std::unique_ptr<control::RobotController>> team, const std::vector<control::RobotTask>& tasks,
-           Tick period_ticks, std::optional<RadioSettings> radio);
+           Tick period_ticks, std::optional<RadioSettings> radio, const Parallel* parallel = nullptr);
 
   // Runs what falls on tick `tick`: on a control tick, Begin from `inputs` (N); then the rounds due now.
   // `positions` are the true poses (radio distances). When the step ends, writes `commands` (N) and returns true.
@@ -50,8 +55,10 @@ class Exchange {
   void Round(Tick tick, std::span<const Pose2> positions);
   void GatherIdeal(std::size_t i);
   void GatherRadio(std::size_t i);
+  void ForEachRobot(const std::function<void(std::size_t)>& f) const;  // on parallel_'s threads, if any
 
   std::span<const std::unique_ptr<control::RobotController>> team_;
+  const Parallel* parallel_;
   std::vector<std::vector<RobotId>> nbr_ids_;  // per robot, in its task's edge order
   std::optional<comms::Network> net_;
   std::vector<comms::Mailbox> mail_;           // radio only
@@ -59,6 +66,8 @@ class Exchange {
   Tick period_ticks_;
   std::vector<control::Message> sent_, next_;  // per robot: the message of the last round, and this round's
   std::vector<bool> sends_;                    // per robot: it sends this round
+  std::vector<control::RoundOutput> outs_;     // per robot: its Round's output (written in parallel)
+  std::vector<char> begun_;                    // per robot: Begin's result (written in parallel)
   std::vector<std::int64_t> sent_round_;       // in process: the round each robot's sent_ belongs to
   std::vector<std::vector<control::Heard>> heard_;
   std::vector<std::vector<control::Message>> heard_msgs_;  // radio: copies of the newest payload per neighbour

@@ -13,7 +13,9 @@
 namespace formsim::runner {
 
 struct RunTiming {
-  double wall_time = 0.0;  // of the stepping loop [s]
+  double wall_time = 0.0;   // of the stepping loop [s]
+  double setup_time = 0.0;  // loading and checking the world and building the simulation [s]
+  int threads = 1;          // of the per-robot stages
 };
 
 // The run's verdict ("converged", "not_converged", "diverging"; empty without a formation) and the

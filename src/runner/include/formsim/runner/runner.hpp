@@ -20,6 +20,8 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;          // set (e.g. by SIGINT) to end the run early
   std::function<void(double fraction)> progress;    // called about every 1 % of the run
   std::function<void(const RecordedTick&)> on_record;  // called on every record tick, in order
+  int threads = 1;                                  // per-robot stages (Simulation::SetThreads); 0 = the cores
+  double prepare_time = 0.0;  // [s] the caller's Prepare (world, URDFs, checks): part of run.json's setup_time_s
 };
 
 struct RobotRunStats {
@@ -38,8 +40,9 @@ struct RunResult {
   std::string error;       // why it failed (status "failed"), e.g. the physics health check's message
   long long steps = 0;
   double sim_time = 0.0;   // [s]
-  double wall_time = 0.0;  // [s]
-  double real_time_factor = 0.0;
+  double wall_time = 0.0;  // [s] of the stepping loop
+  double real_time_factor = 0.0;  // of the stepping loop
+  double setup_time = 0.0;        // [s] prepare + building the simulation
   std::vector<RobotRunStats> robots;
   std::vector<std::string> warnings;
   std::string verdict;                            // "converged" | "not_converged" | "diverging" | "" (no formation)

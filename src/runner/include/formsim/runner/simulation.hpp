@@ -39,6 +39,7 @@ namespace formsim::control { class DmpcProblem; }
 namespace formsim::runner {
 
 class Exchange;
+class Parallel;
 
 // One robot's part of the state.
 struct RobotSimState {
@@ -147,6 +148,11 @@ class Simulation {
   const sim::RobotSensors* sensors(std::size_t i) const;
   const estimation::Estimator* estimator(std::size_t i) const;
 
+  // Threads for the per-robot stages (sensing and estimation, the controllers' rounds): 0 = the cores
+  // available, 1 (the default) = the calling thread only. The results are the same bytes for every count.
+  void SetThreads(int threads);
+  const Parallel& parallel() const { return *parallel_; }
+
   // Observers are called in the order added; they must outlive the simulation's run.
   void AddObserver(Observer* o) { observers_.push_back(o); }
 
@@ -157,6 +163,7 @@ class Simulation {
   void Record();
   void Advance();
   void Sense();
+  void SenseRobot(std::size_t i);
   void ReadTruth();
   void UpdateTruthErrors();
 
@@ -165,6 +172,7 @@ class Simulation {
   double dt_;
   long long total_ticks_ = 0, record_every_ = 1, control_every_ = 1;
   SimState state_;
+  std::unique_ptr<Parallel> parallel_;  // per-robot stages; before plant_ (which may run in its arena)
   std::unique_ptr<Plant> plant_;
   std::vector<control::CirclePath> paths_;
   std::vector<std::unique_ptr<sim::RobotSensors>> sensors_;

@@ -1,0 +1,139 @@
+// Issue 14: generated teams (the world key `team`) and the per-robot stages on several threads. The trace
+// bytes must not depend on the thread count (1, 2, 3), in process and over the simulated radio.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "formsim/control/stability.hpp"
+#include "formsim/core/atomic_file.hpp"
+#include "formsim/core/diagnostics.hpp"
+#include "formsim/runner/parallel.hpp"
+#include "formsim/runner/runner.hpp"
+#include "formsim/scenario/scenario.hpp"
+#include "formsim_test/scratch_dir.hpp"
+
+namespace formsim::runner {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+const fs::path kModels = fs::path(FORMSIM_SOURCE_DIR) / "models";
+
+// A 24-robot generated team (rings of 12 and 12) in Bullet with EKF and the Nash DMPC, 1.5 s; `extra` is
+// appended at the top level (e.g. a comms section).
+std::string TeamWorld(const std::string& graph, const std::string& extra = "") {
+  return "name: team_test\nseed: 3\nduration: 1.5\nformation: {omega_r: 0.25, base_radius: 2.0}\n"
+         "team: {count: 24, urdf: " + (kModels / "formsim_diffbot.urdf").string() +
+         ", graph: " + graph + ", weight: 100, start_offset: {distance: 0.1, arc: 0.1, heading_error: 0.1}}\n"
+         "controller: {period: 0.15, Q: 100, S: 1, arc_progress: speed, max_iter: 1000}\noutput: {trace_rate: 30}\n" + extra;
+}
+
+PreparedWorld PrepareText(const test_support::ScratchDir& dir, const std::string& text) {
+  const std::string path = (dir.path() / "world.yaml").string();
+  WriteFileAtomically(path, text);
+  return Prepare(path);
+}
+
+std::string RunWith(const PreparedWorld& w, const fs::path& out, int threads) {
+  RunOptions opt;
+  opt.out_dir = out.string();
+  opt.threads = threads;
+  const RunResult r = Run(w, opt);
+  EXPECT_EQ(r.status, "complete");
+  const Json run = Json::parse(ReadFile((out / "run.json").string()));
+  EXPECT_EQ(run["threads"].get<int>(), threads);
+  return ReadFile((out / "trace.csv").string()) + ReadFile((out / "formation.csv").string());
+}
+
+TEST(Threads, TraceBytesAreTheSameForOneTwoAndThreeThreads) {
+  const test_support::ScratchDir tmp;
+  const PreparedWorld w = PrepareText(tmp, TeamWorld("ring_consistent"));
+  const std::string one = RunWith(w, tmp.path() / "t1", 1);
+  ASSERT_FALSE(one.empty());
+  EXPECT_TRUE(one == RunWith(w, tmp.path() / "t2", 2));
+  EXPECT_TRUE(one == RunWith(w, tmp.path() / "t3", 3));
+}
+
+TEST(Threads, OverTheRadioTheTraceBytesAreTheSameToo) {
+  const test_support::ScratchDir tmp;
+  const PreparedWorld w = PrepareText(tmp, TeamWorld("chain", "comms: {loss: 0.2, latency: 0.01}\n"));
+  const std::string one = RunWith(w, tmp.path() / "r1", 1);
+  EXPECT_TRUE(one == RunWith(w, tmp.path() / "r2", 2));
+  EXPECT_TRUE(one == RunWith(w, tmp.path() / "r3", 3));
+}
+
+TEST(Threads, RunJsonReportsSetupTimeEndToEndRateAndMemoryPerRobot) {
+  const test_support::ScratchDir tmp;
+  const PreparedWorld w = PrepareText(tmp, TeamWorld("chain"));
+  RunWith(w, tmp.path() / "m", 2);
+  const Json run = Json::parse(ReadFile((tmp.path() / "m" / "run.json").string()));
+  EXPECT_GT(run["setup_time_s"].get<double>(), 0.0);
+  // End to end includes the set-up, so it is slower than the loop alone.
+  EXPECT_LT(run["real_time_factor_end_to_end"].get<double>(), run["real_time_factor"].get<double>());
+  EXPECT_GT(run["peak_rss_bytes"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(run["peak_rss_per_robot_bytes"].get<double>(), run["peak_rss_bytes"].get<double>() / 24.0);
+}
+
+TEST(Parallel, ForCoversEveryIndexOnceWhateverTheThreads) {
+  for (int threads : {1, 2, 3}) {
+    const Parallel par(threads);
+    std::vector<int> hits(1000, 0);
+    par.For(hits.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) ++hits[i];
+    });
+    for (int h : hits) ASSERT_EQ(h, 1);
+  }
+}
+
+TEST(GeneratedTeam, RingsNamesRadiiAndARingConsistentGraph) {
+  const scenario::Scenario sc = scenario::ParseScenario(TeamWorld("ring_consistent"), "team.yaml");
+  ASSERT_EQ(sc.robots.size(), 24u);  // ring 0 (2 m) holds floor(4 pi) = 12, ring 1 (3 m) the other 12
+  EXPECT_EQ(sc.robots[0].name, "r1");
+  EXPECT_EQ(sc.robots[23].name, "r24");
+  EXPECT_DOUBLE_EQ(sc.robots[11].path_radius, 2.0);
+  EXPECT_DOUBLE_EQ(sc.robots[12].path_radius, 3.0);
+  // Two 12-cycles and one link between the rings.
+  EXPECT_EQ(sc.formation.edges.size(), 25u);
+  std::vector<control::SeparationEdge> edges;
+  for (const auto& e : sc.formation.edges) edges.push_back({e.i, e.j, e.separation});
+  EXPECT_TRUE(control::FindInconsistentCycles(24, edges).empty());
+  // Starts within the offsets: distance 0.1 m from the ring.
+  for (const auto& r : sc.robots) EXPECT_LE(std::abs(std::hypot(r.start.x, r.start.y) - r.path_radius), 0.1);
+}
+
+TEST(GeneratedTeam, AChainLinksTheRobotsInIdOrder) {
+  const scenario::Scenario sc = scenario::ParseScenario(TeamWorld("chain"), "team.yaml");
+  ASSERT_EQ(sc.formation.edges.size(), 23u);
+  for (std::size_t k = 0; k < 23; ++k) {
+    EXPECT_EQ(sc.formation.edges[k].i, static_cast<int>(k));
+    EXPECT_EQ(sc.formation.edges[k].j, static_cast<int>(k + 1));
+  }
+}
+
+void ExpectError(const std::string& text, const std::string& where, const std::string& what) {
+  try {
+    scenario::ParseScenario(text, "team.yaml");
+    ADD_FAILURE() << "no error for " << what;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(where), std::string::npos) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  }
+}
+
+TEST(GeneratedTeam, BadKeysAreInputErrorsWithTheirPlace) {
+  std::string w = TeamWorld("chain");
+  ExpectError(std::string(w).replace(w.find("arc: 0.1"), 8, "arc: 0.6"), "team.yaml:5:", "half of 'arc_spacing'");
+  ExpectError(std::string(w).replace(w.find("graph: chain"), 12, "graph: star"), "team.yaml:5:", "star");
+  ExpectError(std::string(w).replace(w.find("count: 24"), 9, "count: 0"), "team.yaml:5:", "count");
+  ExpectError(w + "robots: [{urdf: x.urdf}]\n", "team.yaml:", "not both");
+  ExpectError(std::string(w).replace(w.find("base_radius: 2.0}"), 17, "base_radius: 2.0, edges: []}"), "team.yaml:4:",
+              "leave out 'formation.edges'");
+}
+
+}  // namespace
+}  // namespace formsim::runner
