@@ -97,7 +97,9 @@ def main():
     ap.add_argument("mode", choices=["write", "check"])
     ap.add_argument("digests")
     a = ap.parse_args()
-    worlds = sorted(os.path.join(a.worlds, f) for f in os.listdir(a.worlds) if f.endswith(".yaml"))
+    # Benchmark worlds (BENCHMARKS.md) are too long for the test suite: they are not digested.
+    benchmark_only = {"swarm_1000.yaml"}
+    worlds = sorted(os.path.join(a.worlds, f) for f in os.listdir(a.worlds) if f.endswith(".yaml") and f not in benchmark_only)
     got = run_worlds(a.formsim, worlds)
     if a.mode == "write":
         with open(a.digests + ".partial", "w") as f:
