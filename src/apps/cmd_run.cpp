@@ -2,6 +2,7 @@
 // directory; optionally renders while simulating (the same frames `formsim render DIR` makes later).
 
 #include <algorithm>
+#include <chrono>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -71,6 +72,7 @@ struct RunArgs {
   std::string world, out, progress = "auto";
   std::vector<std::string> expect, set;
   std::optional<long long> seed;
+  int threads = 0;  // 0 = the cores available
 #ifdef FORMSIM_HAVE_RENDER
   RenderArgs render;
 #endif
@@ -92,7 +94,9 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   std::vector<scenario::Override> overrides;  // --set in order, then --seed: applied after the world's own `set:`
   for (const std::string& s : a.set) overrides.push_back(scenario::ParseOverride(s, {"--set " + s, 0, 0, ""}));
   if (a.seed) overrides.push_back({"seed", std::to_string(*a.seed), {"--seed " + std::to_string(*a.seed), 0, 0, ""}});
+  const auto prepare0 = std::chrono::steady_clock::now();
   runner::PreparedWorld pw = runner::Prepare(path, overrides);
+  const double prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare0).count();
   if (pw.scenario.controller.enabled && pw.scenario.controller.type == "python")  // before any output
     throw InputError(pw.scenario.controller.type_location, runner::PythonControllerError(pw.scenario));
   for (const std::string& e : a.expect) {  // flags add to (and for the same metric, replace) the world's `expect:`
@@ -115,6 +119,8 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   runner::RunOptions opt;
   opt.out_dir = dir;
   opt.stop = &g_stop;
+  opt.threads = a.threads;
+  opt.prepare_time = prepare_s;
 #ifdef FORMSIM_HAVE_RENDER
   // Render while simulating: set up (and check the outputs, fonts, ffmpeg) before anything runs.
   std::unique_ptr<render::RenderPipeline> pipeline;
@@ -202,6 +208,11 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
                   "sweeps: comms.loss=0.2, robots[1].start.yaw=0.5, controller.type=consensus; VALUE is YAML); "
                   "validated like the world file and recorded in run.json");
   cmd->add_option("--seed", args->seed, "The run's seed (the world's 'seed' key; same as --set seed=N)");
+  cmd->add_option("--threads", args->threads,
+                  "Threads for the per-robot stages (sensing, estimation, the controllers' rounds); 0 = the cores "
+                  "available. Results are the same bytes for every count")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   cmd->add_option("--progress", args->progress, "auto (bar on a terminal), bar, lines or off")
       ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
       ->capture_default_str();
