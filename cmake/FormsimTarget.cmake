@@ -2,10 +2,18 @@
 # so a world file and a seed give the same bytes on every build of this machine kind.
 add_library(formsim_options INTERFACE)
 target_compile_options(formsim_options INTERFACE
-  -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-missing-field-initializers -Wno-restrict
+  -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-missing-field-initializers
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
   -ffp-contract=off -fno-fast-math)
 if(FORMSIM_SANITIZE)
   target_compile_options(formsim_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(formsim_options INTERFACE -fsanitize=address,undefined)
+endif()
+# The fuzzing build (preset fuzz, clang): every formsim target instrumented for libFuzzer's coverage and
+# checked by ASan and UBSan; undefined behaviour aborts (a finding) instead of printing and going on.
+if(FORMSIM_BUILD_FUZZERS)
+  target_compile_options(formsim_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(formsim_options INTERFACE -fsanitize=address,undefined)
 endif()
 

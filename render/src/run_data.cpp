@@ -1,3 +1,5 @@
+// Reader of the run directory (docs/run-directory.md): run.json, scene.json, trace.csv and formation.csv
+// into RunData; every problem an InputError naming the file and line.
 #include "formsim/render/run_data.hpp"
 
 #include <spdlog/spdlog.h>
@@ -97,10 +99,11 @@ void SplitInto(std::string_view line, std::vector<std::string_view>& out) {
   }
 }
 
-Csv ReadCsv(const std::string& path) {
+// A CSV table from `text`; `path` names it in errors.
+Csv ParseCsv(std::string text, const std::string& path) {
   Csv csv;
   csv.file = path;
-  csv.text = ReadText(path);
+  csv.text = std::move(text);
   std::string_view all(csv.text);
   std::size_t pos = 0;
   int line_no = 0;
@@ -269,20 +272,9 @@ RunInfo ReadRunInfo(const std::string& dir) {
   return info;
 }
 
-RunData LoadRunDirectory(const std::string& dir) {
-  RunData run;
-  run.dir = dir;
-  run.info = ReadRunInfo(dir);
-
-  const std::string scene_json = FindData(dir, "scene.json");
-  if (scene_json.empty()) Fail((fs::path(dir) / "scene.json").string(), 0, "missing");
-  run.scene = ParseScene(ReadText(scene_json), scene_json);
-  const std::size_t n_robots = run.scene.robots.size();
-  const std::size_t n_edges = run.scene.edges.size();
-
-  const std::string trace_csv = FindData(dir, "trace.csv");
-  if (trace_csv.empty()) Fail((fs::path(dir) / "trace.csv").string(), 0, "missing");
-  const Csv trace = ReadCsv(trace_csv);
+std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene) {
+  const Csv trace = ParseCsv(text, file);
+  const std::size_t n_robots = scene.robots.size();
   const int c_tick = trace.Column("tick", true), c_t = trace.Column("t", true), c_robot = trace.Column("robot", true);
   const int c_x = trace.Column("x", true), c_y = trace.Column("y", true), c_yaw = trace.Column("yaw", true);
   const int c_ex = trace.Column("est_x", false), c_ey = trace.Column("est_y", false),
@@ -290,25 +282,23 @@ RunData LoadRunDirectory(const std::string& dir) {
   const int c_xe = trace.Column("x_e", false), c_ye = trace.Column("y_e", false),
             c_ae = trace.Column("alpha_e", false), c_nash = trace.Column("nash_iter", false);
 
-  std::map<std::int64_t, std::size_t> index_of_tick;
+  std::vector<TickSample> samples;
   for (std::size_t r = 0; r < trace.rows.size(); ++r) {
     const std::int64_t tick = Integer(trace, r, c_tick);
     const std::int64_t robot = Integer(trace, r, c_robot);
     if (robot < 0 || static_cast<std::size_t>(robot) >= n_robots)
-      Fail(trace_csv, trace.lines[r], "robot " + std::to_string(robot) + " is not in scene.json (" +
-                                          std::to_string(n_robots) + " robots)");
-    if (run.samples.empty() || run.samples.back().tick != tick) {
-      if (!run.samples.empty() && tick < run.samples.back().tick)
-        Fail(trace_csv, trace.lines[r], "rows are not sorted by tick");
+      Fail(file, trace.lines[r], "robot " + std::to_string(robot) + " is not in scene.json (" +
+                                     std::to_string(n_robots) + " robots)");
+    if (samples.empty() || samples.back().tick != tick) {
+      if (!samples.empty() && tick < samples.back().tick) Fail(file, trace.lines[r], "rows are not sorted by tick");
       TickSample s;
       s.tick = tick;
       s.t = Number(trace, r, c_t, true);
       s.robots.assign(n_robots, RobotSample{kNotAvailable, kNotAvailable, kNotAvailable});
-      s.edges.assign(n_edges, EdgeSample{});
-      index_of_tick.emplace(tick, run.samples.size());
-      run.samples.push_back(std::move(s));
+      s.edges.assign(scene.edges.size(), EdgeSample{});
+      samples.push_back(std::move(s));
     }
-    RobotSample& rs = run.samples.back().robots[static_cast<std::size_t>(robot)];
+    RobotSample& rs = samples.back().robots[static_cast<std::size_t>(robot)];
     rs.x = Number(trace, r, c_x, true);
     rs.y = Number(trace, r, c_y, true);
     rs.yaw = Number(trace, r, c_yaw, true);
@@ -321,34 +311,55 @@ RunData LoadRunDirectory(const std::string& dir) {
     const double nash = Number(trace, r, c_nash, false);
     rs.nash_iter = std::isnan(nash) ? -1 : static_cast<int>(nash);
   }
-  if (run.samples.empty()) Fail(trace_csv, 0, "no rows");
-  for (const TickSample& s : run.samples)
+  if (samples.empty()) Fail(file, 0, "no rows");
+  for (const TickSample& s : samples)
     for (std::size_t k = 0; k < n_robots; ++k)
       if (std::isnan(s.robots[k].x))
-        Fail(trace_csv, 0, "tick " + std::to_string(s.tick) + " has no row for robot " + std::to_string(k));
+        Fail(file, 0, "tick " + std::to_string(s.tick) + " has no row for robot " + std::to_string(k));
+  return samples;
+}
 
+void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples) {
+  const Csv f = ParseCsv(text, file);
+  const int c_ftick = f.Column("tick", true), c_edge = f.Column("edge", true);
+  const int c_s = f.Column("s_ij", true), c_des = f.Column("desired", false), c_err = f.Column("error", true);
+  const std::size_t n_edges = samples.empty() ? 0 : samples.front().edges.size();  // the same at every tick
+  std::map<std::int64_t, std::size_t> index_of_tick;
+  for (std::size_t k = 0; k < samples.size(); ++k) index_of_tick.emplace(samples[k].tick, k);
+  for (std::size_t r = 0; r < f.rows.size(); ++r) {
+    const std::int64_t tick = Integer(f, r, c_ftick);
+    const std::int64_t edge = Integer(f, r, c_edge);
+    if (edge < 0 || static_cast<std::size_t>(edge) >= n_edges)
+      Fail(file, f.lines[r], "edge " + std::to_string(edge) + " is not in scene.json");
+    auto it = index_of_tick.find(tick);
+    if (it == index_of_tick.end()) Fail(file, f.lines[r], "tick " + std::to_string(tick) + " is not in trace.csv");
+    EdgeSample& es = samples[it->second].edges.at(static_cast<std::size_t>(edge));
+    es.s_ij = Number(f, r, c_s, false);
+    es.desired = Number(f, r, c_des, false);
+    es.error = Number(f, r, c_err, false);
+  }
+}
+
+RunData LoadRunDirectory(const std::string& dir) {
+  RunData run;
+  run.dir = dir;
+  run.info = ReadRunInfo(dir);
+
+  const std::string scene_json = FindData(dir, "scene.json");
+  if (scene_json.empty()) Fail((fs::path(dir) / "scene.json").string(), 0, "missing");
+  run.scene = ParseScene(ReadText(scene_json), scene_json);
+
+  const std::string trace_csv = FindData(dir, "trace.csv");
+  if (trace_csv.empty()) Fail((fs::path(dir) / "trace.csv").string(), 0, "missing");
+  run.samples = ParseTrace(ReadText(trace_csv), trace_csv, run.scene);
+
+  const std::size_t n_edges = run.scene.edges.size();
   if (n_edges > 0) {
     const std::string formation_csv = FindData(dir, "formation.csv");
-    if (formation_csv.empty()) {
+    if (formation_csv.empty())
       spdlog::warn("{}: scene.json lists {} edges but there is no formation.csv", dir, n_edges);
-    } else {
-      const Csv f = ReadCsv(formation_csv);
-      const int c_ftick = f.Column("tick", true), c_edge = f.Column("edge", true);
-      const int c_s = f.Column("s_ij", true), c_des = f.Column("desired", false), c_err = f.Column("error", true);
-      for (std::size_t r = 0; r < f.rows.size(); ++r) {
-        const std::int64_t tick = Integer(f, r, c_ftick);
-        const std::int64_t edge = Integer(f, r, c_edge);
-        if (edge < 0 || static_cast<std::size_t>(edge) >= n_edges)
-          Fail(formation_csv, f.lines[r], "edge " + std::to_string(edge) + " is not in scene.json");
-        auto it = index_of_tick.find(tick);
-        if (it == index_of_tick.end())
-          Fail(formation_csv, f.lines[r], "tick " + std::to_string(tick) + " is not in trace.csv");
-        EdgeSample& es = run.samples[it->second].edges[static_cast<std::size_t>(edge)];
-        es.s_ij = Number(f, r, c_s, false);
-        es.desired = Number(f, r, c_des, false);
-        es.error = Number(f, r, c_err, false);
-      }
-    }
+    else
+      ParseFormation(ReadText(formation_csv), formation_csv, run.samples);
   }
   return run;
 }

@@ -3,7 +3,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <utility>
@@ -76,6 +78,11 @@ Diagnostics ValidateParams(const DmpcParams& p, const std::string& file) {
   if (p.P < p.M)
     err("P", "prediction horizon P must be at least the control horizon M (got P = " + std::to_string(p.P) +
                  ", M = " + std::to_string(p.M) + ")");
+  if (p.P > kMaxHorizonSteps)
+    err("P", "prediction horizon P must be at most " + std::to_string(kMaxHorizonSteps) + " steps (got " +
+                 std::to_string(p.P) + ")");
+  if (static_cast<long long>(p.N) * 2 * std::clamp(p.M, 0, kMaxHorizonSteps) > std::numeric_limits<int>::max())
+    err("N", "N * 2M (the stacked plan size) must fit in an int (got N = " + std::to_string(p.N) + ")");
   if (!(p.T > 0.0) || !std::isfinite(p.T)) err("T", "sampling period T must be positive and finite (got " + Num(p.T) + " s)");
   if (!(p.R_base > 0.0) || !std::isfinite(p.R_base))
     err("R_base", "base path radius R_base must be positive and finite (got " + Num(p.R_base) + " m)");

@@ -92,6 +92,14 @@ struct RunData {
 // Parses scene.json text; `file` names it in errors. Throws InputError.
 Scene ParseScene(const std::string& text, const std::string& file);
 
+// Parses trace.csv text into ascending per-tick samples of `scene`'s robots (edges left unavailable);
+// `file` names it in errors. Throws InputError naming the file and line.
+std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene);
+
+// Parses formation.csv text into the edge samples of `samples` (from ParseTrace: every tick must be
+// there, every edge index within the scene's edges). Throws InputError naming the file and line.
+void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples);
+
 // Reads and checks DIR/run.json only (format_version, status). Throws InputError naming the file.
 RunInfo ReadRunInfo(const std::string& dir);
 

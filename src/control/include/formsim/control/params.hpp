@@ -21,6 +21,11 @@ enum class Tail { kHold, kZero };
 // circle (s(k+1) = s + T R_i omega_r - T sign(omega_r) u1), derived in docs/controller.md.
 enum class ArcProgress { kOmega, kSpeed };
 
+// Largest prediction (and so control) horizon accepted [steps]: the world file's range for
+// controller.prediction_horizon (src/scenario). It bounds the per-robot matrices (3P x 2M) and keeps the
+// stacked plan size N * 2M an int for any N up to a million robots.
+inline constexpr int kMaxHorizonSteps = 1000;
+
 // One directed coupling: robot j is a neighbour of robot i (j in eta_i), so J_i holds
 // w (R s_i/R_i - R s_j/R_j - s_ref)^2 (eq. 11). w = w_ij [1/m^2], s_ref = s^R_ij [m] on the base path.
 struct Coupling {

@@ -1,0 +1,45 @@
+# The paper's example (Liu et al. 2016, section 5) on the ideal kinematic model of eq. 1 (no physics):
+# robots 1 and 3 on a 2 m circle, robot 2 on the 1 m base path, all concentric at the origin, travelling
+# counter-clockwise at omega_r = 1.5 rad/s; chain 1-2-3 with s^R = pi/6 on the base path (the paper's
+# text says pi/3 once, against its own Fig. 8 and theta_12 = pi/6 on R = 1). This is the reference the
+# physics runs are judged against.
+name: paper_three_robots_kinematic
+seed: 1
+duration: 45.0
+plant: unicycle
+estimator: ground_truth   # the ideal model has no wheels to read; the controller sees the true pose
+physics:
+  dt: 0.004166666666666667   # 1/240 s: the plant's integration step; the controller holds its command for T
+formation:
+  center: [0.0, 0.0]
+  omega_r: 1.5
+  base_radius: 1.0
+  virtual_vehicle: path_following
+  edges:
+    - {i: r1, j: r2, separation: 0.5235987755982988, weight: 100}
+    - {i: r2, j: r3, separation: 0.5235987755982988, weight: 100}
+controller:
+  period: 0.15
+  prediction_horizon: 3
+  control_horizon: 1
+  Q: 100
+  S: 1
+  tail: hold
+  arc_progress: omega
+  eps: 1.0e-6
+  max_iter: 1000
+robots:
+  - name: r1
+    urdf: ../models/formsim_diffbot.urdf
+    path_radius: 2.0
+    start: {angle: 0.15, distance: 2.4, heading_error: -0.35}
+  - name: r2
+    urdf: ../models/formsim_diffbot.urdf
+    path_radius: 1.0
+    start: {angle: 0.0, distance: 0.6, heading_error: 0.30}
+  - name: r3
+    urdf: ../models/formsim_diffbot.urdf
+    path_radius: 2.0
+    start: {angle: -1.0, distance: 1.6, heading_error: -0.25}
+output:
+  trace_rate: 60

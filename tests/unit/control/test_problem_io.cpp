@@ -1,0 +1,79 @@
+// The dmpc-solve problem reader (control::ParseDmpcProblem): the committed problem read field by field,
+// integers that do not fit refused by key, and sizes that would allocate without bound refused before
+// anything is allocated.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "formsim/control/problem_io.hpp"
+
+namespace formsim::control {
+namespace {
+
+const std::string kProblemPath = std::string(FORMSIM_SOURCE_DIR) + "/tests/unit/control/data/paper_step0.json";
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// The message of the InputError `text` raises ("" if none).
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseDmpcProblem(text, "p.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A one-robot problem with N, P and M as given (JSON number text).
+std::string OneRobot(const std::string& n, const std::string& p, const std::string& m) {
+  return R"({"params": {"N": )" + n + R"(, "radii": [1], "R_base": 1, "omega_r": 1, "T": 0.1, "P": )" + p +
+         R"(, "M": )" + m + R"(, "Q": [[[1,0,0],[0,1,0],[0,0,1]]], "S": [[[1,0],[0,1]]], "W": [[0]], "sR": [[0]]},
+             "inputs": {"x": [[0, 0, 0]], "s": [0]}})";
+}
+
+TEST(DmpcProblemFile, ReadsTheCommittedProblem) {
+  const DmpcProblemFile pr = ParseDmpcProblem(ReadText(kProblemPath), kProblemPath);
+  EXPECT_EQ(pr.params.N, 3);
+  EXPECT_EQ(pr.params.radii, (std::vector<double>{2.0, 1.0, 2.0}));
+  EXPECT_EQ(pr.params.P, 3);
+  EXPECT_EQ(pr.params.M, 1);
+  EXPECT_EQ(pr.params.couplings.size(), 4u);  // chain 0-1-2, both directions
+  ASSERT_EQ(pr.x.size(), 3u);
+  EXPECT_EQ(pr.x[2](2), -0.25);
+  EXPECT_EQ(pr.s, (std::vector<double>{0.30000000000000004, 0.0, -2.0}));
+  EXPECT_EQ(pr.U0.size(), 6);
+  EXPECT_EQ(pr.U0.squaredNorm(), 0.0);
+}
+
+TEST(DmpcProblemFile, OneRobotProblemIsValid) { EXPECT_EQ(ErrorOf(OneRobot("1", "2", "1")), ""); }
+
+TEST(DmpcProblemFile, IntegerThatDoesNotFitIsRefusedByKey) {
+  // 2^32 + 1 wrapped to 1 before: a valid-looking N.
+  const std::string err = ErrorOf(OneRobot("4294967297", "2", "1"));
+  EXPECT_NE(err.find("params.N must be an integer between"), std::string::npos) << err;
+  EXPECT_NE(ErrorOf(OneRobot("1", "18446744073709551615", "1")).find("[params.P]"), std::string::npos);
+}
+
+TEST(DmpcProblemFile, HugeHorizonIsRefusedWithoutAllocating) {
+  // M = P = 2^31 - 1 would have asked for a 32 GiB warm start (and overflowed N * 2M).
+  const std::string err = ErrorOf(OneRobot("1", "2147483647", "2147483647"));
+  EXPECT_NE(err.find("prediction horizon P must be at most 1000 steps"), std::string::npos) << err;
+}
+
+TEST(DmpcProblemFile, HugeRobotCountIsRefusedWithoutAllocating) {
+  const std::string err = ErrorOf(OneRobot("2000000000", "2", "1"));
+  EXPECT_NE(err.find("params.radii must be an array of 2000000000 numbers"), std::string::npos) << err;
+}
+
+TEST(DmpcProblemFile, SyntaxErrorHasLineAndColumn) {
+  EXPECT_NE(ErrorOf("{\n  \"params\": [1,,2]\n}").find("p.json:2:16: error: invalid JSON"), std::string::npos)
+      << ErrorOf("{\n  \"params\": [1,,2]\n}");
+}
+
+}  // namespace
+}  // namespace formsim::control
