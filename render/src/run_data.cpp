@@ -9,12 +9,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string_view>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/core/text_location.hpp"
 
 namespace formsim::render {
 namespace {
@@ -38,7 +41,9 @@ json ParseJson(const std::string& text, const std::string& file) {
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
-    Fail(file, 0, std::string("invalid JSON: ") + e.what());
+    throw InputError(LocationAtOffset(file, text, e.byte > 0 ? e.byte - 1 : 0), std::string("invalid JSON: ") + e.what());
+  } catch (const json::out_of_range& e) {  // a number beyond the range of double: nlohmann gives no position
+    throw InputError(LocationAtOffset(file, text, OffsetOfOverflowingNumber(text)), std::string("invalid JSON: ") + e.what());
   }
 }
 
@@ -60,11 +65,28 @@ T GetOr(const json& j, const char* key, T fallback, const std::string& file, con
   return Get<T>(j, key, file, where);
 }
 
+bool IsSet(const json& j, const char* key) { return j.is_object() && j.contains(key) && !j.at(key).is_null(); }
+
+// Reads `key` of `j` as an int: an integer that fits (nlohmann's get<int> would convert 1e300 or 2^40
+// with undefined or wrapping results).
+int GetInt(const json& j, const char* key, const std::string& file, const std::string& where) {
+  if (!j.is_object() || !j.contains(key))
+    throw InputError(SourceLocation{file, 0, 0, where + key}, std::string("missing key '") + key + "'");
+  const json& v = j.at(key);
+  constexpr std::int64_t kMin = std::numeric_limits<int>::min(), kMax = std::numeric_limits<int>::max();
+  const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(kMax)
+                    : v.is_number_integer() ? v.get<std::int64_t>() >= kMin && v.get<std::int64_t>() <= kMax
+                                            : false;
+  if (!fits) throw InputError(SourceLocation{file, 0, 0, where + key}, std::string("'") + key + "' must be an integer that fits in an int");
+  return static_cast<int>(v.get<std::int64_t>());
+}
+
 void CheckVersion(const json& j, const std::string& file) {
-  const int v = Get<int>(j, "format_version", file, "");
+  const int v = GetInt(j, "format_version", file, "");
   if (v != kRunFormatVersion)
-    Fail(file, 0, "format_version " + std::to_string(v) + " is not supported (this formsim reads version " +
-                      std::to_string(kRunFormatVersion) + ")");
+    throw InputError(SourceLocation{file, 0, 0, "format_version"},
+                     "format_version " + std::to_string(v) + " is not supported (this formsim reads version " +
+                         std::to_string(kRunFormatVersion) + ")");
 }
 
 // A CSV table: header names → column index, rows as string_views into `text`.
@@ -154,6 +176,15 @@ std::int64_t Integer(const Csv& csv, std::size_t row, int col) {
   return v;
 }
 
+// The nash_iter cell: -1 when empty (or the column is absent), else a count in [-1, INT_MAX].
+int NashIterations(const Csv& csv, std::size_t row, int col) {
+  if (col < 0 || csv.rows[row][static_cast<std::size_t>(col)].empty()) return -1;
+  const std::int64_t v = Integer(csv, row, col);
+  if (v < -1 || v > std::numeric_limits<int>::max())
+    Fail(csv.file, csv.lines[row], "nash_iter " + std::to_string(v) + " is out of range");
+  return static_cast<int>(v);
+}
+
 // The finished file, or the `.partial` one of an interrupted run (with a warning); "" when neither.
 std::string FindData(const std::string& dir, const std::string& name) {
   const fs::path p = fs::path(dir) / name;
@@ -173,82 +204,94 @@ std::string DefaultName(std::size_t k) {
   return buf;
 }
 
+// The list `key` of `j` (an empty one when absent or null); anything but a list is an error.
+const json& ListOr(const json& j, const char* key, const std::string& file, const std::string& where) {
+  static const json kEmpty = json::array();
+  if (!j.is_object() || !j.contains(key) || j.at(key).is_null()) return kEmpty;
+  const json& v = j.at(key);
+  if (!v.is_array()) throw InputError(SourceLocation{file, 0, 0, where + key}, std::string("'") + key + "' must be a list");
+  return v;
+}
+
+SceneVisual ParseVisual(const json& vj, const std::string& vw, const std::string& file) {
+  SceneVisual vis;
+  vis.role = GetOr<std::string>(vj, "role", "other", file, vw);
+  const auto type = Get<std::string>(vj, "type", file, vw);
+  vis.pose = GetOr<std::array<double, 6>>(vj, "pose", vis.pose, file, vw);
+  if (type == "box") {
+    vis.type = SceneVisual::Type::kBox;
+    vis.size = Get<std::array<double, 3>>(vj, "size", file, vw);
+  } else if (type == "cylinder") {
+    vis.type = SceneVisual::Type::kCylinder;
+    vis.radius = Get<double>(vj, "radius", file, vw);
+    vis.length = Get<double>(vj, "length", file, vw);
+  } else if (type == "sphere") {
+    vis.type = SceneVisual::Type::kSphere;
+    vis.radius = Get<double>(vj, "radius", file, vw);
+  } else if (type == "polygon") {
+    vis.type = SceneVisual::Type::kPolygon;
+    vis.points = Get<std::vector<std::array<double, 2>>>(vj, "points", file, vw);
+    vis.z_min = GetOr<double>(vj, "z_min", 0.0, file, vw);
+    vis.z_max = GetOr<double>(vj, "z_max", 0.0, file, vw);
+    if (vis.points.size() < 3)
+      throw InputError(SourceLocation{file, 0, 0, vw + "points"}, "a polygon needs at least 3 points");
+  } else {
+    throw InputError(SourceLocation{file, 0, 0, vw + "type"},
+                     "unknown visual type '" + type + "' (expected box, cylinder, sphere or polygon)");
+  }
+  return vis;
+}
+
+SceneRobot ParseRobot(const json& r, std::size_t k, const std::string& file) {
+  const std::string where = "robots[" + std::to_string(k) + "].";
+  SceneRobot robot;
+  robot.id = GetInt(r, "id", file, where);
+  if (robot.id != static_cast<int>(k))
+    throw InputError(SourceLocation{file, 0, 0, where + "id"}, "robot ids must be 0, 1, 2, ... in order");
+  robot.name = GetOr<std::string>(r, "name", DefaultName(k), file, where);
+  robot.color = GetOr<std::array<double, 3>>(r, "color", robot.color, file, where);
+  const json& visuals = ListOr(r, "visuals", file, where);
+  for (std::size_t v = 0; v < visuals.size(); ++v)
+    robot.visuals.push_back(ParseVisual(visuals[v], where + "visuals[" + std::to_string(v) + "].", file));
+  return robot;
+}
+
+// A circle path; nullopt (with a warning) for another type, which is not drawn.
+std::optional<ScenePath> ParsePath(const json& p, const std::string& where, const std::string& file) {
+  const auto type = Get<std::string>(p, "type", file, where);
+  if (type != "circle") {
+    spdlog::warn("{}: {}type '{}' is not drawn (only circles are)", file, where, type);
+    return std::nullopt;
+  }
+  ScenePath path;
+  path.robot = IsSet(p, "robot") ? GetInt(p, "robot", file, where) : -1;
+  path.center = Get<std::array<double, 2>>(p, "center", file, where);
+  path.radius = Get<double>(p, "radius", file, where);
+  return path;
+}
+
 }  // namespace
 
 Scene ParseScene(const std::string& text, const std::string& file) {
   const json j = ParseJson(text, file);
   CheckVersion(j, file);
   Scene scene;
-  const json robots = j.contains("robots") ? j.at("robots") : json::array();
-  for (std::size_t k = 0; k < robots.size(); ++k) {
-    const json& r = robots[k];
-    const std::string where = "robots[" + std::to_string(k) + "].";
-    SceneRobot robot;
-    robot.id = Get<int>(r, "id", file, where);
-    if (robot.id != static_cast<int>(k))
-      throw InputError(SourceLocation{file, 0, 0, where + "id"}, "robot ids must be 0, 1, 2, ... in order");
-    robot.name = GetOr<std::string>(r, "name", DefaultName(k), file, where);
-    robot.color = GetOr<std::array<double, 3>>(r, "color", robot.color, file, where);
-    const json visuals = r.contains("visuals") ? r.at("visuals") : json::array();
-    for (std::size_t v = 0; v < visuals.size(); ++v) {
-      const json& vj = visuals[v];
-      const std::string vw = where + "visuals[" + std::to_string(v) + "].";
-      SceneVisual vis;
-      vis.role = GetOr<std::string>(vj, "role", "other", file, vw);
-      const auto type = Get<std::string>(vj, "type", file, vw);
-      vis.pose = GetOr<std::array<double, 6>>(vj, "pose", vis.pose, file, vw);
-      if (type == "box") {
-        vis.type = SceneVisual::Type::kBox;
-        vis.size = Get<std::array<double, 3>>(vj, "size", file, vw);
-      } else if (type == "cylinder") {
-        vis.type = SceneVisual::Type::kCylinder;
-        vis.radius = Get<double>(vj, "radius", file, vw);
-        vis.length = Get<double>(vj, "length", file, vw);
-      } else if (type == "sphere") {
-        vis.type = SceneVisual::Type::kSphere;
-        vis.radius = Get<double>(vj, "radius", file, vw);
-      } else if (type == "polygon") {
-        vis.type = SceneVisual::Type::kPolygon;
-        vis.points = Get<std::vector<std::array<double, 2>>>(vj, "points", file, vw);
-        vis.z_min = GetOr<double>(vj, "z_min", 0.0, file, vw);
-        vis.z_max = GetOr<double>(vj, "z_max", 0.0, file, vw);
-        if (vis.points.size() < 3)
-          throw InputError(SourceLocation{file, 0, 0, vw + "points"}, "a polygon needs at least 3 points");
-      } else {
-        throw InputError(SourceLocation{file, 0, 0, vw + "type"},
-                         "unknown visual type '" + type + "' (expected box, cylinder, sphere or polygon)");
-      }
-      robot.visuals.push_back(std::move(vis));
-    }
-    scene.robots.push_back(std::move(robot));
-  }
+  const json& robots = ListOr(j, "robots", file, "");
+  for (std::size_t k = 0; k < robots.size(); ++k) scene.robots.push_back(ParseRobot(robots[k], k, file));
   const int n = static_cast<int>(scene.robots.size());
-  if (j.contains("paths")) {
-    for (std::size_t k = 0; k < j.at("paths").size(); ++k) {
-      const json& p = j.at("paths")[k];
-      const std::string where = "paths[" + std::to_string(k) + "].";
-      const auto type = Get<std::string>(p, "type", file, where);
-      if (type != "circle") {
-        spdlog::warn("{}: {}type '{}' is not drawn (only circles are)", file, where, type);
-        continue;
-      }
-      ScenePath path;
-      path.robot = GetOr<int>(p, "robot", -1, file, where);
-      path.center = Get<std::array<double, 2>>(p, "center", file, where);
-      path.radius = Get<double>(p, "radius", file, where);
-      scene.paths.push_back(path);
-    }
+  const json& paths = ListOr(j, "paths", file, "");
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    if (auto path = ParsePath(paths[k], "paths[" + std::to_string(k) + "].", file)) scene.paths.push_back(*path);
   }
-  if (j.contains("edges")) {
-    for (std::size_t k = 0; k < j.at("edges").size(); ++k) {
-      const json& e = j.at("edges")[k];
-      const std::string where = "edges[" + std::to_string(k) + "].";
-      SceneEdge edge{Get<int>(e, "i", file, where), Get<int>(e, "j", file, where),
-                     GetOr<double>(e, "desired_m", 0.0, file, where)};
-      if (edge.i < 0 || edge.i >= n || edge.j < 0 || edge.j >= n)
-        throw InputError(SourceLocation{file, 0, 0, where + "i"}, "edge names a robot that does not exist");
-      scene.edges.push_back(edge);
-    }
+  const json& edges = ListOr(j, "edges", file, "");
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    const json& e = edges[k];
+    const std::string where = "edges[" + std::to_string(k) + "].";
+    SceneEdge edge{GetInt(e, "i", file, where), GetInt(e, "j", file, where),
+                   GetOr<double>(e, "desired_m", 0.0, file, where)};
+    if (edge.i < 0 || edge.i >= n || edge.j < 0 || edge.j >= n)
+      throw InputError(SourceLocation{file, 0, 0, where + "i"}, "edge names a robot that does not exist");
+    scene.edges.push_back(edge);
   }
   if (j.contains("bounds")) {
     scene.bounds_min = Get<std::array<double, 2>>(j.at("bounds"), "min", file, "bounds.");
@@ -283,21 +326,29 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
             c_ae = trace.Column("alpha_e", false), c_nash = trace.Column("nash_iter", false);
 
   std::vector<TickSample> samples;
+  std::vector<std::vector<bool>> seen;  // per sample and robot: a row was read
+  std::vector<int> first_line;          // per sample: the line of its first row
   for (std::size_t r = 0; r < trace.rows.size(); ++r) {
+    const int line = trace.lines[r];
     const std::int64_t tick = Integer(trace, r, c_tick);
     const std::int64_t robot = Integer(trace, r, c_robot);
     if (robot < 0 || static_cast<std::size_t>(robot) >= n_robots)
-      Fail(file, trace.lines[r], "robot " + std::to_string(robot) + " is not in scene.json (" +
-                                     std::to_string(n_robots) + " robots)");
+      Fail(file, line, "robot " + std::to_string(robot) + " is not in scene.json (" + std::to_string(n_robots) +
+                           " robots)");
     if (samples.empty() || samples.back().tick != tick) {
-      if (!samples.empty() && tick < samples.back().tick) Fail(file, trace.lines[r], "rows are not sorted by tick");
+      if (!samples.empty() && tick < samples.back().tick) Fail(file, line, "rows are not sorted by tick");
       TickSample s;
       s.tick = tick;
       s.t = Number(trace, r, c_t, true);
       s.robots.assign(n_robots, RobotSample{kNotAvailable, kNotAvailable, kNotAvailable});
       s.edges.assign(scene.edges.size(), EdgeSample{});
       samples.push_back(std::move(s));
+      seen.emplace_back(n_robots, false);
+      first_line.push_back(line);
     }
+    if (seen.back()[static_cast<std::size_t>(robot)])
+      Fail(file, line, "a second row for robot " + std::to_string(robot) + " at tick " + std::to_string(tick));
+    seen.back()[static_cast<std::size_t>(robot)] = true;
     RobotSample& rs = samples.back().robots[static_cast<std::size_t>(robot)];
     rs.x = Number(trace, r, c_x, true);
     rs.y = Number(trace, r, c_y, true);
@@ -308,14 +359,13 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
     rs.x_e = Number(trace, r, c_xe, false);
     rs.y_e = Number(trace, r, c_ye, false);
     rs.alpha_e = Number(trace, r, c_ae, false);
-    const double nash = Number(trace, r, c_nash, false);
-    rs.nash_iter = std::isnan(nash) ? -1 : static_cast<int>(nash);
+    rs.nash_iter = NashIterations(trace, r, c_nash);
   }
-  if (samples.empty()) Fail(file, 0, "no rows");
-  for (const TickSample& s : samples)
-    for (std::size_t k = 0; k < n_robots; ++k)
-      if (std::isnan(s.robots[k].x))
-        Fail(file, 0, "tick " + std::to_string(s.tick) + " has no row for robot " + std::to_string(k));
+  if (samples.empty()) Fail(file, 1, "no rows after the header");
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    for (std::size_t i = 0; i < n_robots; ++i)
+      if (!seen[k][i])
+        Fail(file, first_line[k], "tick " + std::to_string(samples[k].tick) + " has no row for robot " + std::to_string(i));
   return samples;
 }
 

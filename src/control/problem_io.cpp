@@ -16,20 +16,12 @@
 #include "formsim/control/nash.hpp"
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/core/text_location.hpp"
 
 namespace formsim::control {
 namespace {
 
 using nlohmann::json;
-
-// Line and column (1-based) of byte offset `byte` in `text`.
-SourceLocation LocationOf(const std::string& file, const std::string& text, std::size_t byte) {
-  SourceLocation loc{file, 1, 1, ""};
-  for (std::size_t k = 0; k < byte && k < text.size(); ++k) {
-    if (text[k] == '\n') { ++loc.line; loc.column = 1; } else { ++loc.column; }
-  }
-  return loc;
-}
 
 std::string Index(const std::string& key, std::size_t k) { return key + "[" + std::to_string(k) + "]"; }
 
@@ -127,7 +119,9 @@ json ParseJson(const std::string& text, const std::string& file) {
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
-    throw InputError(LocationOf(file, text, e.byte > 0 ? e.byte - 1 : 0), std::string("invalid JSON: ") + e.what());
+    throw InputError(LocationAtOffset(file, text, e.byte > 0 ? e.byte - 1 : 0), std::string("invalid JSON: ") + e.what());
+  } catch (const json::out_of_range& e) {  // a number beyond the range of double: nlohmann gives no position
+    throw InputError(LocationAtOffset(file, text, OffsetOfOverflowingNumber(text)), std::string("invalid JSON: ") + e.what());
   }
 }
 
@@ -246,7 +240,8 @@ DmpcProblemFile ParseDmpcProblem(const std::string& text, const std::string& fil
   const json doc = ParseJson(text, file);
   Diagnostics d;
   Reader rd(file, d);
-  if (!doc.is_object()) rd.Error("", "the problem must be a JSON object with 'params' and 'inputs'");
+  if (!doc.is_object())
+    d.Error({file, 1, 1, ""}, "the problem must be a JSON object with 'params' and 'inputs'");
   const json* params = rd.Get(doc, "", "params", true);
   const json* inputs = rd.Get(doc, "", "inputs", true);
   if (params && !params->is_object()) rd.Error(".params", "params must be an object");

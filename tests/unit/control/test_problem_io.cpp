@@ -75,5 +75,12 @@ TEST(DmpcProblemFile, SyntaxErrorHasLineAndColumn) {
       << ErrorOf("{\n  \"params\": [1,,2]\n}");
 }
 
+TEST(DmpcProblemFile, NumberOverflowIsAnInputErrorAtTheNumber) {
+  // Found by fuzz_dmpc_problem's sibling fuzz_run_data: nlohmann throws out_of_range (not parse_error), uncaught before.
+  const std::string err = ErrorOf(R"({"params": {"N": 1e999}})");
+  EXPECT_NE(err.find("p.json:1:18: error: invalid JSON"), std::string::npos) << err;
+  EXPECT_NE(err.find("number overflow"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace formsim::control

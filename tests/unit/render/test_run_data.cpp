@@ -97,5 +97,58 @@ TEST(RunData, InterruptedRunIsReadFromItsPartialFiles) {
   EXPECT_FALSE(run.samples.empty());
 }
 
+// ParseScene / ParseTrace / ParseFormation on text: the message of the InputError raised ("" if none).
+template <typename F>
+std::string TextErrorOf(F&& read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kTwoRobotScene = R"({"format_version": 1, "robots": [{"id": 0}, {"id": 1}], "edges": [{"i": 0, "j": 1}]})";
+
+TEST(RunDataText, InvalidSceneJsonHasLineAndColumn) {
+  const std::string err = TextErrorOf([] { ParseScene("{\"format_version\": 1,\n \"robots\": [,]}", "scene.json"); });
+  EXPECT_NE(err.find("scene.json:2:13: error: invalid JSON"), std::string::npos) << err;
+}
+
+TEST(RunDataText, NonListsAndOutOfRangeIntegersAreInputErrors) {
+  // Before: an uncaught nlohmann type_error, and undefined behaviour converting 1e300 to int.
+  EXPECT_NE(TextErrorOf([] { ParseScene(R"({"format_version": 1, "robots": {"id": 0}})", "s.json"); })
+                .find("'robots' must be a list"), std::string::npos);
+  EXPECT_NE(TextErrorOf([] { ParseScene(R"({"format_version": 1, "robots": [{"id": 1e300}]})", "s.json"); })
+                .find("'id' must be an integer that fits in an int [robots[0].id]"), std::string::npos);
+  EXPECT_NE(TextErrorOf([] { ParseScene(R"({"format_version": 2})", "s.json"); }).find("[format_version]"),
+            std::string::npos);
+}
+
+TEST(RunDataText, TraceRowsAreCheckedWithTheirLines) {
+  const Scene scene = ParseScene(kTwoRobotScene, "scene.json");
+  const std::string header = "tick,t,robot,x,y,yaw,nash_iter\n";
+  auto err = [&](const std::string& rows) { return TextErrorOf([&] { ParseTrace(header + rows, "trace.csv", scene); }); };
+  EXPECT_EQ(err("0,0,0,1,2,3,4\n0,0,1,1,2,3,\n"), "");
+  EXPECT_NE(err("0,0,0,1,2,3,1e300\n0,0,1,1,2,3,\n").find("trace.csv:2: error: not an integer: '1e300'"), std::string::npos);
+  EXPECT_NE(err("0,0,0,1,2,3,4\n0,0,0,1,2,3,4\n").find("trace.csv:3: error: a second row for robot 0 at tick 0"),
+            std::string::npos);
+  EXPECT_NE(err("0,0,0,1,2,3,4\n").find("trace.csv:2: error: tick 0 has no row for robot 1"), std::string::npos);
+  EXPECT_NE(err("").find("trace.csv:1: error: no rows after the header"), std::string::npos);
+  // A NaN position is a value (a run that went wrong), not a missing row.
+  EXPECT_EQ(err("0,0,0,nan,2,3,4\n0,0,1,1,2,3,\n"), "");
+}
+
+TEST(RunDataText, FormationRowsNeedTheirTickAndEdge) {
+  const Scene scene = ParseScene(kTwoRobotScene, "scene.json");
+  std::vector<TickSample> samples = ParseTrace("tick,t,robot,x,y,yaw\n5,0,0,1,2,3\n5,0,1,1,2,3\n", "trace.csv", scene);
+  const std::string header = "tick,edge,s_ij,error\n";
+  auto err = [&](const std::string& rows) { return TextErrorOf([&] { ParseFormation(header + rows, "f.csv", samples); }); };
+  EXPECT_EQ(err("5,0,0.5,0.1\n"), "");
+  EXPECT_EQ(samples[0].edges[0].s_ij, 0.5);
+  EXPECT_NE(err("6,0,0.5,0.1\n").find("f.csv:2: error: tick 6 is not in trace.csv"), std::string::npos);
+  EXPECT_NE(err("5,1,0.5,0.1\n").find("f.csv:2: error: edge 1 is not in scene.json"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace formsim::render
