@@ -10,13 +10,15 @@
 
 namespace formsim::fuzz {
 
-inline void CheckInputError(const InputError& e) {
+// `require_place` = false accepts a diagnostic that names only its file (the URDF loader's whole-file
+// errors: urdfdom reports no position).
+inline void CheckInputError(const InputError& e, bool require_place = true) {
   if (e.diagnostics().empty()) {
     std::fprintf(stderr, "fuzz: InputError without diagnostics: %s\n", e.what());
     std::abort();
   }
   for (const Diagnostic& d : e.diagnostics()) {
-    if (d.where.file.empty() || (d.where.line <= 0 && d.where.key.empty())) {
+    if (d.where.file.empty() || (require_place && d.where.line <= 0 && d.where.key.empty())) {
       std::fprintf(stderr, "fuzz: input error without a location: %s\n", d.Format().c_str());
       std::abort();
     }

@@ -59,7 +59,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     formsim::sim::LoadRobotModel(urdf.string(), options);
   } catch (const formsim::InputError& e) {
-    formsim::fuzz::CheckInputError(e);
+    formsim::fuzz::CheckInputError(e, /*require_place=*/false);  // urdfdom's own errors carry no line
   }
   return 0;
 }
