@@ -1,6 +1,7 @@
 // libFuzzer harness: a URDF's text through the model loader (sim::LoadRobotModel: urdfdom, drive
 // detection, mesh hulls). The loader reads a file, so each input is written to robot.urdf in a
-// temporary folder of this process; package:// meshes resolve in the repository's models/.
+// temporary folder of this process; package:// and relative meshes resolve in the repository's models/
+// and the third-party model folders the seeds come from (TurtleBot3's and the Husky's meshes).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -55,7 +56,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const fs::path urdf = dir.path() / "robot.urdf";
   WriteFileOrAbort(urdf, data, size);
   formsim::sim::ModelOptions options;
-  options.model_paths = {FORMSIM_SOURCE_DIR "/models"};
+  options.model_paths = {FORMSIM_SOURCE_DIR "/models", FORMSIM_SOURCE_DIR "/models/thirdparty/turtlebot3",
+                         FORMSIM_SOURCE_DIR "/models/thirdparty/husky_bullet3"};
   try {
     formsim::sim::LoadRobotModel(urdf.string(), options);
   } catch (const formsim::InputError& e) {

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- A test robot whose wheels collide as convex hulls of the Husky's wheel.stl, found through the model
-     path (the test passes ../shared/models/thirdparty/husky_bullet3 as a model path). Its COM is 0.1 m
+     path (the test passes models/thirdparty/husky_bullet3 as a model path). Its COM is 0.1 m
      behind the axle, so it rests on the wheels and the rear caster. -->
 <robot name="mesh_collision_robot">
   <link name="base_link">

@@ -2,4 +2,4 @@
 duration: 1.0
 robots:
   - name: p3dx
-    urdf: ../../../../shared/models/thirdparty/pioneer3dx_amr/pioneer3dx.urdf
+    urdf: ../../../models/thirdparty/pioneer3dx_amr/pioneer3dx.urdf

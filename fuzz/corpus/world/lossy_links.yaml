@@ -44,3 +44,7 @@ comms:
   command_deadline: 0.03
 output:
   trace_rate: 60
+# What this world's regression test holds it to (measured 8.6 / 6.6 mm, settled at 40.8 / 40.0 s).
+expect:
+  formation_rms_max: 0.015
+  settle_time_max: 43.0
