@@ -11,6 +11,7 @@
 
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/runner/runner.hpp"
+#include "formsim_test/scratch_dir.hpp"
 
 namespace formsim::runner {
 namespace {
@@ -21,8 +22,8 @@ using nlohmann::json;
 std::string World(const std::string& name) { return std::string(FORMSIM_SOURCE_DIR) + "/worlds/" + name + ".yaml"; }
 
 json RunSummary(const PreparedWorld& w, const std::string& tag) {
-  const fs::path dir = fs::temp_directory_path() / ("formsim_test_baselines_" + tag);
-  fs::remove_all(dir);
+  const test_support::ScratchDir scratch(tag);
+  const fs::path dir = scratch.path() / "run";
   const RunResult r = runner::Run(w, {dir.string()});
   EXPECT_EQ(r.status, "complete");
   return json::parse(ReadFile((dir / "summary.json").string()));

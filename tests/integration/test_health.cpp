@@ -6,10 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <unistd.h>
 
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/runner/runner.hpp"
+#include "formsim_test/scratch_dir.hpp"
 
 namespace formsim::runner {
 namespace {
@@ -17,18 +17,13 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kData = fs::path(FORMSIM_SOURCE_DIR) / "tests" / "data";
 
-// A folder of this test's own under the build tree's temporary area, emptied first.
-fs::path OwnDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("formsim_test_health_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  return d;
-}
 
 nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(ReadFile(p.string())); }
 
 TEST(Health, AWorldThatBlowsUpFailsWithANamedQuantity) {
   const PreparedWorld w = Prepare((kData / "exploding_world.yaml").string());
-  const fs::path dir = OwnDir("boom");
+  const test_support::ScratchDir scratch;
+  const fs::path dir = scratch.path() / "boom";
   const RunResult r = runner::Run(w, {dir.string()});
   EXPECT_EQ(r.status, "failed");
   // Measured: the wheel damping of 1e9 launches the robot at ~1500 m/s on the second step.
@@ -47,17 +42,21 @@ TEST(Health, AWorldThatBlowsUpFailsWithANamedQuantity) {
 
 TEST(Health, HealthyShippedRunStaysFarFromItsLimits) {
   const PreparedWorld w = Prepare((fs::path(FORMSIM_SOURCE_DIR) / "worlds" / "scripted_drive.yaml").string());
-  const fs::path dir = OwnDir("healthy");
+  const test_support::ScratchDir scratch;
+  const fs::path dir = scratch.path() / "healthy";
   ASSERT_EQ(runner::Run(w, {dir.string()}).status, "complete");
   // scripted_drive (1 -> 3 m/s steps, spins) measured peaks: speed 0.041, acceleration 0.0055, yaw rate
   // 0.0046, height 3e-5 of their limits; a healthy run must stay below 1/kHealthMargin (0.1) of each.
-  for (const auto& robot : ReadJson(dir / "run.json")["robots"])
+  // The parsed file kept in a variable: a range-for over a member of a temporary reads freed memory.
+  const auto run = ReadJson(dir / "run.json");
+  for (const auto& robot : run["robots"])
     for (const auto& [q, frac] : robot["health"]["peak_fraction"].items()) EXPECT_LT(frac.get<double>(), 0.1) << q;
 }
 
 TEST(Health, MotorsTooWeakToMoveTheRobotAreCountedAsStalled) {
   const PreparedWorld w = Prepare((kData / "stalled_motor_world.yaml").string());
-  const fs::path dir = OwnDir("stall");
+  const test_support::ScratchDir scratch;
+  const fs::path dir = scratch.path() / "stall";
   const RunResult r = runner::Run(w, {dir.string()});
   ASSERT_EQ(r.status, "complete");
   // 2 s with 0.001 N*m against 0.005 N*m of wheel friction: the wheels never turn, pinned from the first
@@ -70,7 +69,8 @@ TEST(Health, MotorsTooWeakToMoveTheRobotAreCountedAsStalled) {
 }
 
 TEST(Health, MarkRunFailedKeepsTheRunJsonAndSaysWhy) {
-  const fs::path dir = OwnDir("mark");
+  const test_support::ScratchDir scratch;
+  const fs::path dir = scratch.path() / "mark";
   fs::create_directories(dir);
   WriteFileAtomically((dir / "run.json").string(), R"({"format_version": 1, "status": "running", "seed": 7})");
   ASSERT_TRUE(MarkRunFailed(dir.string(), "disk full"));
