@@ -13,6 +13,8 @@ namespace formsim::control {
 namespace {
 
 const std::string kProblemPath = std::string(FORMSIM_SOURCE_DIR) + "/tests/unit/control/data/paper_step0.json";
+const std::string kConstrainedPath =
+    std::string(FORMSIM_SOURCE_DIR) + "/tests/unit/control/data/paper_step0_constrained.json";
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
@@ -80,6 +82,62 @@ TEST(DmpcProblemFile, NumberOverflowIsAnInputErrorAtTheNumber) {
   const std::string err = ErrorOf(R"({"params": {"N": 1e999}})");
   EXPECT_NE(err.find("p.json:1:18: error: invalid JSON"), std::string::npos) << err;
   EXPECT_NE(err.find("number overflow"), std::string::npos) << err;
+}
+
+TEST(DmpcProblemFile, ReadsConstraintsAndPreviousCommands) {
+  const DmpcProblemFile pr = ParseDmpcProblem(ReadText(kConstrainedPath), kConstrainedPath);
+  ASSERT_EQ(pr.params.constraints.size(), 3u);  // one object applies to every robot
+  for (const InputConstraints& c : pr.params.constraints) {
+    EXPECT_EQ(c.v_min, 0.0);
+    EXPECT_EQ(c.v_max, 3.4);
+    EXPECT_EQ(c.wheel_speed_max, 66.0);
+    EXPECT_EQ(c.accel_omega, 3.0);
+    EXPECT_EQ(c.omega_max, InputConstraints::kNone);  // absent = no limit
+  }
+  ASSERT_EQ(pr.previous.size(), 3u);
+  EXPECT_EQ(pr.previous[0].v, 3.0);
+  EXPECT_EQ(pr.previous[1].v, 1.5);
+  EXPECT_EQ(pr.previous[2].omega, 1.5);
+  const std::string out = SolveDmpcProblemToJson(pr);
+  EXPECT_NE(out.find("\"qp\": ["), std::string::npos) << out;
+  EXPECT_NE(out.find("right_wheel_max[0]"), std::string::npos) << out;  // docs/controller.md's example
+}
+
+TEST(DmpcProblemFile, UnconstrainedReportHasNoQpFields) {
+  const std::string out = SolveDmpcProblemToJson(ParseDmpcProblem(ReadText(kProblemPath), kProblemPath));
+  EXPECT_EQ(out.find("\"qp"), std::string::npos) << out;
+}
+
+TEST(DmpcProblemFile, BadConstraintsAreRefusedByKey) {
+  std::string text = OneRobot("1", "2", "1");
+  const std::string params = R"("params": {)";
+  auto with = [&](const std::string& c) {
+    std::string t = text;
+    t.insert(t.find(params) + params.size(), c + ", ");
+    return ErrorOf(t);
+  };
+  EXPECT_NE(with(R"("constraints": {"v_maxx": 1})").find("unknown key 'v_maxx' in params.constraints"), std::string::npos);
+  EXPECT_NE(with(R"("constraints": {"v_max": "fast"})").find("params.constraints.v_max must be a number"),
+            std::string::npos);
+  EXPECT_NE(with(R"("constraints": [{}, {}])").find("params.constraints must be an object or an array of 1 objects"),
+            std::string::npos);
+  EXPECT_NE(with(R"("constraints": [3])").find("params.constraints[0] must be an object"), std::string::npos);
+}
+
+TEST(DmpcProblemFile, ConstraintsWithAHugeRobotCountAllocateNothing) {
+  // One constraints object for N = 2e9 robots would have been copied 2e9 times (144 GB) before the
+  // radii count was checked.
+  std::string text = OneRobot("2000000000", "2", "1");
+  const std::string params = R"("params": {)";
+  text.insert(text.find(params) + params.size(), R"("constraints": {"v_max": 1}, )");
+  const std::string err = ErrorOf(text);
+  EXPECT_NE(err.find("params.radii must be an array of 2000000000 numbers"), std::string::npos) << err;
+}
+
+TEST(DmpcProblemFile, PreviousCommandsOfTheWrongShapeAreRefused) {
+  std::string text = OneRobot("1", "2", "1");
+  text.insert(text.find(R"("inputs": {)") + 11, R"("previous": [[1, 2, 3]], )");
+  EXPECT_NE(ErrorOf(text).find("inputs.previous[0] must be an array of 2 numbers"), std::string::npos) << ErrorOf(text);
 }
 
 }  // namespace
