@@ -9,6 +9,7 @@ option(FORMSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ${PROJECT_I
 option(FORMSIM_WITH_RENDER "Build the OSMesa renderer (render/)" ON)
 option(FORMSIM_WITH_PYTHON "Build the Python module 'formsim' (pybind11; skipped with a message when absent)" ON)
 option(FORMSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(FORMSIM_BUILD_FUZZERS "Build the libFuzzer harnesses in fuzz/ (clang only; preset fuzz)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -38,9 +39,15 @@ if(FORMSIM_WITH_PYTHON)
   add_subdirectory(python)  # after the modules and the CLI; tests/python needs it, so before tests/
 endif()
 
+if(FORMSIM_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "FORMSIM_BUILD_FUZZERS needs clang (libFuzzer): use the preset `fuzz` or -DCMAKE_CXX_COMPILER=clang++")
+endif()
 if(FORMSIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(FORMSIM_BUILD_TESTS OR FORMSIM_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(FORMSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
