@@ -69,14 +69,14 @@ class MeteredController final : public control::RobotController {
     const auto t0 = Clock::now();
     const bool send = inner_->Begin(in, out);
     meter_->Add(step_, Seconds(t0, Clock::now()));
-    if (send) meter_->messages_sent += fanout_;
+    if (send) meter_->AddSent(fanout_);
     return send;
   }
   control::RoundOutput Round(int r, std::span<const control::Heard> heard, control::Message& out) override {
     const auto t0 = Clock::now();
     const control::RoundOutput o = inner_->Round(r, heard, out);
     meter_->Add(step_, Seconds(t0, Clock::now()));
-    if (o.send) meter_->messages_sent += fanout_;
+    if (o.send) meter_->AddSent(fanout_);
     return o;
   }
   control::Command Decide() override {
@@ -113,7 +113,13 @@ class MeteredTeamController final : public control::TeamController {
 
 }  // namespace
 
+void ControllerMeter::AddSent(long long messages) {
+  const std::lock_guard<std::mutex> lock(mutex);
+  messages_sent += messages;
+}
+
 void ControllerMeter::Add(long long step, double seconds) {
+  const std::lock_guard<std::mutex> lock(mutex);
   if (step != current_step || step_seconds.empty()) {
     step_seconds.push_back(0.0);
     current_step = step;

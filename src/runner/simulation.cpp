@@ -150,14 +150,13 @@ void Simulation::UpdateTruthErrors() {
 }
 
 // Sense: each robot's sensors sample the truth at this tick; its estimator predicts and updates.
-// Serial for now: with Bullet, the EKF and more than about 40 robots, sensing on two threads corrupted the
-// heap (found when the swarm and slip-EKF branches met; swarm_100 --threads 2). Until that race is found,
-// only the controllers' rounds run in parallel.
 void Simulation::Sense() {
-  for (std::size_t i = 0; i < estimators_.size(); ++i) SenseRobot(i);
+  parallel_->For(estimators_.size(), [this](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) SenseRobot(i);
+  });
 }
 
-// One robot's sensors and estimator: touches only robot i's state (own RNG streams).
+// One robot's sensors and estimator: touches only robot i's state (own RNG streams), so robots run in parallel.
 void Simulation::SenseRobot(std::size_t i) {
   RobotSimState& r = state_.robots[i];
   estimation::Estimator& est = *estimators_[i];

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "formsim/control/nash.hpp"
+#include <mutex>
+
 #include "formsim/control/nash_robot.hpp"
 #include "formsim/control/robot_controller.hpp"
 #include "formsim/runner/world.hpp"
@@ -17,11 +19,14 @@ namespace formsim::runner {
 // controller section): messages handed to the exchange (one per neighbour edge per send), and the time
 // spent inside the controller's calls per control step (steady clock around each call, summed over the
 // team's robots and rounds of the step; includes the two clock reads per call, ~50 ns). Machine-dependent.
+// The robots' calls may run on several threads (--threads): Add and AddSent lock.
 struct ControllerMeter {
   long long messages_sent = 0;
   std::vector<double> step_seconds;  // per control step
   long long current_step = -1;       // robot controllers: the step the calls belong to
+  std::mutex mutex;
   void Add(long long step, double seconds);
+  void AddSent(long long messages);
   double MedianMicroseconds() const;
   double MeanMicroseconds() const;
 };
