@@ -22,7 +22,8 @@ std::vector<CheckWarning> Of(const std::vector<CheckWarning>& all, const std::st
 }
 
 // Every shipped world but low_grip.yaml (which is there to slide) and paper_constrained.yaml (motors just
-// above the outer wheels' need, so that the limits bind) passes every check without a warning.
+// above the outer wheels' need, so that the limits bind) and the swarm worlds (chains of 100 and 1000 robots,
+// whose slowest modes are barely stable by nature) passes every check without a warning.
 TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
   int n = 0;
   for (const auto& f : fs::directory_iterator(kSource / "worlds")) {
@@ -39,6 +40,8 @@ TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
     if (f.path().stem() == "low_grip") {
       EXPECT_EQ(w.warnings.size(), 2u);
       EXPECT_EQ(Of(w.warnings, "grip").size(), 2u);
+    } else if (f.path().stem().string().rfind("swarm_", 0) == 0) {  // long chains: slow modes, warned as barely stable
+      EXPECT_EQ(w.warnings.size(), Of(w.warnings, "closed_loop").size());
     } else if (f.path().stem() == "paper_constrained") {  // its motors are set just above the outer wheels' need
       EXPECT_EQ(w.warnings.size(), 2u);
       EXPECT_EQ(Of(w.warnings, "wheel_speed").size(), 2u);
