@@ -84,7 +84,7 @@ grep -q "run $victim failed (exit" "$tmp/err"; check "the failure is logged with
 [ "$(status_of "$tmp/f/runs/$first/run.json")" = complete ]; check "the other run still ran" $?
 
 # SIGTERM stops the sweep: children terminated, nothing running or half-written left looking complete.
-sed 's/duration: 4.0/duration: 30.0/' "$tmp/small.yaml" >"$tmp/long.yaml"
+sed 's/duration: 4.0/duration: 3000.0/' "$tmp/small.yaml" >"$tmp/long.yaml"
 "$bin" sweep "$tmp/long.yaml" --out "$tmp/t" --jobs 2 >"$tmp/out" 2>"$tmp/err" &
 pid=$!
 for _ in $(seq 1 100); do [ "$(ls "$tmp/t/runs" 2>/dev/null | wc -l)" -ge 2 ] && break; sleep 0.1; done
@@ -94,7 +94,7 @@ wait "$pid"; rc=$?
 [ "$rc" -eq 143 ]; check "SIGTERM exits 143 (got $rc)" $?
 [ "$(count_status "$tmp/t" running)" -eq 0 ]; check "no run left 'running'" $?
 [ "$(count_status "$tmp/t" interrupted)" -ge 1 ]; check "the running ones say interrupted" $?
-[ "$(count_status "$tmp/t" complete)" -eq 0 ]; check "no 30 s run completed in ~1 s" $?
+[ "$(count_status "$tmp/t" complete)" -eq 0 ]; check "no 3000 s run completed in ~1 s" $?
 [ -z "$(find "$tmp/t/runs" -name trace.csv)" ]; check "no trace.csv without .partial" $?
 pgrep -f "$tmp/t/worlds" >/dev/null; [ $? -ne 0 ]; check "no child left running" $?
 

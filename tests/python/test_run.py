@@ -22,8 +22,10 @@ def test_same_bytes_as_the_cli(world, cli, tmp_path):
     for name in ("trace.csv", "formation.csv", "scene.json", "world.yaml"):
         assert filecmp.cmp(tmp_path / "py" / name, tmp_path / "cli" / name, shallow=False), name
     a, b = py.summary, json.loads((tmp_path / "cli" / "summary.json").read_text())
-    for s in (a, b):
+    for s in (a, b):  # machine-dependent figures (tools/world_digests.py VOLATILE)
         s.pop("real_time_factor")
+        for key in ("time_per_step_us", "time_per_step_mean_us"):
+            s["controller"].pop(key, None)
     assert a == b
     assert py.result["status"] == "complete" and py.run["status"] == "complete"
 
