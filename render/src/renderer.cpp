@@ -452,10 +452,10 @@ RobotSize SizeOf(const RobotView& r) {
 }
 
 // The robots' typical on-screen size [px]: the median extent (0 without robots).
-double TypicalRobotPx(const Frame& frame, double ppm) {
+double TypicalRobotPx(const std::vector<RobotSize>& sizes, double ppm) {
   std::vector<double> px;
-  px.reserve(frame.robots.size());
-  for (const RobotView& r : frame.robots) px.push_back(SizeOf(r).extent * ppm);
+  px.reserve(sizes.size());
+  for (const RobotSize& z : sizes) px.push_back(z.extent * ppm);
   if (px.empty()) return 0.0;
   std::nth_element(px.begin(), px.begin() + static_cast<std::ptrdiff_t>(px.size() / 2), px.end());
   return px[px.size() / 2];
@@ -525,7 +525,7 @@ void DrawEdges(const Frame& frame, Painter& p, double width, bool halo) {
 
 // Robots: footprints at the true pose, heading chevron; the estimate as a dashed outline; a label.
 // Robots too small on screen for that: one heading marker in their colour.
-void DrawRobots(const Frame& frame, Painter& p) {
+void DrawRobots(const Frame& frame, const std::vector<RobotSize>& sizes, Painter& p) {
   const double s = p.s, ppm = p.view.px_per_m;
   auto place = [&](const Pose& pose, Vec2 q) {
     const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
@@ -540,8 +540,9 @@ void DrawRobots(const Frame& frame, Painter& p) {
     }
     return pts;
   };
-  for (const RobotView& r : frame.robots) {
-    const RobotSize z = SizeOf(r);
+  for (std::size_t k = 0; k < frame.robots.size(); ++k) {
+    const RobotView& r = frame.robots[k];
+    const RobotSize& z = sizes[k];
     if (z.extent * ppm < kDetailRobotPx * s) {
       const double rad = std::max(z.extent * ppm, 2.5 * s), c = std::cos(r.pose.yaw), sn = std::sin(r.pose.yaw);
       const Vec2 o = p.view.ToPixel({r.pose.x, r.pose.y});
@@ -935,7 +936,10 @@ const Image& Renderer::Draw(const Frame& frame) {
   if (cached && rebuild_static) sb.Clear();
   if (rebuild_static) DrawStatic(frame, p, sb, major, minor);
   // Level of detail: trails and edges as wide as the robots allow on screen.
-  const double robot_px = TypicalRobotPx(frame, ppm);
+  std::vector<RobotSize> sizes;  // of each robot's footprints, once per frame
+  sizes.reserve(frame.robots.size());
+  for (const RobotView& r : frame.robots) sizes.push_back(SizeOf(r));
+  const double robot_px = TypicalRobotPx(sizes, ppm);
   const bool detailed = frame.robots.empty() || robot_px >= kDetailRobotPx * s;
   if (detailed) {
     DrawTrails(frame, p, 4.5 * s, kTrailSimplifyPx);
@@ -945,7 +949,7 @@ const Image& Renderer::Draw(const Frame& frame) {
     m.batch.SetAntialias(m.samples <= 1);
   }
   DrawEdges(frame, p, detailed ? 3.0 * s : std::clamp(0.35 * robot_px, 1.0, 3.0 * s), detailed);
-  DrawRobots(frame, p);
+  DrawRobots(frame, sizes, p);
   if (detailed) DrawEdgeLabels(frame, p);
   DrawHud(frame, p);
   DrawLegend(frame, p);
