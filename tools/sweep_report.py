@@ -166,8 +166,10 @@ def run_row(d, job):
 
 
 def t_quantile(n):
-    from scipy.stats import t
-    return float(t.ppf(0.975, n - 1))
+    # Student t's 0.975 quantile with n - 1 degrees of freedom. scipy.special's stdtrit gives the same
+    # doubles as scipy.stats.t.ppf (checked for n = 2..199) and imports in ~0.1 s instead of ~0.45 s.
+    from scipy.special import stdtrit
+    return float(stdtrit(n - 1, 0.975))
 
 
 def stats(values):
