@@ -4,16 +4,7 @@
 set -u
 bin=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fail=0; pass=0
-check() {  # check NAME CONDITION-EXIT-CODE
-  if [ "$2" -eq 0 ]; then pass=$((pass + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi
-}
-expect_exit() {  # expect_exit NAME CODE CMD...
-  local name=$1 code=$2; shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
-  [ "$got" -eq "$code" ]; local ok=$?  # taken before the message's $(head ...), which would reset $?
-  check "$name (exit $got, want $code): $(head -c 300 "$tmp/err")" $ok
-}
+. "$src/tests/integration/checks.sh"
 
 expect_exit "--version" 0 "$bin" --version
 grep -q "^formsim [0-9]" "$tmp/out"; check "--version prints the version" $?
@@ -142,5 +133,4 @@ grep -q "^--set comms.loss=2: error: .*\[comms.loss\]" "$tmp/err"; check "a bad 
 [ ! -e "$tmp/badset/run.json" ]; check "nothing runs after a bad --set" $?
 expect_exit "--set a key that is not there" 2 "$bin" run "$src/worlds/paper_three_robots.yaml" --set 'robots[7].path_radius=1' --out "$tmp/badset"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish cli_test

@@ -7,11 +7,8 @@
 set -u
 build=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+. "$src/tests/integration/checks.sh"
 . "$src/tests/integration/plugin_world.sh"
-fail=0; pass=0
-check() {  # check NAME STATUS
-  if [ "$2" -eq 0 ]; then pass=$((pass + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi
-}
 run_logged() {  # run_logged NAME LOG CMD...: runs CMD, keeps its output in LOG, shows the tail on failure
   local name=$1 log=$2; shift 2
   "$@" >"$log" 2>&1; local rc=$?
@@ -89,5 +86,4 @@ PY
   ok=$?; check "the consumer's controller converges" $ok
 else check "consumer summary.json written" 1; fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish package_test

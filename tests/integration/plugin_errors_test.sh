@@ -6,11 +6,8 @@
 set -u
 bin=$1; src=$2; good=$3; no_entry=$4; bad_abi=$5
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+. "$src/tests/integration/checks.sh"
 . "$src/tests/integration/plugin_world.sh"
-fail=0; pass=0
-# check NAME STATUS. Pass the status as a variable taken right after the command: in `check "$(cmd)" $?`
-# the $? would be the command substitution's.
-check() { if [ "$2" -eq 0 ]; then pass=$((pass + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi; }
 expect_refused() {  # expect_refused NAME LIBRARY PARAMS KEY MESSAGE-REGEX
   local name=$1 world=$tmp/$1.yaml
   plugin_world "$src/worlds/paper_three_robots.yaml" "$src/models" "$2" "$3" "$world"
@@ -34,5 +31,4 @@ sed -i 's/^duration: .*/duration: 3.0/' "$tmp/good.yaml"
 check "good plug-in runs (exit $rc): $(head -c 300 "$tmp/err")" $rc
 [ -s "$tmp/good/summary.json" ]; check "good plug-in writes summary.json" $?
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish plugin_errors_test

@@ -9,6 +9,7 @@ set -u
 bin=$1; src=$2
 kSkip=77
 tmp=$(mktemp -d)
+. "$src/tests/integration/checks.sh"
 skip() { echo "SKIPPED: $*"; exit "$kSkip"; }
 cleanup() {
   for p in "$tmp"/slurmd.pid "$tmp"/slurmctld.pid "$tmp"/munged.pid; do
@@ -76,8 +77,6 @@ for _ in $(seq 1 $((kStartupS * 4))); do
 done
 [ "$state" = idle ] || skip "the test node did not come up idle within $kStartupS s (state '$state'): $(tail -c 300 "$tmp/slurmd.log" 2>/dev/null | tr '\n' ' ')"
 
-fail=0; pass=0
-check() { if [ "$2" -eq 0 ]; then pass=$((pass + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi; }
 sed "s|^base: .*|base: $src/worlds/paper_three_robots.yaml|" "$src/tests/data/sweeps/small.yaml" >"$tmp/small.yaml"
 
 "$bin" sweep "$tmp/small.yaml" --out "$tmp/s" --emit slurm --slurm-throttle 2 >"$tmp/emit.out" 2>&1
@@ -112,5 +111,4 @@ for id in $(cat "$tmp/s/slurm/ids.txt"); do
   cmp -s "$tmp/s/runs/$id/trace.csv" "$tmp/l/runs/$id/trace.csv" || { echo "FAIL: trace.csv of $id differs"; fail=$((fail + 1)); }
 done
 
-echo "sweep_slurm_test: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish sweep_slurm_test

@@ -6,16 +6,7 @@
 set -u
 bin=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fail=0; pass=0
-check() {  # check NAME CONDITION-EXIT-CODE
-  if [ "$2" -eq 0 ]; then pass=$((pass + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi
-}
-expect_exit() {  # expect_exit NAME CODE CMD...
-  local name=$1 code=$2; shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
-  [ "$got" -eq "$code" ]; local ok=$?
-  check "$name (exit $got, want $code): $(tail -c 400 "$tmp/err")" $ok
-}
+. "$src/tests/integration/checks.sh"
 status_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["status"])' "$1"; }
 count_status() {  # count_status DIR STATUS: runs of the manifest whose run.json has that status
   /usr/bin/python3 - "$1" "$2" <<'PY'
@@ -138,5 +129,4 @@ else
   echo "FAIL: GNU parallel is not installed (tools/install-deps.sh installs it)"; fail=$((fail + 1))
 fi
 
-echo "sweep_test: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish sweep_test
