@@ -94,11 +94,13 @@ std::vector<int> PackComponents(const std::vector<Box2>& boxes, const std::vecto
     roots.push_back({Morton(cx, cy), root});
   }
   std::sort(roots.begin(), roots.end());
+  const int shards = (n + capacity - 1) / capacity;
+  const int target = (n + shards - 1) / shards;  // equal shares, at most capacity
   std::map<int, int> shard_of_root;
   int current = 0, filled = 0;
   for (const auto& [key, root] : roots) {
     const int count = size[root];
-    if (filled > 0 && filled + count > capacity) {
+    if (filled > 0 && filled + count > target) {
       ++current;
       filled = 0;
     }

@@ -26,8 +26,10 @@ struct LayoutScratch {
 void OverlapComponents(const std::vector<Box2>& boxes, LayoutScratch& scratch, std::vector<int>& comp);
 
 // The initial layout: components in the order of a space-filling curve over their first robot, packed
-// into shards of up to `capacity` robots (a larger component gets a shard of its own). Returns the shard
-// of every robot; shard 0 holds robot 0. With N <= capacity every robot is in shard 0.
+// into ceil(N / capacity) shards of about equal size, N / ceil(N / capacity) robots each at most (so
+// that threads get equal shares: 100 robots at capacity 32 are 4 x 25, not 32 + 32 + 32 + 4; a larger
+// component gets a shard of its own). Returns the shard of every robot; shard 0 holds robot 0. With
+// N <= capacity every robot is in shard 0.
 std::vector<int> PackComponents(const std::vector<Box2>& boxes, const std::vector<int>& comp, int capacity);
 
 // Robots to move so that every component lies in one shard: a component spread over several shards goes

@@ -92,6 +92,17 @@ TEST(PhysicsShards, SmallWorldsAreOneBulletWorldAndTouchingRobotsShareAShard) {
   const int capacity = PhysicsSettings{}.shard_capacity;
   EXPECT_EQ(shards_for(capacity, 3.0, capacity), 1);      // as before shards: one world
   EXPECT_EQ(shards_for(capacity + 1, 3.0, capacity), 2);  // apart: packed by capacity
+  // Shards of equal shares: 100 robots apart at capacity 32 are 4 shards of 25 (not 32 + 32 + 32 + 4).
+  {
+    PhysicsSettings ps;
+    ps.shard_capacity = 32;
+    PhysicsWorld w(ps, GroundSettings{});
+    for (int i = 0; i < 100; ++i) w.AddRobot(Model(), {3.0 * (i % 10), 3.0 * (i / 10), 0.0}, {});
+    ASSERT_EQ(w.ShardCount(), 4);
+    std::vector<int> robots(4, 0);
+    for (int i = 0; i < 100; ++i) ++robots.at(static_cast<std::size_t>(w.ShardOf(i)));
+    EXPECT_EQ(robots, std::vector<int>(4, 25));
+  }
   // A chain of robots 0.35 m apart (their 0.30 m chassis boxes 5 cm apart, within reach) is one group
   // and is never split, whatever the capacity.
   EXPECT_EQ(shards_for(6, 0.35, 2), 1);
