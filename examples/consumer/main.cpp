@@ -6,7 +6,7 @@
 // errors, and sets its speed along the circle by consensus on the arc gaps to its neighbours (one message
 // round: its polar angle theta_i): the law of examples/controllers/ without its k_x x_e term:
 //   v     = R_i (|omega_r| - k_arc sum_j wrap(theta_i - theta_j - s^R_ij / R)) cos(alpha_e)
-//   omega = omega_r - v_r (k_y y_e + k_theta sin(alpha_e))
+//   omega = omega_r + v_r (k_y y_e + k_theta sin(alpha_e))
 //
 // Usage: formsim_consumer [WORLD] [OUT_DIR]   (default: the installed paper_three_robots.yaml, consumer_run)
 #include <cmath>
@@ -50,7 +50,7 @@ class ArcConsensus final : public control::RobotController {
     const double direction = p.omega_r >= 0.0 ? 1.0 : -1.0;
     control::Command c;
     c.twist.v = p.radius * (std::abs(p.omega_r) - kArc * direction * gap_) * std::cos(error_[2]);
-    c.twist.omega = p.omega_r - v_r * (kY * error_[1] + kTheta * std::sin(error_[2]));
+    c.twist.omega = p.omega_r + v_r * (kY * error_[1] + kTheta * std::sin(error_[2]));
     return c;
   }
 

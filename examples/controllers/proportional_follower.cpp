@@ -1,8 +1,8 @@
 // A minimal formsim controller plug-in: a proportional path follower with arc-speed coupling. Each robot
 // steers onto its circle with a Kanayama-style law on its believed path errors (x_e, y_e, alpha_e) and
 // sets its speed along the circle from its neighbours' polar angles (heard in one exchange round):
-//   v     = R_i (|omega_r| - k_arc sum_j wrap(theta_i - theta_j - s^R_ij / R)) cos(alpha_e) - k_x x_e
-//   omega = omega_r - v_r (k_y y_e + k_theta sin(alpha_e))
+//   v     = R_i (|omega_r| - k_arc sum_j wrap(theta_i - theta_j - s^R_ij / R)) cos(alpha_e) + k_x x_e
+//   omega = omega_r + v_r (k_y y_e + k_theta sin(alpha_e))
 // theta_i is robot i's polar angle about the centre, R the base radius, v_r = |omega_r| R_i.
 // Parameters (world file, controller.params): k_x [1/s], k_y [1/m^2], k_theta [1/m], k_arc [1/s].
 #include <cmath>
@@ -51,8 +51,8 @@ class ProportionalFollower final : public RobotController {
     const double direction = p.omega_r >= 0.0 ? 1.0 : -1.0;  // arc positions grow along the travel
     const double arc_rate = std::abs(p.omega_r) - k_arc_ * direction * coupling_;  // [rad/s]
     Command c;
-    c.twist.v = p.radius * arc_rate * std::cos(error_[2]) - k_x_ * error_[0];
-    c.twist.omega = p.omega_r - v_r * (k_y_ * error_[1] + k_theta_ * std::sin(error_[2]));
+    c.twist.v = p.radius * arc_rate * std::cos(error_[2]) + k_x_ * error_[0];
+    c.twist.omega = p.omega_r + v_r * (k_y_ * error_[1] + k_theta_ * std::sin(error_[2]));
     return c;
   }
 

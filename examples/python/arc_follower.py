@@ -4,8 +4,8 @@ Each robot steers onto its circle with a Kanayama-style law on its believed path
 alpha_e; the paper's eq. 3) and sets its speed along the circle by consensus on the arc gaps to its
 neighbours, whose polar angles theta_j it hears in one exchange round:
 
-    v     = R_i (|omega_r| - k_arc sum_j wrap(theta_i - theta_j - s^R_ij / R)) cos(alpha_e) - k_x x_e
-    omega = omega_r - v_r (k_y y_e + k_theta sin(alpha_e)),      v_r = |omega_r| R_i
+    v     = R_i (|omega_r| - k_arc sum_j wrap(theta_i - theta_j - s^R_ij / R)) cos(alpha_e) + k_x x_e
+    omega = omega_r + v_r (k_y y_e + k_theta sin(alpha_e)),      v_r = |omega_r| R_i
 
 It is the law of the C++ plug-in examples/controllers/proportional_follower.cpp, operation for operation,
 so that both give the same trace bytes (tests/python/test_controller.py checks it). Parameters
@@ -55,6 +55,6 @@ class ArcFollower(formsim.Controller):
         v_r = abs(p.omega_r) * p.radius
         direction = 1.0 if p.omega_r >= 0.0 else -1.0
         arc_rate = abs(p.omega_r) - self.k_arc * direction * self.coupling  # [rad/s]
-        v = p.radius * arc_rate * math.cos(self.error[2]) - self.k_x * self.error[0]
-        omega = p.omega_r - v_r * (self.k_y * self.error[1] + self.k_theta * math.sin(self.error[2]))
+        v = p.radius * arc_rate * math.cos(self.error[2]) + self.k_x * self.error[0]
+        omega = p.omega_r + v_r * (self.k_y * self.error[1] + self.k_theta * math.sin(self.error[2]))
         return formsim.Command.twist(v, omega)

@@ -30,9 +30,9 @@ def test_compare_with_nash(tmp_path):
     assert "nash_dmpc" in out and "arc_follower" in out
     lines = {line.split("  ")[1].strip(): line for line in out.splitlines() if line.startswith("  ")}
     # the Nash DMPC's figures (docs/controllers.md) and the follower's, which are the C++ plug-in's
-    # (docs/controllers.md, "The example": settled at 7.4 / 6.7 s, RMS 1.5 / 1.2 mm)
-    assert "12.20 / 16.40" in lines["settle [s]"] and "7.40 / 6.70" in lines["settle [s]"], out
-    assert "3.0 / 1.9" in lines["RMS last 10 s [mm]"] and "1.5 / 1.2" in lines["RMS last 10 s [mm]"], out
+    # (docs/controllers.md, "The example": settled at 8.4 / 2.1 s, RMS 1.6 / 1.2 mm)
+    assert "12.20 / 16.40" in lines["settle [s]"] and "8.38 / 2.07" in lines["settle [s]"], out
+    assert "3.0 / 1.9" in lines["RMS last 10 s [mm]"] and "1.6 / 1.2" in lines["RMS last 10 s [mm]"], out
     assert lines["verdict"].count("converged") == 2
 
 
