@@ -43,8 +43,8 @@ robots:
     start: {angle: -1.0, distance: 1.6, heading_error: -0.25}
 output:
   trace_rate: 60
-# What this world's regression test holds it to (measured 3.0 / 1.9 mm, settled at 12.2 / 16.4 s, y_e RMS
-# <= 1.9 mm); `formsim run` exits 3 if a run misses one (see `expect` in worlds/README.md).
+# What this world's regression test holds it to (measured 2.0 / 5.2 mm, settled at 17.0 / 20.6 s, y_e RMS
+# <= 2.4 mm, docs/estimation.md); `formsim run` exits 3 if a run misses one (see `expect` in worlds/README.md).
 expect:
   formation_rms_max: 0.010
   settle_time_max: 25.0

@@ -32,3 +32,4 @@ add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TAR
 set_tests_properties(sweep PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME sweep_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sweep_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+formsim_add_gtest(test_estimation_targets SOURCES test_estimation_targets.cpp DEPS formsim::runner LABELS integration TIMEOUT 600)

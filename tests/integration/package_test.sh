@@ -50,9 +50,10 @@ check "the default world is the installed one ($(tail -1 "$tmp/default.log"))" $
 # The example plug-in on the paper's world (Bullet, EKF on the estimated poses), through `formsim run`.
 plugin_world "$share/worlds/paper_three_robots.yaml" "$share/models" "$lib" "{k_arc: 1.0}" "$tmp/plugin_world.yaml"
 run_logged "formsim run with the plug-in" "$tmp/plugin_run.log" "$prefix/bin/formsim" run "$tmp/plugin_world.yaml" --out plugin_run --progress off
-# Convergence bounds [m, m, s, m]. Measured (45 s, seed 1, EKF): the plug-in's edges end at 1.1 / 0.4 mm,
-# RMS over the last 10 s 1.6 / 1.2 mm, settle (|e| < 1 cm for good) at 8.4 / 2.1 s, y_e RMS <= 1.9 mm; the
-# consumer's at 0.6 / 0.3 mm, 1.5 / 1.2 mm, 8.5 / 8.0 s, y_e RMS <= 2.0 mm. Bounds: about 3x the worst.
+# Convergence bounds [m, m, s, m]. Measured (45 s, seed 1, slip-aware EKF): the plug-in's edges end at 1.2 /
+# 0.6 mm, RMS over the last 10 s 1.5 / 1.3 mm, settle (|e| < 1 cm for good) at 3.4 / 3.8 s, y_e RMS <= 2.0 mm;
+# the consumer's end at 1.1 / 0.6 mm (before the examples' sign fix: 0.6 / 0.3 mm, 1.5 / 1.2 mm, 8.5 / 8.0 s,
+# y_e RMS <= 2.0 mm). Bounds: about 3x the worst.
 kMaxFinalFormationErrorM=0.005; kMaxRmsLast10sM=0.005; kMaxSettleS=15; kMaxYeRmsM=0.01
 if [ -f plugin_run/summary.json ]; then
   summary plugin_run/summary.json '"plug-in: " + " ".join("%s-%s final %.4f rms %.4f settle %s" % (e["i"], e["j"], e["formation_error_m"]["final"], e["formation_error_m"]["rms_last_10s"], e["formation_error_m"]["settle_time_s"]) for e in s["edges"]) + " | y_e rms " + " ".join("%.4f" % r["y_e_m"]["rms_last_10s"] for r in s["robots"])'

@@ -28,7 +28,8 @@ const fs::path kSource = FORMSIM_SOURCE_DIR;
 
 // The paper's scenario in Bullet (own robot, EKF on encoders + gyro + 10 Hz fixes, ideal links). Issue
 // bounds: formation RMS < 0.02 m, settle < 35 s, |y_e| RMS < 0.02 m over the last 10 s. Measured at the
-// commit that set these: formation RMS 3.0 / 1.9 mm, settle 12.2 / 16.4 s, y_e RMS 0.9-1.9 mm. Bounds:
+// commit that set these: formation RMS 3.0 / 1.9 mm, settle 12.2 / 16.4 s, y_e RMS 0.9-1.9 mm (with the
+// slip-aware EKF, docs/estimation.md: 2.0 / 5.2 mm, 17.0 / 20.6 s, 0.9-2.4 mm). Bounds:
 // errors x ~3, settle + 8 s (the 10-seed test below spreads the figures).
 constexpr double kPaperFormationRmsMaxM = 0.010;
 constexpr double kPaperSettleMaxS = 25.0;

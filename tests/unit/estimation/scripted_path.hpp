@@ -39,6 +39,10 @@ inline EkfConfig EkfFor(const sim::SensorDef& s, double slip_var_per_m) {
   c.gyro_noise_density = s.gyro.noise_density;
   c.gyro_bias_rw_density = s.gyro.bias_rw_density;
   c.initial_bias_std = std::hypot(s.gyro.initial_bias, s.gyro.initial_bias_std);
+  // The scripted slip noise is white per 240 Hz step (wheel speeds jumping by ~23 m/s^2, which no robot does),
+  // so the slip terms would read it as spinning wheels: the nominal-filter tests use the 4-state filter.
+  c.slip_model = false;
+  c.gate_nis = 0.0;  // and no gate (their figures are those of the plain EKF)
   return c;
 }
 
@@ -52,6 +56,7 @@ struct Scenario {
   double slip_var_per_m = 1e-4;          // injected per-wheel slip noise [m^2/m] (0 = none)
   double ekf_slip_var_per_m = 1e-4;      // what the EKF assumes
   bool estimate_bias = true;
+  bool slip_model = false;               // the EKF's slip terms (EkfConfig::slip_model and its gate)
   Eigen::Vector3d init_error = Eigen::Vector3d::Zero();   // fixed initial estimate error (x, y, yaw)
   bool draw_init_error = false;                           // draw it from P0 instead (NEES)
   Eigen::Matrix3d p0 = Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal();
@@ -82,6 +87,11 @@ inline std::vector<Eval> RunScenario(const Scenario& sc) {
   }
   EkfConfig cfg = EkfFor(sc.sensors, sc.ekf_slip_var_per_m);
   cfg.estimate_bias = sc.estimate_bias;
+  if (sc.slip_model) {
+    const EkfConfig defaults;
+    cfg.slip_model = true;
+    cfg.gate_nis = defaults.gate_nis;
+  }
   Ekf ekf(cfg, 0, Pose2{truth.x + e0(0), truth.y + e0(1), truth.yaw + e0(2)}, sc.p0);
   std::vector<double> wheel = {0.0, 0.0};
   std::vector<Eval> out;

@@ -345,6 +345,71 @@ TEST(EkfGate, OutlierFixRejectedWhenAGateIsSet) {
   EXPECT_GT(ekf.Estimate().pose.x, 0.0);
 }
 
+// The slip terms (EkfConfig::slip_model, docs/estimation.md "Wheel slip"). Their figures on physics runs are in
+// tests/integration/test_estimation_targets.cpp; here the mechanics.
+EkfConfig SlipConfig() {
+  EkfConfig c;  // slip_model and the gate on by default
+  c.wheel_radius = scripted::kRadiusM;
+  c.track = scripted::kTrackM;
+  return c;
+}
+
+TEST(EkfSlip, GyroAgainstEncodersRaisesTheSlipLevelAndTheGyroKeepsTheHeading) {
+  Ekf ekf(SlipConfig(), 0, Pose2{}, Eigen::Matrix3d::Identity() * 1e-6);
+  // 1 s of straight driving at 0.2 m/s, gyro and encoders agreeing: no slip.
+  const double d = 0.2 * kDt / scripted::kRadiusM;
+  Tick k = 0;
+  for (; k < 240; ++k) ekf.Predict(OdometrySample{k + 1, kDt, d, d, true, 0.0});
+  EXPECT_EQ(ekf.slip_level(), 0.0);
+  // The right wheel spins at eight times the speed (encoder yaw rate 8.75 rad/s) while the gyro reads no turn:
+  // about 7 sigma of the per-step disagreement's no-slip noise at the default slip variance (which grows with
+  // the wheel speed), so every step sees it. (A 1.25 rad/s disagreement at 0.2 m/s is 2.1 sigma per step: the
+  // per-step test misses it, see docs/estimation.md.)
+  for (; k < 264; ++k) ekf.Predict(OdometrySample{k + 1, kDt, d, 8.0 * d, true, 0.0});
+  EXPECT_EQ(ekf.slip_level(), 1.0);
+  constexpr double kYawTolRad = 1e-3;  // the encoders alone would turn it by 0.875 rad in these 0.1 s
+  EXPECT_LT(std::abs(ekf.Estimate().pose.yaw), kYawTolRad);
+  // Agreeing again: the level decays (slip_memory 0.3 s) to exactly 0 within 4.6 memories (1 -> 0.01).
+  for (; k < 264 + 360; ++k) ekf.Predict(OdometrySample{k + 1, kDt, d, d, true, 0.0});
+  EXPECT_EQ(ekf.slip_level(), 0.0);
+}
+
+TEST(EkfSlip, AFarFixIsFirstSeenAsASlideThenGatedAndASecondOneInARowReinitializes) {
+  Ekf ekf(SlipConfig(), 0, Pose2{}, Eigen::Matrix3d::Identity() * 1e-6);
+  Tick k = 0;
+  auto stand = [&](int steps) { for (int i = 0; i < steps; ++i, ++k) ekf.Predict(OdometrySample{k + 1, kDt, 0.0, 0.0, true, 0.0}); };
+  stand(24);
+  const PoseFix far{k, Pose2{1.0, 0.0, 0.0}, true, FixCovariance(0.003, 0.005)};
+  EXPECT_EQ(ekf.Update(far).outcome, FixOutcome::kRejectedGate);  // 1 m in 0.1 s: beyond a slide too
+  EXPECT_EQ(ekf.counters().slip_detections, 1);
+  EXPECT_GT(ekf.slip_level(), 0.0);                                 // the slide was re-predicted
+  stand(24);
+  PoseFix again = far;
+  again.tick = k;
+  EXPECT_EQ(ekf.Update(again).outcome, FixOutcome::kReinitialized);
+  EXPECT_EQ(ekf.counters().reinitializations, 1);
+  constexpr double kReinitTolM = 0.01;  // the pose becomes the fix's (fix noise 3 mm)
+  EXPECT_NEAR(ekf.Estimate().pose.x, 1.0, kReinitTolM);
+}
+
+TEST(EkfSlip, ReplayIsExactWithTheSlipModelToo) {
+  // The slip terms keep per-step values (slip level, encoder speed, marks, heading offset): a delayed fix's
+  // replay must give the same bits as the same fix applied without delay.
+  Scenario a;
+  a.seed = kSeedBase;
+  a.duration = 20.0;
+  a.slip_model = true;
+  a.sensors.fix.latency = 0.0;
+  a.sensors.fix.outages = {{18.0, 100.0}};
+  Scenario b = a;
+  b.sensors.fix.latency = 0.15;
+  const auto ra = RunScenario(a), rb = RunScenario(b);
+  EXPECT_EQ(ra.back().estimate.x, rb.back().estimate.x);
+  EXPECT_EQ(ra.back().estimate.y, rb.back().estimate.y);
+  EXPECT_EQ(ra.back().estimate.yaw, rb.back().estimate.yaw);
+  EXPECT_EQ(ra.back().p, rb.back().p);
+}
+
 TEST(EkfConfigValidation, BadConfigListsEveryProblem) {
   EkfConfig c;  // radius and track 0
   c.history_length = 0;

@@ -55,6 +55,7 @@ enum class FixOutcome {
   kApplied,         // applied at the latest state (fix tick == estimate tick)
   kAppliedDelayed,  // applied at its (older) state in the history and the odometry re-applied since
   kRejectedGate,    // Mahalanobis gate exceeded (only when a gate is configured)
+  kReinitialized,   // the second gated fix in a row: applied with the pose covariance inflated by its innovation
   kRejectedTooOld,  // older than the history window
   kRejectedFull,    // the history entry already holds the maximum number of fixes
   kIgnored,         // estimator does not use fixes (ground truth)
@@ -73,6 +74,8 @@ struct EstimatorCounters {
   long long fixes_delayed = 0;
   long long fixes_rejected = 0;  // gate, too old, full
   long long replayed_steps = 0;
+  long long slip_detections = 0;    // fixes whose position innovation re-predicted the steps before them as sliding
+  long long reinitializations = 0;  // FixOutcome::kReinitialized
 };
 
 class Estimator {
