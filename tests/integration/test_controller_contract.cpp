@@ -2,17 +2,22 @@
 // it acts only on the belief (a bias injected into one robot's estimate moves that robot's true circle by
 // the opposite amount), it is deterministic (two runs, identical trace bytes), every controller writes the
 // same summary schema, and when a neighbour's messages stop arriving (every message lost) the run still
-// completes with the losses counted. The example plug-in (examples/controllers/, built in this test suite as
-// test_plugin_follower) goes through the same checks on the same world, loaded as a world names it.
+// completes with the losses counted; every robot travels forwards along its circle. The example plug-in
+// (examples/controllers/, built in this test suite as test_plugin_follower) goes through the same checks on
+// the same world, loaded as a world names it.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/runner/runner.hpp"
@@ -163,6 +168,41 @@ TEST_P(ControllerContract, NeighboursThatFallSilentAreCountedNotFatal) {
   EXPECT_GT(sent, 0);
   EXPECT_EQ(dropped, sent);  // every message lost, every one counted
   EXPECT_EQ(s["controller"]["messages_sent"].get<long long>(), sent);  // the controller's count is the links'
+}
+
+// Every robot travels forwards along its circle, heading on the tangent: after kForwardFromS its true speed
+// is > 0 and over the last 10 s |alpha_e| < kAlphaMaxRad. The example plug-in broke this until its feedback
+// signs were fixed (it drove backwards round the circle, alpha_e = pi, v = -3 m/s). Measured with the fix:
+// speed >= 1.43 m/s after 2 s, |alpha_e| <= 0.0096 rad over the last 10 s (the plug-in, slip-aware EKF).
+constexpr double kForwardFromS = 5.0;
+constexpr double kAlphaMaxRad = 0.05;
+
+TEST_P(ControllerContract, TravelsForwardsAlongItsCircle) {
+  test_support::ScratchDir tmp;
+  const fs::path run = RunText(WorldText(GetParam(), [](std::string&) {}), tmp.path() / "forwards");
+  std::istringstream in(ReadFile((run / "trace.csv").string()));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::istringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  auto col = [&](const char* name) { return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin()); };
+  const std::size_t ct = col("t"), cv = col("v"), ca = col("alpha_e");
+  ASSERT_LT(ca, header.size());
+  double min_v = 1e9, max_alpha_last = 0.0;
+  std::vector<std::array<double, 3>> rows;  // t, v, alpha_e
+  for (std::string row; std::getline(in, row);) {
+    std::vector<std::string> c;
+    for (std::istringstream r(row); std::getline(r, line, ',');) c.push_back(line);
+    rows.push_back({std::stod(c[ct]), std::stod(c[cv]), std::stod(c[ca])});
+  }
+  ASSERT_FALSE(rows.empty());
+  const double t_end = rows.back()[0];
+  for (const auto& r : rows) {
+    if (r[0] > kForwardFromS) min_v = std::min(min_v, r[1]);
+    if (r[0] > t_end - kFitWindowS) max_alpha_last = std::max(max_alpha_last, std::abs(r[2]));
+  }
+  EXPECT_GT(min_v, 0.0);
+  EXPECT_LT(max_alpha_last, kAlphaMaxRad);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, ControllerContract,
