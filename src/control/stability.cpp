@@ -7,6 +7,7 @@
 #include <Eigen/QR>
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
+#include <Spectra/GenEigsRealShiftSolver.h>
 #include <Spectra/GenEigsSolver.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -168,13 +169,22 @@ Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition
 namespace {
 
 // Up to this many robots the closed loop is a dense 3N x 3N eigenvalue problem (shipped worlds: their figures
-// bit for bit); above it the Arnoldi iteration on the operator below (equal to 1e-9, tested).
+// bit for bit); above it the iterative solves below (equal to 1e-9, tested).
 constexpr int kMaxRobotsForDenseClosedLoop = 64;
-// Arnoldi: relative residual of the Ritz pair, restarts, Krylov subspace size (measured: the 100-robot chain,
-// whose slowest modes cluster at 0.99998, converges in ~30 restarts at 60).
+// Arnoldi: relative residual of the Ritz pair, restarts, Krylov subspace size.
 constexpr double kClosedLoopTol = 1e-12;
 constexpr int kClosedLoopMaxRestarts = 20000;
 constexpr int kClosedLoopSubspace = 60;
+// The largest-modulus Arnoldi only has to find isolated dominant eigenvalues (a cluster of them just below 1 is
+// resolved by the shift-invert about 1): restart budget and subspace. Measured: the unstable outliers of the
+// random test teams (|lambda| 1.8-1.9) converge within a few restarts; the 1000-robot chain, whose dominant
+// modes are a cluster, spends the whole budget in 0.06 s (it took 85 s to 20000 restarts at 60).
+constexpr int kLargestMagnitudeMaxRestarts = 50;
+constexpr int kLargestMagnitudeSubspace = 20;
+// Shift-invert about 1: eigenvalues nearest 1 and the subspace (measured: one restart, 21 solves, for chains
+// of 100 to 3000 robots, whose nearest eigenvalues are 1 - 7e-8, 1 - 3e-7, ... at N = 1000).
+constexpr int kNearOneEigenvalues = 4;
+constexpr int kNearOneSubspace = 20;
 
 // Per connected component of the coupling graph, its root (the lowest id) for every robot, and the roots.
 std::vector<int> ComponentRoots(const DmpcParams& p, std::vector<int>& roots) {
@@ -223,59 +233,80 @@ double DenseClosedLoopRho(const DmpcParams& p, ErrorDefinition definition, int& 
   return es.eigenvalues().cwiseAbs().maxCoeff();
 }
 
-// z -> P A P z without forming A (3N x 3N, dense because (G + T)^-1 is): A z = diag(A_i) z + B_i (first
-// input of robot i's plan in U), U = -(G + T)^-1 L z by one sparse LU solve, and P = I - V V^T removes the
-// neutral modes (V orthonormal: the components' columns have disjoint support). P A P has the eigenvalues
-// of the reduced matrix W^T A W of the dense check and zeros for the neutral modes.
+// The sparse pieces of the closed loop A z = diag(A_i) z + B~ U, (G + T) U = -L z (B~: B_i on the first input
+// of robot i's plan), and V, the neutral modes with orthonormal columns (empty for the trajectory definition).
+struct ClosedLoopPieces {
+  int n = 0, nu = 0;
+  std::vector<Eigen::Matrix3d> a;
+  std::vector<Matrix32> b;
+  Eigen::SparseMatrix<double> gt, l, v;
+};
+
+void AddBlock(std::vector<Eigen::Triplet<double>>& t, int r0, int c0, const Eigen::MatrixXd& b) {
+  for (Eigen::Index r = 0; r < b.rows(); ++r)
+    for (Eigen::Index c = 0; c < b.cols(); ++c)
+      if (b(r, c) != 0.0) t.emplace_back(r0 + static_cast<int>(r), c0 + static_cast<int>(c), b(r, c));
+}
+
+ClosedLoopPieces BuildPieces(const DmpcParams& p, ErrorDefinition definition) {
+  ClosedLoopPieces k;
+  k.n = p.N;
+  k.nu = 2 * p.M;
+  const int n = k.n, nu = k.nu;
+  const bool traj = definition == ErrorDefinition::kTrajectory;
+  const double sigma = p.omega_r >= 0.0 ? 1.0 : -1.0;
+  const int s_col = traj ? 0 : 2;
+  const double s_factor = traj ? -sigma : 1.0;
+  std::vector<Eigen::Triplet<double>> gt, l;
+  for (RobotId i = 0; i < n; ++i) {
+    const LocalProblem lp(p, i);
+    AddBlock(gt, i * nu, i * nu, lp.G());
+    AddBlock(l, i * nu, 3 * i, traj ? Eigen::MatrixXd(lp.H()) : Eigen::MatrixXd(lp.H().rightCols(2)));
+    for (const LocalProblem::Term& t : lp.terms()) {
+      AddBlock(gt, i * nu, t.j * nu, -t.w * lp.psi() * t.psi_j.transpose());
+      AddBlock(l, i * nu, 3 * i + s_col, t.w * lp.scale() * s_factor * lp.psi());
+      AddBlock(l, i * nu, 3 * t.j + s_col, -t.w * t.scale_j * s_factor * lp.psi());
+    }
+    const PlantLinearization pl = TruePlantModel(p.radii[static_cast<std::size_t>(i)], p.omega_r, p.T, definition);
+    k.a.push_back(pl.A);
+    k.b.push_back(pl.B);
+  }
+  k.gt.resize(n * nu, n * nu);
+  k.gt.setFromTriplets(gt.begin(), gt.end());
+  k.gt.makeCompressed();
+  k.l.resize(n * nu, 3 * n);
+  k.l.setFromTriplets(l.begin(), l.end());
+  if (!traj) {
+    k.v = NeutralModes(p).sparseView();
+    for (Eigen::Index c = 0; c < k.v.cols(); ++c) k.v.col(c) /= k.v.col(c).norm();
+  }
+  return k;
+}
+
+using SparseLu = Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>>;
+using BandLu = Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::NaturalOrdering<int>>;
+
+// z -> P A P z without forming A (3N x 3N, dense because (G + T)^-1 is): U = -(G + T)^-1 L z by one sparse LU
+// solve, and P = I - V V^T removes the neutral modes (V orthonormal: the components' columns have disjoint
+// support). P A P has the eigenvalues of the reduced matrix W^T A W of the dense check and zeros for the
+// neutral modes.
 class ClosedLoopOperator {
  public:
   using Scalar = double;
-  ClosedLoopOperator(const DmpcParams& p, ErrorDefinition definition) : n_(p.N), nu_(2 * p.M) {
-    const bool traj = definition == ErrorDefinition::kTrajectory;
-    const double sigma = p.omega_r >= 0.0 ? 1.0 : -1.0;
-    const int s_col = traj ? 0 : 2;
-    const double s_factor = traj ? -sigma : 1.0;
-    std::vector<Eigen::Triplet<double>> gt, l;
-    auto add = [](std::vector<Eigen::Triplet<double>>& t, int r0, int c0, const Eigen::MatrixXd& b) {
-      for (Eigen::Index r = 0; r < b.rows(); ++r)
-        for (Eigen::Index c = 0; c < b.cols(); ++c)
-          if (b(r, c) != 0.0) t.emplace_back(r0 + static_cast<int>(r), c0 + static_cast<int>(c), b(r, c));
-    };
-    for (RobotId i = 0; i < n_; ++i) {
-      const LocalProblem lp(p, i);
-      add(gt, i * nu_, i * nu_, lp.G());
-      add(l, i * nu_, 3 * i, traj ? Eigen::MatrixXd(lp.H()) : Eigen::MatrixXd(lp.H().rightCols(2)));
-      for (const LocalProblem::Term& t : lp.terms()) {
-        add(gt, i * nu_, t.j * nu_, -t.w * lp.psi() * t.psi_j.transpose());
-        add(l, i * nu_, 3 * i + s_col, t.w * lp.scale() * s_factor * lp.psi());
-        add(l, i * nu_, 3 * t.j + s_col, -t.w * t.scale_j * s_factor * lp.psi());
-      }
-      const PlantLinearization pl = TruePlantModel(p.radii[static_cast<std::size_t>(i)], p.omega_r, p.T, definition);
-      a_.push_back(pl.A);
-      b_.push_back(pl.B);
-    }
-    Eigen::SparseMatrix<double> g(n_ * nu_, n_ * nu_);
-    g.setFromTriplets(gt.begin(), gt.end());
-    g.makeCompressed();
-    lu_.compute(g);
+  explicit ClosedLoopOperator(const ClosedLoopPieces& k) : k_(k) {
+    lu_.compute(k_.gt);
     FORMSIM_ASSERT(lu_.info() == Eigen::Success, "closed-loop check: G + T is singular");
-    l_.resize(n_ * nu_, 3 * n_);
-    l_.setFromTriplets(l.begin(), l.end());
-    if (!traj) {
-      v_ = NeutralModes(p).sparseView();
-      for (Eigen::Index c = 0; c < v_.cols(); ++c) v_.col(c) /= v_.col(c).norm();
-    }
   }
-  Eigen::Index rows() const { return 3 * n_; }
-  Eigen::Index cols() const { return 3 * n_; }
+  Eigen::Index rows() const { return 3 * k_.n; }
+  Eigen::Index cols() const { return 3 * k_.n; }
   void perform_op(const double* x_in, double* y_out) const {
-    Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(x_in, 3 * n_);
+    Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(x_in, 3 * k_.n);
     Project(z);
-    const Eigen::VectorXd u = -lu_.solve(l_ * z);
-    Eigen::Map<Eigen::VectorXd> y(y_out, 3 * n_);
-    for (int i = 0; i < n_; ++i)
-      y.segment<3>(3 * i) = a_[static_cast<std::size_t>(i)] * z.segment<3>(3 * i) +
-                            b_[static_cast<std::size_t>(i)] * u.segment<2>(static_cast<Eigen::Index>(i) * nu_);
+    const Eigen::VectorXd u = -lu_.solve(k_.l * z);
+    Eigen::Map<Eigen::VectorXd> y(y_out, 3 * k_.n);
+    for (int i = 0; i < k_.n; ++i)
+      y.segment<3>(3 * i) = k_.a[static_cast<std::size_t>(i)] * z.segment<3>(3 * i) +
+                            k_.b[static_cast<std::size_t>(i)] * u.segment<2>(static_cast<Eigen::Index>(i) * k_.nu);
     Eigen::VectorXd out = y;
     Project(out);
     y = out;
@@ -283,24 +314,123 @@ class ClosedLoopOperator {
 
  private:
   void Project(Eigen::VectorXd& z) const {
-    if (v_.cols() > 0) z -= v_ * (v_.transpose() * z);
+    if (k_.v.cols() > 0) z -= k_.v * (k_.v.transpose() * z);
   }
-  int n_, nu_;
-  std::vector<Eigen::Matrix3d> a_;
-  std::vector<Matrix32> b_;
-  mutable Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
-  Eigen::SparseMatrix<double> l_, v_;
+  const ClosedLoopPieces& k_;
+  mutable SparseLu lu_;
 };
 
-// Returns a negative value if Arnoldi did not converge.
-double IterativeClosedLoopRho(const DmpcParams& p, ErrorDefinition definition, int& states) {
-  ClosedLoopOperator op(p, definition);
-  states = 3 * p.N - (definition == ErrorDefinition::kPathFollowing ? static_cast<int>(NeutralModes(p).cols()) : 0);
-  const Eigen::Index ncv = std::min<Eigen::Index>(op.rows(), kClosedLoopSubspace);
-  Spectra::GenEigsSolver<ClosedLoopOperator> eigs(op, 1, ncv);
+// Shift-invert about sigma for Spectra::GenEigsRealShiftSolver: x -> P M^-1 x with M = A - sigma I + V E^T,
+// E^T picking each neutral mode's first robot entry (E^T V invertible). In the basis (V, W) A = [R X; 0 Y]
+// (span V is invariant, R = I) and M = [R - sigma I + E^T V, *; 0, Y - sigma I] (V E^T maps into span V),
+// so P M^-1 P = W (Y - sigma I)^-1 W^T: the eigenvalues 1 / (lambda - sigma) for the eigenvalues lambda of the
+// reduced matrix Y = W^T A W, and 0 for the neutral modes (so sigma = 1 is allowed although 1 is theirs). M x = b
+// is one sparse LU solve of the bordered system, with U the plan and c = E^T x (E sparse: a V^T row instead
+// would be a dense row that the LU's pivoting picks, and the fill grew as N^2):
+//   [ diag(A_i) - sigma I   B~     V  ] [x]   [b]
+//   [ L                     G + T  0  ] [U] = [0]
+//   [ E^T                   0     -I  ] [c]   [0]
+class ClosedLoopShiftSolve {
+ public:
+  using Scalar = double;
+  explicit ClosedLoopShiftSolve(const ClosedLoopPieces& k) : k_(k) {}
+  Eigen::Index rows() const { return 3 * k_.n; }
+  Eigen::Index cols() const { return 3 * k_.n; }
+  bool ok() const { return ok_; }
+  void set_shift(double sigma) {
+    const int n = k_.n, nu = k_.nu, nv = static_cast<int>(k_.v.cols());
+    std::vector<Eigen::Triplet<double>> t;
+    // Unknowns ordered robot by robot (z_i, then U_i), the neutral-mode border last: for a chain the matrix is
+    // then banded and the LU's fill linear in N.
+    auto zi = [nu](int r) { return (r / 3) * (3 + nu) + r % 3; };
+    auto ui = [nu](int q) { return (q / nu) * (3 + nu) + 3 + q % nu; };
+    auto ci = [n, nu](int c) { return n * (3 + nu) + c; };
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Matrix3d d = k_.a[static_cast<std::size_t>(i)] - sigma * Eigen::Matrix3d::Identity();
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+          if (d(r, c) != 0.0) t.emplace_back(zi(3 * i + r), zi(3 * i + c), d(r, c));
+        for (int c = 0; c < 2; ++c)
+          if (k_.b[static_cast<std::size_t>(i)](r, c) != 0.0)
+            t.emplace_back(zi(3 * i + r), ui(i * nu + c), k_.b[static_cast<std::size_t>(i)](r, c));
+      }
+    }
+    auto add_sparse = [&t](const Eigen::SparseMatrix<double>& m, auto row, auto col) {
+      for (int c = 0; c < m.outerSize(); ++c)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(m, c); it; ++it)
+          t.emplace_back(row(static_cast<int>(it.row())), col(static_cast<int>(it.col())), it.value());
+    };
+    add_sparse(k_.l, ui, zi);
+    add_sparse(k_.gt, ui, ui);
+    add_sparse(k_.v, zi, ci);
+    for (int c = 0; c < k_.v.outerSize(); ++c) {  // e^T: the first robot's entry of each neutral mode
+      Eigen::SparseMatrix<double>::InnerIterator it(k_.v, c);
+      t.emplace_back(ci(c), zi(static_cast<int>(it.row())), 1.0);
+    }
+    for (int c = 0; c < nv; ++c) t.emplace_back(ci(c), ci(c), -1.0);
+    Eigen::SparseMatrix<double> m(n * (3 + nu) + nv, n * (3 + nu) + nv);
+    m.setFromTriplets(t.begin(), t.end());
+    m.makeCompressed();
+    lu_.compute(m);
+    ok_ = lu_.info() == Eigen::Success;
+    rhs_ = Eigen::VectorXd::Zero(m.rows());
+    z_rows_.resize(3 * n);
+    for (int r = 0; r < 3 * n; ++r) z_rows_[static_cast<std::size_t>(r)] = zi(r);
+  }
+  void perform_op(const double* x_in, double* y_out) const {
+    const Eigen::Index nx = 3 * k_.n;
+    for (Eigen::Index r = 0; r < nx; ++r) rhs_(z_rows_[static_cast<std::size_t>(r)]) = x_in[r];
+    const Eigen::VectorXd sol = lu_.solve(rhs_);
+    Eigen::VectorXd x(nx);
+    for (Eigen::Index r = 0; r < nx; ++r) x(r) = sol(z_rows_[static_cast<std::size_t>(r)]);
+    if (k_.v.cols() > 0) x -= k_.v * (k_.v.transpose() * x);
+    Eigen::Map<Eigen::VectorXd>(y_out, nx) = x;
+  }
+
+ private:
+  const ClosedLoopPieces& k_;
+  BandLu lu_;
+  mutable Eigen::VectorXd rhs_;
+  std::vector<int> z_rows_;
+  bool ok_ = false;
+};
+
+// The largest |lambda| among the eigenvalues of the reduced closed loop nearest to 1, by shift-invert about 1
+// (long chains: the slowest modes cluster just below 1, where Arnoldi on A converges slowly or stops on a
+// better separated eigenvalue of smaller modulus; their 1 / (lambda - 1) are far apart). Negative if the solve
+// failed or did not converge.
+double NearOneRho(const ClosedLoopPieces& k, int states) {
+  ClosedLoopShiftSolve op(k);
+  const Eigen::Index nev = std::min<Eigen::Index>(kNearOneEigenvalues, states - 2);
+  if (nev < 1) return -1.0;
+  const Eigen::Index ncv = std::min<Eigen::Index>(op.rows(), std::max<Eigen::Index>(kNearOneSubspace, 2 * nev + 1));
+  Spectra::GenEigsRealShiftSolver<ClosedLoopShiftSolve> eigs(op, nev, ncv, 1.0);
+  if (!op.ok()) return -1.0;
   eigs.init();
   eigs.compute(Spectra::SortRule::LargestMagn, kClosedLoopMaxRestarts, kClosedLoopTol);
+  if (eigs.info() != Spectra::CompInfo::Successful) return -1.0;
+  return eigs.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// The eigenvalue of largest modulus by Arnoldi on P A P (isolated dominant eigenvalues anywhere: an unstable
+// oscillatory mode, a fast mode near -1). Negative if it did not converge within the restart budget (the
+// dominant eigenvalues are then a cluster, which near 1 NearOneRho resolves).
+double LargestMagnitudeRho(const ClosedLoopPieces& k) {
+  ClosedLoopOperator op(k);
+  const Eigen::Index ncv = std::min<Eigen::Index>(op.rows(), kLargestMagnitudeSubspace);
+  Spectra::GenEigsSolver<ClosedLoopOperator> eigs(op, 1, ncv);
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestMagn, kLargestMagnitudeMaxRestarts, kClosedLoopTol);
   return eigs.info() == Spectra::CompInfo::Successful ? std::abs(eigs.eigenvalues()(0)) : -1.0;
+}
+
+// The larger of the two (both are moduli of eigenvalues of the reduced matrix); negative if neither converged.
+// Exact when the dominant eigenvalue is among the four nearest 1 or isolated; a cluster of dominant eigenvalues
+// away from 1 would be missed (not seen in the tested chains, rings and random teams).
+double IterativeClosedLoopRho(const DmpcParams& p, ErrorDefinition definition, int& states) {
+  const ClosedLoopPieces k = BuildPieces(p, definition);
+  states = 3 * p.N - static_cast<int>(k.v.cols());
+  return std::max(NearOneRho(k, states), LargestMagnitudeRho(k));
 }
 
 }  // namespace

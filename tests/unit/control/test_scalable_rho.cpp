@@ -26,13 +26,13 @@ Eigen::VectorXd Ds(const DmpcParams& p) {
 
 // A generated team as swarm_100.yaml: rings of one robot per metre from 2 m, chain or ring-per-ring graph,
 // Q = 100 I, S = I, w = 100, omega_r = 0.25 rad/s, R = 2 m, P = 3, M = 1.
-DmpcParams Swarm(int n, bool rings, ArcProgress ap = ArcProgress::kOmega) {
+DmpcParams Swarm(int n, bool rings, ArcProgress ap = ArcProgress::kOmega, double omega_r = 0.25) {
   DmpcParams p;
   p.N = n;
   p.P = 3;
   p.M = 1;
   p.T = 0.15;
-  p.omega_r = 0.25;
+  p.omega_r = omega_r;
   p.R_base = 2.0;
   p.arc_progress = ap;
   std::vector<int> ring_first;
@@ -104,8 +104,25 @@ TEST(ScalableRho, ClosedLoopIterativeEqualsDense) {
       }
 }
 
+// The default (kAuto) path at 100 robots, where the iterative solve is taken: the chain of swarm_1000.yaml
+// (omega_r = 0.15 rad/s) has its dominant modes in a cluster just below 1 (1 - 1.7e-5, 1 - 6.5e-5, ...) and a
+// better separated complex pair of modulus 0.999699, on which Arnoldi for the largest modulus alone stopped
+// (it reported 0.999699; the dense figure is 0.999983). Rings of the same team for the other structure.
+TEST(ScalableRho, ClosedLoopDefaultPathEqualsDenseOnClusteredChains) {
+  for (const bool rings : {false, true})
+    for (const auto ap : {ArcProgress::kOmega, ArcProgress::kSpeed}) {
+      const DmpcParams p = Swarm(100, rings, ap, 0.15);
+      const ClosedLoopReport dense = CheckClosedLoop(p, ErrorDefinition::kPathFollowing, RhoMethod::kDense);
+      const ClosedLoopReport def = CheckClosedLoop(p, ErrorDefinition::kPathFollowing);
+      EXPECT_EQ(def.states, dense.states);
+      EXPECT_NEAR(def.spectral_radius, dense.spectral_radius, kExactTo) << "rings " << rings << " ap " << static_cast<int>(ap);
+    }
+}
+
 TEST(ScalableRho, ClosedLoopIterativeEqualsDenseOnRandomTeams) {
-  // Random radii, weights and SPD Q, S (problem_gen.hpp), P = 3, M = 2 (two inputs per plan step).
+  // Random radii, weights and SPD Q, S (problem_gen.hpp), P = 3, M = 2 (two inputs per plan step). Their
+  // closed loops are unstable with isolated dominant eigenvalues (|lambda| 1.8-1.9) far from 1: the
+  // largest-modulus Arnoldi finds them, the shift-invert about 1 does not.
   for (unsigned seed : {3u, 4u}) {
     const DmpcParams p = testing::MakeRandomCase(seed, 30, 3, 2, testing::Graph::kRing).params;
     const ClosedLoopReport dense = CheckClosedLoop(p, ErrorDefinition::kPathFollowing, RhoMethod::kDense);

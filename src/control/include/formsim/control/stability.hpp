@@ -69,9 +69,10 @@ Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition
 
 // Its spectral radius without the neutral modes (one per connected component of the coupling graph, for
 // path_following: every robot of the component advanced by the same angle, which changes no cost term).
-// kDense: the dense 3N x 3N eigenvalue problem (O(N^3)); kIterative: Arnoldi on the closed-loop operator, one
-// sparse solve with G + T per iteration (equal to the dense figure to 1e-9, tested); kAuto: dense up to 64
-// robots. The iterative solve falls back to the dense one if it does not converge.
+// kDense: the dense 3N x 3N eigenvalue problem (O(N^3)); kIterative: the larger of shift-invert about 1 (the
+// eigenvalues nearest 1, one sparse LU of the bordered closed loop) and a bounded Arnoldi for the largest modulus
+// (isolated dominant eigenvalues), O(N) for chains (equal to the dense figure to 1e-9, tested); kAuto: dense up
+// to 64 robots. The iterative solve falls back to the dense one if neither converges.
 ClosedLoopReport CheckClosedLoop(const DmpcParams& p, ErrorDefinition definition, RhoMethod method = RhoMethod::kAuto);
 
 }  // namespace formsim::control
