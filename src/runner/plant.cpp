@@ -17,20 +17,19 @@ class PhysicsPlant final : public Plant {
       max_wheels_ = std::max(max_wheels_, r.model->drive.wheels.size());
     }
   }
-  Actuation Actuate(std::size_t i, const control::Command& c) override {
+  void Actuate(std::size_t i, const control::Command& c, Actuation& a) override {
     const sim::DriveModel& drive = *drives_[i];
-    Actuation a;
     if (c.kind == control::Command::Kind::kWheelSpeeds) {
-      a.targets = sim::SideSpeedsToWheelTargets(drive, c.left, c.right);
+      sim::SideSpeedsToWheelTargets(drive, c.left, c.right, a.targets);
       a.executed = sim::SideSpeedsToTwist(drive, c.left * a.targets.scale, c.right * a.targets.scale);
     } else {
-      a.targets = sim::TwistToWheelTargets(drive, c.twist);
+      sim::TwistToWheelTargets(drive, c.twist, a.targets);
       a.executed = {c.twist.v * a.targets.scale, c.twist.omega * a.targets.scale};
     }
     world_.SetWheelCommands(static_cast<int>(i), a.targets.speeds);
-    return a;
   }
   void Step() override { world_.Step(); }
+  void SetThreads(int threads) override { world_.SetThreads(threads); }
   TruthState Truth(std::size_t i) const override {
     const sim::RobotState& s = world_.State(static_cast<int>(i));
     return {s.pose, s.twist, s.robot_in_world.translation().z(), s.roll, s.pitch, s.tilt, s.tipped, &s};
@@ -51,12 +50,11 @@ class UnicyclePlant final : public Plant {
     for (const PlantRobot& r : robots) drives_.push_back(&r.model->drive);
     commands_.resize(robots.size());
   }
-  Actuation Actuate(std::size_t i, const control::Command& c) override {
+  void Actuate(std::size_t i, const control::Command& c, Actuation& a) override {
     commands_[i] = c.kind == control::Command::Kind::kWheelSpeeds ? sim::SideSpeedsToTwist(*drives_[i], c.left, c.right)
                                                                    : c.twist;
-    Actuation a;
     a.executed = commands_[i];
-    return a;
+    a.targets = {};
   }
   void Step() override { plant_.Step(commands_, dt_); }
   TruthState Truth(std::size_t i) const override { return {plant_.poses()[i], commands_[i]}; }

@@ -126,6 +126,7 @@ Simulation::~Simulation() = default;
 
 void Simulation::SetThreads(int threads) {
   parallel_->SetThreads(threads);  // in place: the exchange holds its address
+  plant_->SetThreads(parallel_->threads() > 1 ? 0 : 1);  // 0: the shards run in parallel_'s arena (Advance)
 }
 
 const sim::RobotSensors* Simulation::sensors(std::size_t i) const { return sensors_.empty() ? nullptr : sensors_[i].get(); }
@@ -213,7 +214,8 @@ void Simulation::Control() {
 void Simulation::Actuate() {
   for (std::size_t i = 0; i < n_; ++i) {
     RobotSimState& r = state_.robots[i];
-    Actuation a = plant_->Actuate(i, r.command);
+    Actuation a{r.drive_command, std::move(r.targets)};  // last tick's targets: their storage is reused
+    plant_->Actuate(i, r.command, a);
     r.drive_command = a.executed;
     r.targets = std::move(a.targets);
     if (r.targets.saturated) ++r.saturated_ticks;
@@ -271,7 +273,7 @@ void Simulation::Record() {
 
 // Advance: the plant moves one step; the tick becomes k + 1; tipping is noted.
 void Simulation::Advance() {
-  plant_->Step();
+  parallel_->Execute([this] { plant_->Step(); });
   ++state_.tick;
   state_.t = static_cast<double>(state_.tick) * dt_;
   ReadTruth();

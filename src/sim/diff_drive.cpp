@@ -14,22 +14,35 @@ Twist2 SideSpeedsToTwist(const DriveModel& d, double left, double right) {
   return {0.5 * d.wheel_radius * (left + right), d.wheel_radius * (right - left) / d.track};
 }
 
-WheelTargets SideSpeedsToWheelTargets(const DriveModel& d, double left, double right) {
-  WheelTargets out;
+void SideSpeedsToWheelTargets(const DriveModel& d, double left, double right, WheelTargets& out) {
+  out.saturated = false;
+  out.scale = 1.0;
   const double peak = std::max(std::abs(left), std::abs(right));
   if (peak > d.max_speed) {
     out.saturated = true;
     out.scale = d.max_speed / peak;
   }
-  out.speeds.reserve(d.wheels.size());
+  out.speeds.clear();
   for (const auto& w : d.wheels) out.speeds.push_back(w.axis_sign * (w.side == WheelSide::kLeft ? left : right) * out.scale);
+}
+
+WheelTargets SideSpeedsToWheelTargets(const DriveModel& d, double left, double right) {
+  WheelTargets out;
+  out.speeds.reserve(d.wheels.size());
+  SideSpeedsToWheelTargets(d, left, right, out);
   return out;
 }
 
-WheelTargets TwistToWheelTargets(const DriveModel& d, const Twist2& t) {
+void TwistToWheelTargets(const DriveModel& d, const Twist2& t, WheelTargets& out) {
   double l, r;
   TwistToSideSpeeds(d, t, l, r);
-  return SideSpeedsToWheelTargets(d, l, r);
+  SideSpeedsToWheelTargets(d, l, r, out);
+}
+
+WheelTargets TwistToWheelTargets(const DriveModel& d, const Twist2& t) {
+  WheelTargets out;
+  TwistToWheelTargets(d, t, out);
+  return out;
 }
 
 }  // namespace formsim::sim

@@ -13,6 +13,9 @@
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/runner/parallel.hpp"
 #include "formsim/runner/runner.hpp"
+#include "formsim/runner/settings.hpp"
+#include "formsim/runner/simulation.hpp"
+#include "formsim/sim/physics_world.hpp"
 #include "formsim/scenario/scenario.hpp"
 #include "formsim_test/scratch_dir.hpp"
 
@@ -25,9 +28,9 @@ const fs::path kModels = fs::path(FORMSIM_SOURCE_DIR) / "models";
 
 // A 24-robot generated team (rings of 12 and 12) in Bullet with EKF and the Nash DMPC, 1.5 s; `extra` is
 // appended at the top level (e.g. a comms section).
-std::string TeamWorld(const std::string& graph, const std::string& extra = "") {
+std::string TeamWorld(const std::string& graph, const std::string& extra = "", int count = 24) {
   return "name: team_test\nseed: 3\nduration: 1.5\nformation: {omega_r: 0.25, base_radius: 2.0}\n"
-         "team: {count: 24, urdf: " + (kModels / "formsim_diffbot.urdf").string() +
+         "team: {count: " + std::to_string(count) + ", urdf: " + (kModels / "formsim_diffbot.urdf").string() +
          ", graph: " + graph + ", weight: 100, start_offset: {distance: 0.1, arc: 0.1, heading_error: 0.1}}\n"
          "controller: {period: 0.15, Q: 100, S: 1, arc_progress: speed, max_iter: 1000}\noutput: {trace_rate: 30}\n" + extra;
 }
@@ -64,6 +67,29 @@ TEST(Threads, OverTheRadioTheTraceBytesAreTheSameToo) {
   const std::string one = RunWith(w, tmp.path() / "r1", 1);
   EXPECT_TRUE(one == RunWith(w, tmp.path() / "r2", 2));
   EXPECT_TRUE(one == RunWith(w, tmp.path() / "r3", 3));
+}
+
+// 40 robots (rings of 12, 18 and 10) are two physics shards (shard_capacity 32): --threads drives the
+// shards too (one arena with the per-robot stages), and the bytes still do not move.
+TEST(Threads, PhysicsShardsOnTheThreadsKeepTheTraceBytes) {
+  const test_support::ScratchDir tmp;
+  const PreparedWorld w = PrepareText(tmp, TeamWorld("chain", "", 40));
+  {
+    sim::PhysicsWorld layout(ToPhysics(w.scenario.physics), {});
+    for (std::size_t i = 0; i < w.models.size(); ++i)
+      layout.AddRobot(w.models[i], w.scenario.robots[i].start, ToSurfaces(w.scenario.robots[i]));
+    ASSERT_GE(layout.ShardCount(), 2);
+  }
+  Simulation sim(w);
+  for (const int threads : {2, 3, 1}) {
+    sim.SetThreads(threads);
+    // > 1 thread: 0 = the physics runs in the caller's arena, which Advance makes the Simulation's.
+    EXPECT_EQ(sim.plant().physics_world()->settings().threads, threads > 1 ? 0 : 1);
+  }
+  const std::string one = RunWith(w, tmp.path() / "p1", 1);
+  ASSERT_FALSE(one.empty());
+  EXPECT_TRUE(one == RunWith(w, tmp.path() / "p2", 2));
+  EXPECT_TRUE(one == RunWith(w, tmp.path() / "p3", 3));
 }
 
 TEST(Threads, RunJsonReportsSetupTimeEndToEndRateAndMemoryPerRobot) {

@@ -29,10 +29,13 @@ struct Actuation {
 class Plant {
  public:
   virtual ~Plant() = default;
-  // Applies robot i's command from this tick on (zero-order hold); returns what the drive executes.
-  virtual Actuation Actuate(std::size_t i, const control::Command& command) = 0;
+  // Applies robot i's command from this tick on (zero-order hold); `out` receives what the drive executes (its
+  // targets' storage is reused: the caller passes last tick's, so the step does not allocate).
+  virtual void Actuate(std::size_t i, const control::Command& command, Actuation& out) = 0;
   // Advances every robot by one physics step dt.
   virtual void Step() = 0;
+  // Threads of Step as sim::PhysicsSettings::threads (0 = the caller's TBB arena); plants without threads ignore it.
+  virtual void SetThreads(int /*threads*/) {}
   virtual TruthState Truth(std::size_t i) const = 0;
   virtual std::size_t MaxWheels() const { return 0; }  // wheel columns of the trace
   virtual bool physical() const = 0;

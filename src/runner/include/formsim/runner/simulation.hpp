@@ -149,8 +149,9 @@ class Simulation {
   const sim::RobotSensors* sensors(std::size_t i) const;
   const estimation::Estimator* estimator(std::size_t i) const;
 
-  // Threads for the per-robot stages (sensing and estimation, the controllers' rounds): 0 = the cores
-  // available, 1 (the default) = the calling thread only. The results are the same bytes for every count.
+  // Threads for the per-robot stages (sensing and estimation, the controllers' rounds) and the physics shards
+  // (one arena for both): 0 = the cores available, 1 (the default) = the calling thread only. The results are
+  // the same bytes for every count.
   void SetThreads(int threads);
   const Parallel& parallel() const { return *parallel_; }
 

@@ -24,5 +24,8 @@ Twist2 SideSpeedsToTwist(const DriveModel& drive, double left, double right);
 WheelTargets TwistToWheelTargets(const DriveModel& drive, const Twist2& twist);
 // Joint speed targets from side speeds [rad/s], saturated at drive.max_speed.
 WheelTargets SideSpeedsToWheelTargets(const DriveModel& drive, double left, double right);
+// The same into `out`, reusing its speeds' storage (no allocation once it has held this drive's wheels).
+void SideSpeedsToWheelTargets(const DriveModel& drive, double left, double right, WheelTargets& out);
+void TwistToWheelTargets(const DriveModel& drive, const Twist2& twist, WheelTargets& out);
 
 }  // namespace formsim::sim

@@ -120,6 +120,8 @@ class PhysicsWorld {
   const RobotState& State(int robot) const;
   int RobotCount() const;
   const PhysicsSettings& settings() const { return settings_; }
+  // Replaces PhysicsSettings::threads (not during a Step): the results are the same for every value.
+  void SetThreads(int threads);
   // Total number of multibody links + bases (for benchmarks).
   int BodyCount() const;
   // Shards in use and robot `robot`'s shard (tests and benchmarks); both lay out robots added so far.
