@@ -34,21 +34,26 @@ def main():
     a = ap.parse_args()
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="swarm_bench_"))
     print(f"load average before: {os.getloadavg()}")
-    print("| what | N | threads | setup [s] | loop RTF | end-to-end RTF | peak RSS / robot [MB] | trace.csv [MB] |")
-    print("|---|---|---|---|---|---|---|---|")
-    rows = [("start-up, unicycle (one control period)", n, "unicycle", 0.15, [1]) for n in (100, 1000, 3000)]
+    print("| what | N | threads | setup [s] | loop RTF | end-to-end RTF | speedup vs 1 thread | peak RSS / robot [MB] | trace.csv [MB] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    rows = [("start-up, unicycle (one control period)", n, "unicycle", 0.15, [1]) for n in (100, 300, 1000, 3000)]
     rows += [("full loop, Bullet + EKF + Nash + trace 10 Hz", 100, "bullet", a.duration, [1, 2])]
     if not a.skip_1000:
         rows += [("full loop, Bullet + EKF + Nash + trace 10 Hz", 1000, "bullet", a.duration, [1, 2])]
     for what, n, plant, duration, threads in rows:
         w = tmp / f"w_{plant}_{n}.yaml"
         w.write_text(world_text(n, plant, duration))
+        one_thread_rtf = None
         for th in threads:
             out = tmp / f"o_{plant}_{n}_{th}"
             r = run(a.formsim, w, out, th)
             trace = (out / "trace.csv").stat().st_size / 1e6
+            if th == 1:
+                one_thread_rtf = r["real_time_factor"]
+            # --threads drives the per-robot stages and the physics shards: the loop's 2-thread speedup (issue 14).
+            speedup = f"{r['real_time_factor'] / one_thread_rtf:.2f}" if one_thread_rtf and th > 1 else ""
             print(f"| {what} | {n} | {th} | {r['setup_time_s']:.2f} | {r['real_time_factor']:.3g} | "
-                  f"{r['real_time_factor_end_to_end']:.3g} | {r['peak_rss_per_robot_bytes'] / 1e6:.3f} | {trace:.2f} |",
+                  f"{r['real_time_factor_end_to_end']:.3g} | {speedup} | {r['peak_rss_per_robot_bytes'] / 1e6:.3f} | {trace:.2f} |",
                   flush=True)
     print(f"load average after: {os.getloadavg()}")
 
