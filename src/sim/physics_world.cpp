@@ -233,51 +233,6 @@ void PhysicsWorld::SetThreads(int threads) {
   if (threads > 1) impl_->arena = std::make_unique<tbb::task_arena>(threads);
 }
 
-namespace {
-
-// Bullet's btDantzigSolver::solveMLCP with its workspace `ww` kept between calls (Bullet allocates it on every
-// island solve, once per robot per step); the same arithmetic, so the same results. `ww` starts at zero as
-// Bullet's fresh array does.
-class ReusingDantzigSolver final : public btDantzigSolver {
- public:
-  bool solveMLCP(const btMatrixXu& A, const btVectorXu& b, btVectorXu& x, const btVectorXu& lo, const btVectorXu& hi,
-                 const btAlignedObjectArray<int>& limitDependency, int /*numIterations*/, bool /*useSparsity*/) override {
-    const int n = b.rows();
-    if (n == 0) return true;
-    ww_.resize(n);
-    for (int i = 0; i < n; ++i) ww_[i] = 0;
-    const btScalar* a = A.getBufferPointer();
-    m_A.resize(n * n);
-    for (int i = 0; i < n * n; ++i) m_A[i] = a[i];
-    m_b.resize(n);
-    m_x.resize(n);
-    m_lo.resize(n);
-    m_hi.resize(n);
-    m_dependencies.resize(n);
-    for (int i = 0; i < n; ++i) {
-      m_lo[i] = lo[i];
-      m_hi[i] = hi[i];
-      m_b[i] = b[i];
-      m_x[i] = x[i];
-      m_dependencies[i] = limitDependency[i];
-    }
-    if (!btSolveDantzigLCP(n, &m_A[0], &m_x[0], &m_b[0], &ww_[0], 0, &m_lo[0], &m_hi[0], &m_dependencies[0], m_scratchMemory))
-      return false;
-    for (int i = 0; i < n; ++i) {
-      volatile btScalar xx = m_x[i];
-      if (xx != m_x[i]) return false;  // NaN
-      if (x[i] >= m_acceptableUpperLimitSolution || x[i] <= -m_acceptableUpperLimitSolution) return false;
-    }
-    for (int i = 0; i < n; ++i) x[i] = m_x[i];
-    return true;
-  }
-
- private:
-  btAlignedObjectArray<btScalar> ww_;
-};
-
-}  // namespace
-
 std::unique_ptr<Shard> PhysicsWorld::Impl::MakeShard() const {
   const PhysicsSettings& s = settings;
   const GroundSettings& g = ground;
@@ -294,7 +249,7 @@ std::unique_ptr<Shard> PhysicsWorld::Impl::MakeShard() const {
   w.dispatcher->setDispatcherFlags(w.dispatcher->getDispatcherFlags() & ~btCollisionDispatcher::CD_USE_RELATIVE_CONTACT_BREAKING_THRESHOLD);
   w.broadphase = std::make_unique<btDbvtBroadphase>();
   if (s.solver == SolverKind::kMlcpDantzig) {
-    w.mlcp = std::make_unique<ReusingDantzigSolver>();
+    w.mlcp = std::make_unique<btDantzigSolver>();
     w.solver = std::make_unique<btMultiBodyMLCPConstraintSolver>(w.mlcp.get());
   } else {
     w.solver = std::make_unique<btMultiBodyConstraintSolver>();
