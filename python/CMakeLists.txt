@@ -9,6 +9,14 @@
 # the package is skipped with a message and the rest of formsim builds as before.
 set(FORMSIM_HAVE_PYTHON_MODULE OFF PARENT_SCOPE)
 set(FORMSIM_PYTHON /usr/bin/python3 CACHE FILEPATH "The Python interpreter the formsim module is built for")
+if(FORMSIM_SANITIZE)
+  # An ASan-instrumented extension cannot be imported by the uninstrumented /usr/bin/python3 ("ASan runtime
+  # does not come first in initial library list"): the preset asan sets FORMSIM_WITH_PYTHON=OFF; this
+  # catches a hand-made -DFORMSIM_SANITIZE=ON tree, whose python tests would otherwise all fail.
+  message(STATUS "formsim: Python module and its tests (label python) skipped: FORMSIM_SANITIZE=ON "
+                 "(an ASan extension cannot load into ${FORMSIM_PYTHON}); the release build runs them")
+  return()
+endif()
 if(NOT EXISTS "${FORMSIM_PYTHON}")
   message(STATUS "formsim: Python module skipped: no interpreter at FORMSIM_PYTHON=${FORMSIM_PYTHON}")
   return()
