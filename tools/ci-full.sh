@@ -1,32 +1,49 @@
 #!/usr/bin/env bash
-# The full CI pipeline, for a fresh Debian 12 machine as root (limit: 90 min on 2 cores). NOT YET what
-# .ci/run runs: the asan build and suite and the fuzz build have not been timed on a quiet 2-core machine
-# (the budget below is an estimate); .ci/run runs step 1 only until they are. Steps, each under its own
-# `timeout` (a step that overruns fails and CI goes on to the next one):
-#   1. the README's test command, bash tools/test.sh: installs the dependencies, builds the release
-#      preset and runs its whole suite (which replays the fuzz corpus and every recorded crasher);
-#   2. clang and its sanitizer/libFuzzer runtimes (tools/install-ci-deps.sh);
-#   3. the asan preset (ASan + UBSan, -O1) built, then 4. its whole suite (tools/lsan.supp for Mesa);
-#   5. each libFuzzer harness for FORMSIM_CI_FUZZ_SECONDS (default 60) from the committed corpus; any
-#      crash, leak, UB report, hang or uncaught exception fails CI (tools/fuzz.sh).
-# Ends with a summary of every step and every CTest run; exits non-zero if any step failed.
+# The CI pipeline (.ci/run execs this file; it is the one place the steps and their limits are written).
+# For a fresh 2-core Debian 12 machine as root, no compiler cache; CI's limit is 90 min. Steps, in order,
+# each under its own `timeout` (then SIGKILL 30 s later) so that one overrunning step fails alone and the
+# others still report:
+#   1. apt-get update;
+#   2. the README's test command, bash tools/test.sh (unchanged): installs the dependencies, builds the
+#      release preset and runs its whole suite (which replays the fuzz corpus and every recorded crasher);
+#   3. clang and its sanitizer/libFuzzer runtimes (tools/install-ci-deps.sh);
+#   4. the asan preset (clang, ASan + UBSan, -O1 -g; no Python module, see CMakePresets.json) built with
+#      FORMSIM_BUILD_FUZZERS=ON, so that the same tree also holds the 4 libFuzzer harnesses (the libraries
+#      are compiled once for both: a separate fuzz build would cost another ~9 min), then
+#   5. its whole suite (tools/lsan.supp: Mesa's own leak only; a sanitizer report exits 86 and fails it);
+#   6. each of the 4 harnesses for FORMSIM_CI_FUZZ_SECONDS (default 60) from the committed corpus and
+#      regressions (FORMSIM_FUZZ_TREE=build-asan tools/fuzz.sh); a crash, leak, UB report, hang or
+#      uncaught exception fails CI.
+# The log ends with a summary: every step's time, limit and outcome, each suite's pass/fail line and
+# failed tests, each harness's last libFuzzer status line. Exit status: 0 only if every step passed.
 #
-# Time budget for a quiet 2-core machine without a compiler cache, estimated (fuzz/README.md "CI time"
-# has the measurements and their limits): dependencies 4 min, release build 13 + suite 3, clang 2, asan
-# build 15 + suite 12, fuzz build 7 + 4 x 1 min of fuzzing: about 60 min. Each step's timeout is
-# 1.2-2x its estimate and all of them together come to 86 min, so CI ends inside 90 min even if every
-# step runs to its limit, and one overrunning step cannot hide the others' results.
+# Limits = a measurement x a margin (fuzz/README.md, "CI time", has the commands and load averages).
+# Measured on 2026-12-16: the release CI (apt-get update + test.sh on a fresh 2-core Debian 12 machine)
+# took 1012 s; the other figures come from the shared 2-core development machine (load 4-7), in CPU
+# seconds (user + sys), which carry over: a -j2 build on a quiet 2-core machine takes about CPU-s / 2.
+# Limits in minutes, with their basis:
+lim_apt=2         # apt-get update: 12 s measured (2 CPU-s); network-bound, so 10x
+lim_release=24    # tools/test.sh: 1012 s measured by CI (with apt-get update and the dependencies) x 1.4
+lim_clang=4       # clang + libclang-rt-14-dev (65-100 MB of .debs): not measurable here (installed); estimate
+lim_asan_build=36 # asan tree: NOT measured; 132 objects x 25.0 CPU-s (the fuzz build's cost per object,
+                  # same compiler and flags: 1052 CPU-s for 42) = 3300 CPU-s / 2 = 27.5 min, x 1.3
+lim_asan_suite=15 # asan suite: NOT measured; estimate 5x the release suite's 178 CPU-s / 2 = 7.4 min, x 2
+fuzz_seconds="${FORMSIM_CI_FUZZ_SECONDS:-60}"
+# fuzzers: 4 x fuzz_seconds (libFuzzer stops itself) + loading the corpus and the no-op rebuild: 251 s
+# measured at 60 s (tools/fuzz.sh 60, 11 s beyond the 240 s of fuzzing); 2 min of slack.
+lim_fuzz=$(( 2 + (4 * fuzz_seconds + 59) / 60 ))
+# Sum at the default 60 s: 2 + 24 + 4 + 36 + 15 + 6 = 87 min < 90 min, so CI ends in time even if every
+# step runs to its limit.
 set -uo pipefail
 cd "$(dirname "$0")/.."  # tools/ -> the repository
 export DEBIAN_FRONTEND=noninteractive
-fuzz_seconds="${FORMSIM_CI_FUZZ_SECONDS:-60}"
 logs=build-ci
 mkdir -p "$logs"
 
 status=0
 summary=()
-# step NAME MINUTES LOG COMMAND...: runs COMMAND under `timeout` (MINUTES, then SIGKILL 30 s later), its
-# output shown and kept in LOG, and records the outcome (exit 124: the step timed out).
+# step NAME MINUTES LOG COMMAND...: runs COMMAND under `timeout`, its output shown and kept in LOG, and
+# records the outcome (exit 124 or 137: the step timed out). Returns COMMAND's exit status.
 step() {
   local name="$1" minutes="$2" log="$3"
   shift 3
@@ -40,29 +57,45 @@ step() {
   if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then outcome="TIMED OUT after ${minutes} min"; status=1
   elif [ "$rc" -ne 0 ]; then outcome="FAILED (exit $rc)"; status=1; fi
   echo "=== $name: $outcome, ${secs} s"
-  summary+=("$(printf '%-34s %5d s  %s' "$name" "$secs" "$outcome")")
+  summary+=("$(printf '%-34s %5d s  %-6s %s' "$name" "$secs" "(${minutes}m)" "$outcome")")
   return "$rc"
 }
+# not_run NAME WHY: a step skipped because the one it needs failed (counts as a failure already).
+not_run() { summary+=("$(printf '%-34s %7s  %-6s %s' "$1" "-" "" "NOT RUN: $2")"); }
 
-step "apt-get update" 5 "$logs/apt.log" apt-get update
-step "release build + suite (test.sh)" 30 "$logs/release.log" bash tools/test.sh
-step "install clang + runtimes" 4 "$logs/install-ci.log" bash tools/install-ci-deps.sh
-if step "asan build" 20 "$logs/asan-build.log" \
-     bash -c 'cmake --preset asan >/dev/null && cmake --build --preset asan -j "$(nproc)"'; then
-  step "asan suite" 15 "$logs/asan-suite.log" ctest --preset asan
+step "apt-get update" "$lim_apt" "$logs/apt.log" apt-get update
+step "release build + suite (test.sh)" "$lim_release" "$logs/release.log" bash tools/test.sh
+if step "install clang + runtimes" "$lim_clang" "$logs/install-ci.log" bash tools/install-ci-deps.sh; then
+  clang_ok=1
+else
+  clang_ok=0
 fi
-# The fuzz build (about 7 min) plus 4 harnesses x fuzz_seconds, rounded up: 12 min at the default 60 s.
-fuzz_minutes=$(( 8 + (4 * fuzz_seconds + 59) / 60 ))
-step "fuzzers (${fuzz_seconds} s each)" "$fuzz_minutes" "$logs/fuzz.log" bash tools/fuzz.sh "$fuzz_seconds"
+if [ "$clang_ok" -eq 0 ]; then
+  not_run "asan build" "clang is not installed"
+  not_run "asan suite" "clang is not installed"
+  not_run "fuzzers" "clang is not installed"
+elif step "asan build (+ fuzz harnesses)" "$lim_asan_build" "$logs/asan-build.log" \
+     bash -c 'cmake --preset asan -DFORMSIM_BUILD_FUZZERS=ON && cmake --build --preset asan -j "$(nproc)"'; then
+  step "asan suite" "$lim_asan_suite" "$logs/asan-suite.log" ctest --preset asan
+  step "fuzzers (${fuzz_seconds} s each)" "$lim_fuzz" "$logs/fuzz.log" \
+    env FORMSIM_FUZZ_TREE=build-asan bash tools/fuzz.sh "$fuzz_seconds"
+else
+  not_run "asan suite" "the asan build failed"
+  not_run "fuzzers" "the asan build failed"
+fi
 
 echo
 echo "=============================== CI summary ==============================="
+printf '%-34s %7s  %-6s %s\n' "step" "time" "limit" "outcome"
 printf '%s\n' "${summary[@]}"
 for suite in release asan-suite; do
   [ -f "$logs/$suite.log" ] || continue
   echo "--- $suite: $(grep -E 'tests passed|tests failed' "$logs/$suite.log" | tail -n 1)"
   sed -n '/The following tests FAILED/,$p' "$logs/$suite.log" | grep -E '^\s+[0-9]+ - ' || true
 done
-[ -f "$logs/fuzz.log" ] && grep -E '^   fuzz_[a-z_]+: [0-9]+ s, exit|^fuzz:' "$logs/fuzz.log"
+if [ -f "$logs/fuzz.log" ]; then
+  echo "--- fuzzers:"
+  grep -E '^   fuzz_[a-z_]+: [0-9]+ s, exit|^fuzz:' "$logs/fuzz.log" || echo "   (no harness finished)"
+fi
 if [ "$status" -eq 0 ]; then echo "CI: PASSED"; else echo "CI: FAILED"; fi
 exit "$status"
