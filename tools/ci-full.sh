@@ -90,7 +90,8 @@ printf '%-34s %7s  %-6s %s\n' "step" "time" "limit" "outcome"
 printf '%s\n' "${summary[@]}"
 for suite in release asan-suite; do
   [ -f "$logs/$suite.log" ] || continue
-  echo "--- $suite: $(grep -E 'tests passed|tests failed' "$logs/$suite.log" | tail -n 1)"
+  line=$(grep -E 'tests passed|tests failed' "$logs/$suite.log" | tail -n 1)
+  echo "--- $suite: ${line:-no CTest summary line (the step ended before its tests did)}"
   sed -n '/The following tests FAILED/,$p' "$logs/$suite.log" | grep -E '^\s+[0-9]+ - ' || true
 done
 if [ -f "$logs/fuzz.log" ]; then
