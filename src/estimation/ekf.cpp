@@ -51,6 +51,7 @@ void ValidateEkfConfig(const EkfConfig& c) {
     if (!(c.slip_wheel_accel > 0.0)) err("slip_wheel_accel", "must be > 0 [m/s^2]");
     if (!(c.slip_yaw_rate_std >= 0.0)) err("slip_yaw_rate_std", "must be >= 0 [rad/s]");
     if (!(c.slip_nis > 0.0)) err("slip_nis", "must be > 0");
+    if (!(c.traction_tau >= 0.0)) err("traction_tau", "must be >= 0 [s] (0 = off)");
   }
   if (!(c.heading_offset_fixes >= 0.0)) err("heading_offset_fixes", "must be >= 0 (0 = off)");
   else if (c.heading_offset_fixes > 0.0 && c.heading_offset_fixes < 1.0) err("heading_offset_fixes", "must be >= 1 fix");
@@ -113,7 +114,10 @@ double Ekf::SlipLevel(const Step& before, const Step& after, double v_wheel) con
   double level = before.slip_level * std::exp(-u.dt / config_.slip_memory);
   if (level < kSlipLevelFloor) level = 0.0;  // gripping again: the exact no-slip filter
   const double enc_speed = 0.5 * r * (u.d_left + u.d_right) / u.dt;
-  if (before.has_enc_speed && std::abs(enc_speed - before.enc_speed) > config_.slip_wheel_accel * u.dt) level = 1.0;
+  // The encoders' speed against its reference rate-limited to slip_wheel_accel (a speed a gripping robot could
+  // have followed): the level stays 1 until the reference has caught up with a jump of the wheels' speed, and
+  // while a wheel spins up or locks faster than that.
+  if (before.has_enc_speed && enc_speed != after.enc_ref) level = 1.0;
   if (config_.use_gyro && u.has_gyro) {
     const double d = (u.gyro_rate - before.x_post(3)) * u.dt - r * (u.d_right - u.d_left) / b;  // [rad]
     const double var = config_.gyro_noise_density * config_.gyro_noise_density * u.dt +
@@ -137,6 +141,11 @@ void Ekf::Propagate(const Step& before, Step& after) const {
   // fusion biased ds by -slip_var_per_m / 2 per step: 0.36 m along-track over 30 s at 240 Hz), and a step whose
   // wheels both read zero while the robot skids would claim an exact heading change and throw the bias off.
   const double v_wheel = WheelIncrementVariance(rate_in * dt);
+  const double enc_speed = 0.5 * r * (u.d_left + u.d_right) / dt, max_step = config_.slip_wheel_accel * dt;
+  // Within reach the reference IS this speed (not ref + (v - ref), which can miss v by an ulp and re-trigger).
+  const double ref_gap = enc_speed - before.enc_ref;
+  after.enc_ref = !before.has_enc_speed || std::abs(ref_gap) <= max_step ? enc_speed
+                                                                          : before.enc_ref + std::copysign(max_step, ref_gap);
   const double level = SlipLevel(before, after, v_wheel);
   VecY y;
   y.head<kStates>() = before.x_post;
@@ -172,9 +181,11 @@ void Ekf::Propagate(const Step& before, Step& after) const {
     const double v_prev = before.has_enc_speed ? before.enc_speed : y(kDs) / dt;
     const double eu = y(4), ew = y(5);
     MatY a = MatY::Identity();
-    a(4, 4) = (1.0 - w) * rho + w * c;  a(4, 5) = w * sn;  a(4, kDs) = -w / dt;
-    a(5, 4) = -w * sn;                  a(5, 5) = (1.0 - w) * rho + w * c;
-    y(4) = (1.0 - w) * rho * eu + w * (c * (v_prev + eu) + sn * ew - y(kDs) / dt);
+    // Traction: the forward slide (true minus encoders' speed) relaxes with traction_tau (g = 1: off).
+    const double g = config_.traction_tau > 0.0 ? std::max(0.0, 1.0 - dt / config_.traction_tau) : 1.0;
+    a(4, 4) = (1.0 - w) * rho + w * g * c;  a(4, 5) = w * g * sn;  a(4, kDs) = -w * g / dt;
+    a(5, 4) = -w * sn;                      a(5, 5) = (1.0 - w) * rho + w * c;
+    y(4) = (1.0 - w) * rho * eu + w * g * (c * (v_prev + eu) + sn * ew - y(kDs) / dt);
     y(5) = (1.0 - w) * rho * ew + w * (-sn * (v_prev + eu) + c * ew);
     py = a * py * a.transpose();
     const double q = (1.0 - w) * config_.creep_speed_std * config_.creep_speed_std * (1.0 - rho * rho) +
@@ -200,7 +211,7 @@ void Ekf::Propagate(const Step& before, Step& after) const {
   after.p_prior = f * py * f.transpose();
   after.p_prior = 0.5 * (after.p_prior + after.p_prior.transpose());
   after.wheel_rate = NextWheelRate(before.wheel_rate, u);
-  after.enc_speed = 0.5 * r * (u.d_left + u.d_right) / dt;
+  after.enc_speed = enc_speed;
   after.has_enc_speed = true;
   after.slip_level = level;
   after.heading_offset_prior = before.heading_offset;

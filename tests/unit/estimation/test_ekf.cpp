@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <vector>
 
 #include "formsim/core/diagnostics.hpp"
 #include "scripted_path.hpp"
@@ -390,6 +391,38 @@ TEST(EkfSlip, AFarFixIsFirstSeenAsASlideThenGatedAndASecondOneInARowReinitialize
   EXPECT_EQ(ekf.counters().reinitializations, 1);
   constexpr double kReinitTolM = 0.01;  // the pose becomes the fix's (fix noise 3 mm)
   EXPECT_NEAR(ekf.Estimate().pose.x, 1.0, kReinitTolM);
+}
+
+TEST(EkfSlip, AWheelSpeedJumpSlipsUntilTheReferenceCatchesUpAndTractionPullsTheSlideBack) {
+  // 1 m/s straight, then the wheels jump to 2.02 m/s in one step (a motor meeting a new command) and hold it.
+  // The reference follows at slip_wheel_accel = 20 m/s^2 (1/12 m/s per step at 240 Hz): sliding for 12 steps
+  // (1.02 m/s, not 1, keeps the catch-up step off the rounding edge), then the level decays to exactly 0.
+  // While sliding the true speed carries over (eu = -1 m/s); with traction
+  // (traction_tau = 0.5 s) the slide relaxes towards the wheels' speed, without it it only creeps back
+  // (creep_tau = 2 s) once gripping.
+  auto run = [](double traction_tau, std::vector<double>* levels) {
+    EkfConfig c = SlipConfig();
+    c.traction_tau = traction_tau;
+    Ekf ekf(c, 0, Pose2{}, Eigen::Matrix3d::Identity() * 1e-6);
+    const double d1 = 1.0 * kDt / scripted::kRadiusM, d2 = 2.02 * kDt / scripted::kRadiusM;
+    Tick k = 0;
+    for (; k < 240; ++k) ekf.Predict(OdometrySample{k + 1, kDt, d1, d1, true, 0.0});
+    EXPECT_EQ(ekf.slip_level(), 0.0);
+    for (; k < 240 + 480; ++k) {
+      ekf.Predict(OdometrySample{k + 1, kDt, d2, d2, true, 0.0});
+      if (levels) levels->push_back(ekf.slip_level());
+    }
+    return ekf.state()(4);  // eu after 2 s at the new speed [m/s]
+  };
+  std::vector<double> levels;
+  const double eu_with = run(0.5, &levels), eu_without = run(0.0, nullptr);
+  EXPECT_EQ(levels[11], 1.0);  // steps 1..12 after the jump: the reference is still catching up
+  EXPECT_LT(levels[12], 1.0);  // caught up: decaying
+  EXPECT_EQ(levels.back(), 0.0);
+  std::printf("[measured] 1 -> 2.02 m/s wheel jump: eu after 2 s %.3f m/s with traction, %.3f m/s without\n", eu_with,
+              eu_without);
+  constexpr double kTractionRatio = 0.75;  // measured 0.50 (0.223 / 0.446 m/s; predicted exp(-0.35 s / 0.5 s)), margin 1.5x
+  EXPECT_LT(std::abs(eu_with), kTractionRatio * std::abs(eu_without));
 }
 
 TEST(EkfSlip, ReplayIsExactWithTheSlipModelToo) {

@@ -60,7 +60,11 @@ struct EkfConfig {
   double slide_accel_density = 1.0;  // [m^2/s^3] white acceleration of the true velocity while sliding
   double slip_memory = 0.3;          // [s] time constant of the slip level's decay
   double slip_yaw_rate_sigma = 5.0;  // gyro - encoder yaw rate beyond this many of its no-slip std = slip
-  double slip_wheel_accel = 20.0;    // [m/s^2] encoder speed changing faster than this = a wheel spins or locks
+  double slip_wheel_accel = 20.0;    // [m/s^2] encoder speed departing from its reference rate-limited to this
+                                     // = a wheel spins or locks (slipping until the reference has caught up)
+  double traction_tau = 0.5;         // [s] while sliding, the forward slide relaxes with this (the tyres pull the
+                                     // body to the wheels' speed); 0 = off. Without it the estimate's speed is a
+                                     // random walk that follows the fixes (six_robots_ring + consensus: 96 mm)
   double slip_yaw_rate_std = 1.0;    // [rad/s] encoder yaw-rate error assumed while slipping (gyro carries yaw)
   double slip_nis = 18.42;           // position NIS (chi2(2) 99.99 %) above which a fix reveals a slide
   // Reported heading variance += (running mean of the heading-fix innovations over this many fixes)^2: the bias a gripping robot's sideslip leaves in the heading (creep_speed_std = 0),
@@ -115,6 +119,7 @@ class Ekf final : public Estimator {
     double wheel_rate = -1.0;  // low-passed mean |wheel speed| after this step [rad/s]; < 0 = none yet
     double enc_speed = 0.0;    // the encoders' forward speed over this step [m/s]
     bool has_enc_speed = false;
+    double enc_ref = 0.0;      // the encoders' speed rate-limited to slip_wheel_accel [m/s]
     double slip_level = 0.0;   // in [0, 1], after this step
     bool slide_mark = false;   // a later fix showed this step slid: predicted with slip level 1
     double heading_offset_prior = 0.0, heading_offset = 0.0;  // running mean heading innovation [rad]
