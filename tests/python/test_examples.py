@@ -20,9 +20,9 @@ def test_paper_separations(tmp_path):
     png = tmp_path / "run" / "separations.png"
     assert png.exists() and png.stat().st_size > 10000
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    # the paper world's figures (docs/controllers.md: settle 17.02 / 20.55 s with the slip-aware EKF)
-    assert re.search(r"r1-r2: final error \d\.\d\d mm, settled at 17\.02 s", out), out
-    assert re.search(r"r2-r3: final error \d\.\d\d mm, settled at 20\.55 s", out), out
+    # the paper world's figures (docs/controllers.md: settle 17.03 / 20.57 s with the slip-aware EKF after the traction change, docs/estimation.md)
+    assert re.search(r"r1-r2: final error \d\.\d\d mm, settled at 17\.03 s", out), out
+    assert re.search(r"r2-r3: final error \d\.\d\d mm, settled at 20\.57 s", out), out
 
 
 def test_compare_with_nash(tmp_path):
@@ -30,8 +30,8 @@ def test_compare_with_nash(tmp_path):
     assert "nash_dmpc" in out and "arc_follower" in out
     lines = {line.split("  ")[1].strip(): line for line in out.splitlines() if line.startswith("  ")}
     # the Nash DMPC's figures (docs/controllers.md) and the follower's, which are the C++ plug-in's
-    # (docs/controllers.md, "The example": settled at 3.4 / 3.8 s, RMS 1.5 / 1.3 mm)
-    assert "17.02 / 20.55" in lines["settle [s]"] and "3.40 / 3.78" in lines["settle [s]"], out
+    # (docs/controllers.md, "The example": settled at 3.40 / 3.23 s after the traction change, RMS 1.5 / 1.3 mm)
+    assert "17.03 / 20.57" in lines["settle [s]"] and "3.40 / 3.23" in lines["settle [s]"], out
     assert "2.0 / 5.2" in lines["RMS last 10 s [mm]"] and "1.5 / 1.3" in lines["RMS last 10 s [mm]"], out
     assert lines["verdict"].count("converged") == 2
 
