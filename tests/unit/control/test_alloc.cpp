@@ -13,55 +13,16 @@
 
 #include "formsim/control/controller.hpp"
 #include "paper_scenario.hpp"
+#include "formsim_test/alloc_counter.hpp"  // this binary's counting malloc/new
 
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_mallocs{0};
-std::atomic<long> g_news{0};
-void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) { Count(); return __libc_malloc(n); }
-void* calloc(std::size_t a, std::size_t b) { Count(); return __libc_calloc(a, b); }
-void* realloc(void* p, std::size_t n) { Count(); return __libc_realloc(p, n); }
-void free(void* p) { __libc_free(p); }
-void* aligned_alloc(std::size_t al, std::size_t n) { Count(); return __libc_memalign(al, n); }
-int posix_memalign(void** out, std::size_t al, std::size_t n) {
-  Count();
-  *out = __libc_memalign(al, n);
-  return *out ? 0 : ENOMEM;
-}
-}
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace formsim::control {
 namespace {
 
 struct CountScope {
-  CountScope() { g_mallocs = 0; g_news = 0; g_counting = true; }
-  ~CountScope() { g_counting = false; }
-  long allocations() const { return g_mallocs.load() + g_news.load(); }
+  CountScope() { formsim_test::g_allocs = 0; formsim_test::g_alloc_counting = true; }
+  ~CountScope() { formsim_test::g_alloc_counting = false; }
+  long allocations() const { return formsim_test::g_allocs.load(); }
 };
 
 TEST(Allocation, CounterSeesAllocations) {  // the instrument works: this test can fail

@@ -14,45 +14,8 @@
 #include "formsim/runner/simulation.hpp"
 #include "formsim/runner/world.hpp"
 #include "formsim_test/scratch_dir.hpp"
+#include "formsim_test/alloc_counter.hpp"  // this binary's counting malloc/new
 
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocs{0};
-void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) { Count(); return __libc_malloc(n); }
-void* calloc(std::size_t a, std::size_t b) { Count(); return __libc_calloc(a, b); }
-void* realloc(void* p, std::size_t n) { Count(); return __libc_realloc(p, n); }
-void free(void* p) { __libc_free(p); }
-void* aligned_alloc(std::size_t al, std::size_t n) { Count(); return __libc_memalign(al, n); }
-int posix_memalign(void** out, std::size_t al, std::size_t n) {
-  Count();
-  *out = __libc_memalign(al, n);
-  return *out ? 0 : ENOMEM;
-}
-}
-
-void* operator new(std::size_t n) {
-  if (void* p = std::malloc(n ? n : 1)) return p;  // counted by malloc
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace formsim::runner {
 namespace {
@@ -78,12 +41,12 @@ TEST(LoopAllocations, StepsBetweenControlAndTraceTicksDoNotAllocatePerRobot) {
   long plain = 0, plain_steps = 0, other = 0, other_steps = 0;
   for (int k = 0; k < 2 * kControlEvery; ++k) {
     const long tick = static_cast<long>(sim.state().tick);
-    g_allocs = 0;
-    g_counting = true;
+    formsim_test::g_allocs = 0;
+    formsim_test::g_alloc_counting = true;
     sim.Step();
-    g_counting = false;
+    formsim_test::g_alloc_counting = false;
     const bool quiet = tick % kControlEvery != 0 && tick % kRecordEvery != 0;
-    (quiet ? plain : other) += g_allocs.load();
+    (quiet ? plain : other) += formsim_test::g_allocs.load();
     ++(quiet ? plain_steps : other_steps);
   }
   std::printf("[measured] %d robots: %.3f allocations per robot per plain step (%ld steps), %.3f on control/trace "
