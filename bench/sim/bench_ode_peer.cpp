@@ -20,6 +20,7 @@
 #include "formsim/sim/diff_drive.hpp"
 #include "formsim/sim/physics_world.hpp"
 #include "formsim/sim/urdf_loader.hpp"
+#include "bench_timing.hpp"
 
 namespace {
 
@@ -29,16 +30,8 @@ constexpr double kDt = 1.0 / 240.0;
 constexpr double kWheelRadius = 0.05, kTrack = 0.30, kMaxTorque = 2.0;
 constexpr double kV = 1.5, kOmega = 1.5;  // 1 m circle
 
-double CpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::CpuSeconds;
+using bench::Median;
 
 // One ODE world of N diff-drive robots on a plane.
 class OdeWorld {

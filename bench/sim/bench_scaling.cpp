@@ -20,21 +20,14 @@
 #include "formsim/sim/diff_drive.hpp"
 #include "formsim/sim/physics_world.hpp"
 #include "formsim/sim/urdf_loader.hpp"
+#include "bench_timing.hpp"
 
 namespace {
 
 using namespace formsim;
 
-double CpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::CpuSeconds;
+using bench::Median;
 
 }  // namespace
 
