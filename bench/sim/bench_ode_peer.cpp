@@ -132,9 +132,10 @@ class OdeWorld {
 int main(int argc, char** argv) {
   int rounds = 5;
   std::vector<int> ns;
+  const char* usage = "bench_ode_peer [--rounds R] N...";
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--rounds") && a + 1 < argc) rounds = std::atoi(argv[++a]);
-    else ns.push_back(std::atoi(argv[a]));
+    if (!std::strcmp(argv[a], "--rounds") && a + 1 < argc) rounds = bench::IntArg("--rounds", argv[++a], 1, 1000, usage);
+    else ns.push_back(bench::IntArg("N (robots)", argv[a], 1, 100000, usage));
   }
   if (ns.empty()) ns = {10, 100, 300};
   dInitODE();

@@ -34,11 +34,13 @@ using bench::Median;
 int main(int argc, char** argv) {
   int threads = 1, rounds = 5, speedup = 0;
   std::vector<int> ns;
+  const char* usage = "bench_scaling [--threads T] [--speedup T] [--rounds R] N...";
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--threads") && a + 1 < argc) threads = std::atoi(argv[++a]);
-    else if (!std::strcmp(argv[a], "--rounds") && a + 1 < argc) rounds = std::atoi(argv[++a]);
-    else if (!std::strcmp(argv[a], "--speedup") && a + 1 < argc) speedup = std::atoi(argv[++a]);
-    else ns.push_back(std::atoi(argv[a]));
+    const bool value = a + 1 < argc;
+    if (!std::strcmp(argv[a], "--threads") && value) threads = bench::IntArg("--threads", argv[++a], 0, 1024, usage);
+    else if (!std::strcmp(argv[a], "--rounds") && value) rounds = bench::IntArg("--rounds", argv[++a], 1, 1000, usage);
+    else if (!std::strcmp(argv[a], "--speedup") && value) speedup = bench::IntArg("--speedup", argv[++a], 2, 1024, usage);
+    else ns.push_back(bench::IntArg("N (robots)", argv[a], 1, 100000, usage));
   }
   if (ns.empty()) ns = {10, 100, 300, 1000};
   const sim::RobotModel model = sim::LoadRobotModel(std::string(FORMSIM_SOURCE_DIR) + "/models/formsim_diffbot.urdf");

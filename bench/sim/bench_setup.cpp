@@ -13,17 +13,19 @@
 #include "formsim/sim/diff_drive.hpp"
 #include "formsim/sim/physics_world.hpp"
 #include "formsim/sim/urdf_loader.hpp"
+#include "bench_timing.hpp"
 
 int main(int argc, char** argv) {
   using namespace formsim;
   using Clock = std::chrono::steady_clock;
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_setup N [threads]\n");
+  const char* usage = "bench_setup N [threads]";
+  if (argc < 2 || argc > 3) {
+    std::fprintf(stderr, "usage: %s\n", usage);
     return 2;
   }
-  const int n = std::atoi(argv[1]);
+  const int n = bench::IntArg("N (robots)", argv[1], 1, 1000000, usage);
   sim::PhysicsSettings ps;
-  if (argc > 2) ps.threads = std::atoi(argv[2]);
+  if (argc > 2) ps.threads = bench::IntArg("threads", argv[2], 0, 1024, usage);
   const sim::RobotModel model = sim::LoadRobotModel(std::string(FORMSIM_SOURCE_DIR) + "/models/formsim_diffbot.urdf");
   const auto t0 = Clock::now();
   sim::PhysicsWorld w(ps, sim::GroundSettings{});

@@ -209,8 +209,8 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
                   "validated like the world file and recorded in run.json");
   cmd->add_option("--seed", args->seed, "The run's seed (the world's 'seed' key; same as --set seed=N)");
   cmd->add_option("--threads", args->threads,
-                  "Threads for the per-robot stages (sensing, estimation, the controllers' rounds); 0 = the cores "
-                  "available. Results are the same bytes for every count")
+                  "Threads for the per-robot stages (sensing, estimation, the controllers' rounds) and the physics "
+                  "shards; 0 = the cores available. Results are the same bytes for every count")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   cmd->add_option("--progress", args->progress, "auto (bar on a terminal), bar, lines or off")

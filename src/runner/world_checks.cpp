@@ -94,6 +94,15 @@ void CheckRobot(const scenario::Scenario& sc, std::size_t i, const sim::RobotMod
   }
 }
 
+// A spectral radius for a message: {:.6g}, except within 1e-5 of 1, where six digits would print a barely
+// stable 1 - 2e-8 as "1"; there the distance from 1 is what matters, so it is written out.
+std::string FormatRho(double rho) {
+  constexpr double kNearOne = 1e-5;
+  const double d = rho - 1.0;
+  if (d != 0.0 && std::abs(d) < kNearOne) return fmt::format("1 {} {:.3g}", d < 0 ? '-' : '+', std::abs(d));
+  return fmt::format("{:.6g}", rho);
+}
+
 void CheckClosedLoop(const scenario::Scenario& sc, std::vector<CheckWarning>& out) {
   // The linearization is of the Nash DMPC's feedback (and the centralized MPC shares its cost); other
   // controller types have their own dynamics.
@@ -107,9 +116,9 @@ void CheckClosedLoop(const scenario::Scenario& sc, std::vector<CheckWarning>& ou
   if (p.arc_progress == control::ArcProgress::kOmega) {
     p.arc_progress = control::ArcProgress::kSpeed;
     const control::ClosedLoopReport s = control::CheckClosedLoop(p, def);
-    advice = s.barely_stable() ? fmt::format("; arc_progress: speed does not cure it ({:.6g})", s.spectral_radius)
-                               : fmt::format("; with arc_progress: speed it is {:.6g}: use 'arc_progress: speed' "
-                                             "(docs/controller.md)", s.spectral_radius);
+    advice = s.barely_stable() ? fmt::format("; arc_progress: speed does not cure it ({})", FormatRho(s.spectral_radius))
+                               : fmt::format("; with arc_progress: speed it is {}: use 'arc_progress: speed' "
+                                             "(docs/controller.md)", FormatRho(s.spectral_radius));
   }
   const double T = sc.controller.period;
   const std::string what =
@@ -119,8 +128,8 @@ void CheckClosedLoop(const scenario::Scenario& sc, std::vector<CheckWarning>& ou
   SourceLocation where = sc.controller_location;
   where.key = "controller.arc_progress";
   out.push_back({"closed_loop", where,
-                 fmt::format("the DMPC closed loop linearized about the formation has spectral radius {:.6g} per "
-                             "control step (>= {}), {}{}", r.spectral_radius, control::kBarelyStableRho, what, advice),
+                 fmt::format("the DMPC closed loop linearized about the formation has spectral radius {} per "
+                             "control step (>= {}), {}{}", FormatRho(r.spectral_radius), control::kBarelyStableRho, what, advice),
                  r.spectral_radius, control::kBarelyStableRho});
 }
 
