@@ -355,7 +355,14 @@ void BindSimulationClass(py::module_& m) {
            "N x N counts of one radio counter per directed link (row = sender), None in process")
       .def_property_readonly("control", &S::Control, "the exchange's counters: steps, rounds, convergence")
       .def_property_readonly("controller_figures", [](const S& s) { return ToDict(s.Read().ControllerFigures()); },
-                             "the controller's own figures (summary.json's controller section)");
+                             "the controller's own figures (summary.json's controller section)")
+      .def_property_readonly("stage_times", [](const S& s) {
+        const runner::StageTimes& t = s.Read().stage_times();
+        py::dict d;
+        d["control"] = t.control; d["actuate"] = t.actuate; d["record"] = t.record; d["physics"] = t.physics;
+        d["health"] = t.health; d["errors"] = t.errors; d["sense"] = t.sense;
+        return d;
+      }, "wall time [s] spent in each stage of step() so far (run.json's stage_wall_time_s)");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "formsim/core/logging.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -292,13 +293,33 @@ void Simulation::Advance() {
 
 void Simulation::Step() {
   FORMSIM_ASSERT(!Done() && !failed(), "Simulation::Step after the last tick or a failure");
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point t0 = Clock::now();
+  auto lap = [&t0](double& stage) {  // adds the time since the last lap to `stage`
+    const Clock::time_point t = Clock::now();
+    stage += std::chrono::duration<double>(t - t0).count();
+    t0 = t;
+  };
+  StageTimes& st = stage_times_;
   Control();
+  lap(st.control);
   Actuate();
-  if (state_.tick % record_every_ == 0) Record();
+  lap(st.actuate);
+  if (state_.tick % record_every_ == 0) {
+    Record();
+    lap(st.record);
+  }
   Advance();
-  if (health_ && (failure_ = CheckHealth(*health_, *plant_->physics_world(), world_.scenario, state_.tick))) return;
+  lap(st.physics);
+  if (health_) {
+    failure_ = CheckHealth(*health_, *plant_->physics_world(), world_.scenario, state_.tick);
+    lap(st.health);
+    if (failure_) return;
+  }
   UpdateTruthErrors();
+  lap(st.errors);
   Sense();
+  lap(st.sense);
 }
 
 void Simulation::StepUntil(double t_end) {

@@ -43,8 +43,11 @@ TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
       EXPECT_EQ(Of(w.warnings, "grip").size(), 2u);
     } else if (f.path().stem().string().rfind("swarm_", 0) == 0) {  // long chains: slow modes, warned as barely stable
       EXPECT_EQ(w.warnings.size(), Of(w.warnings, "closed_loop").size());
-      for (const auto& x : Of(w.warnings, "closed_loop"))  // within 1e-5 of 1 the distance from 1 is printed, not "1"
-        if (std::abs(x.value - 1.0) < 1e-5) EXPECT_NE(x.message.find("spectral radius 1 - "), std::string::npos) << x.message;
+      for (const auto& x : Of(w.warnings, "closed_loop")) {  // within 1e-5 of 1 the distance from 1 is printed, not "1"
+        if (std::abs(x.value - 1.0) < 1e-5) {
+          EXPECT_NE(x.message.find("spectral radius 1 - "), std::string::npos) << x.message;
+        }
+      }
     } else if (f.path().stem() == "paper_constrained") {  // its motors are set just above the outer wheels' need
       EXPECT_EQ(w.warnings.size(), 2u);
       EXPECT_EQ(Of(w.warnings, "wheel_speed").size(), 2u);

@@ -59,6 +59,11 @@ def test_units_after_stepping(sim):
     # control steps at t = 0, 0.15, ..., 2.85: the one at t = 3.0 runs in the next tick, not yet stepped
     assert sim.control["steps"] == round(3.0 / 0.15)
     assert sim.controller_figures["spectral_radius"] > 0.0
+    # where step() spent its wall time: every stage, the physics and the controllers took some
+    stages = sim.stage_times
+    assert set(stages) == {"control", "actuate", "record", "physics", "health", "errors", "sense"}
+    assert all(v >= 0.0 for v in stages.values())
+    assert stages["physics"] > 0.0 and stages["control"] > 0.0
 
 
 def test_arrays_are_copies(sim):

@@ -92,7 +92,7 @@ TEST(Threads, PhysicsShardsOnTheThreadsKeepTheTraceBytes) {
   EXPECT_TRUE(one == RunWith(w, tmp.path() / "p3", 3));
 }
 
-TEST(Threads, RunJsonReportsSetupTimeEndToEndRateAndMemoryPerRobot) {
+TEST(Threads, RunJsonReportsSetupTimeEndToEndRateMemoryPerRobotAndStageTimes) {
   const test_support::ScratchDir tmp;
   const PreparedWorld w = PrepareText(tmp, TeamWorld("chain"));
   RunWith(w, tmp.path() / "m", 2);
@@ -102,6 +102,19 @@ TEST(Threads, RunJsonReportsSetupTimeEndToEndRateAndMemoryPerRobot) {
   EXPECT_LT(run["real_time_factor_end_to_end"].get<double>(), run["real_time_factor"].get<double>());
   EXPECT_GT(run["peak_rss_bytes"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(run["peak_rss_per_robot_bytes"].get<double>(), run["peak_rss_bytes"].get<double>() / 24.0);
+  // The loop's time by stage: every stage of Simulation::Step is there, the physics and the controllers took
+  // time, and together they are the loop's wall time but for the progress reports between steps.
+  const Json& stages = run["stage_wall_time_s"];
+  double sum = 0.0;
+  for (const char* k : {"control", "actuate", "record", "physics", "health", "errors", "sense"}) {
+    ASSERT_TRUE(stages.contains(k)) << k;
+    EXPECT_GE(stages[k].get<double>(), 0.0) << k;
+    sum += stages[k].get<double>();
+  }
+  EXPECT_GT(stages["physics"].get<double>(), 0.0);
+  EXPECT_GT(stages["control"].get<double>(), 0.0);
+  EXPECT_LE(sum, run["wall_time_s"].get<double>());
+  EXPECT_GT(sum, 0.5 * run["wall_time_s"].get<double>());
 }
 
 TEST(Parallel, ForCoversEveryIndexOnceWhateverTheThreads) {

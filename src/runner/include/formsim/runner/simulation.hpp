@@ -74,6 +74,19 @@ struct SimState {
   std::vector<std::string> warnings;
 };
 
+// Wall time spent in each stage of Simulation::Step since the start [s] (as MuJoCo's mjData.timer): what
+// a slow run spends its time on, and how each stage scales with the thread count. Not part of the results.
+struct StageTimes {
+  double control = 0.0;  // the controllers (their exchange rounds) on control ticks
+  double actuate = 0.0;  // commands -> wheel targets
+  double record = 0.0;   // metrics and the observers (trace, video) on record ticks
+  double physics = 0.0;  // the plant step and reading its state
+  double health = 0.0;   // the physics health check
+  double errors = 0.0;   // the true path errors
+  double sense = 0.0;    // sensors and estimators
+  double Total() const { return control + actuate + record + physics + health + errors + sense; }
+};
+
 // A plain record of one record tick, shared by the run writer and the renderer. NaN = not available.
 struct RecordedRobot {
   double x, y, yaw;              // ground truth [m, m, rad]
@@ -135,6 +148,7 @@ class Simulation {
   const Plant& plant() const { return *plant_; }
   const RunMetrics& metrics() const { return metrics_; }
   const RecordedTick& last_record() const { return recorded_; }
+  const StageTimes& stage_times() const { return stage_times_; }
 
   // The controller: its world type, whether it is centralized, and its own figures (summary.json).
   const std::string& controller_type() const { return ctl_.type; }
@@ -186,6 +200,7 @@ class Simulation {
   std::vector<Pose2> positions_;
   RunMetrics metrics_;
   RecordedTick recorded_;
+  StageTimes stage_times_;
   std::vector<Observer*> observers_;
   bool finished_ = false;
   std::unique_ptr<sim::WorldHealth> health_;  // physical plants: the per-step health check
