@@ -1,10 +1,7 @@
 #!/usr/bin/env bash
-# The full CI pipeline, the one place its steps and limits are written. NOT YET what .ci/run runs: .ci/run
-# runs step 2 only (bash tools/test.sh) until the asan build and suite are timed on a quiet 2-core machine
-# (their limits below are estimates; fuzz/README.md, "CI time"); then .ci/run execs this file.
-# For a fresh 2-core Debian 12 machine as root, no compiler cache; CI's limit is 90 min. Steps, in order,
-# each under its own `timeout` (then SIGKILL 30 s later) so that one overrunning step fails alone and the
-# others still report:
+# The CI pipeline, the one place its steps and limits are written; .ci/run execs it. For a fresh 2-core
+# Debian 12 machine as root, no compiler cache; CI's limit is 90 min. Steps, in order, each under its own
+# `timeout` (then SIGKILL 30 s later) so that one overrunning step fails alone and the others still report:
 #   1. apt-get update;
 #   2. the README's test command, bash tools/test.sh (unchanged): installs the dependencies, builds the
 #      release preset and runs its whole suite (which replays the fuzz corpus and every recorded crasher);
@@ -20,22 +17,22 @@
 # failed tests, each harness's last libFuzzer status line. Exit status: 0 only if every step passed.
 #
 # Limits = a measurement x a margin (fuzz/README.md, "CI time", has the commands and load averages).
-# Measured on 2026-12-16: the release CI (apt-get update + test.sh on a fresh 2-core Debian 12 machine)
-# took 1012 s; the other figures come from the shared 2-core development machine (load 4-7), in CPU
-# seconds (user + sys), which carry over: a -j2 build on a quiet 2-core machine takes about CPU-s / 2.
-# Limits in minutes, with their basis:
+# Measured on 2026-12-16: the release CI (apt-get update + test.sh on CI's fresh 2-core Debian 12 machine)
+# took 975-1012 s; steps 4-6 were timed in a fresh clone without a compiler cache on the 2-core development
+# machine at a load of 1-2 (15:24-16:16 UTC). Limits in minutes, with their basis:
 lim_apt=2         # apt-get update: 12 s measured (2 CPU-s); network-bound, so 10x
 lim_release=24    # tools/test.sh: 1012 s measured by CI (with apt-get update and the dependencies) x 1.4
 lim_clang=4       # clang + libclang-rt-14-dev (65-100 MB of .debs): not measurable here (installed); estimate
-lim_asan_build=36 # asan tree: NOT measured; 132 objects x 25.0 CPU-s (the fuzz build's cost per object,
-                  # same compiler and flags: 1052 CPU-s for 42) = 3300 CPU-s / 2 = 27.5 min, x 1.3
-lim_asan_suite=15 # asan suite: NOT measured; estimate 5x the release suite's 178 CPU-s / 2 = 7.4 min, x 2
+lim_asan_build=40 # asan tree + harnesses: 1718 s measured (2657 CPU-s) x 1.4, the release step's margin
+lim_asan_suite=27 # asan suite: 1146 s measured (1939 CPU-s; 380 tests) x 1.4
 fuzz_seconds="${FORMSIM_CI_FUZZ_SECONDS:-60}"
-# fuzzers: 4 x fuzz_seconds (libFuzzer stops itself) + loading the corpus and the no-op rebuild: 251 s
-# measured at 60 s (tools/fuzz.sh 60, 11 s beyond the 240 s of fuzzing); 2 min of slack.
+# fuzzers: 4 x fuzz_seconds (libFuzzer stops itself) + loading the corpus and the no-op rebuild: 248 s
+# measured at 60 s (8 s beyond the 240 s of fuzzing); 2 min of slack.
 lim_fuzz=$(( 2 + (4 * fuzz_seconds + 59) / 60 ))
-# Sum at the default 60 s: 2 + 24 + 4 + 36 + 15 + 6 = 87 min < 90 min, so CI ends in time even if every
-# step runs to its limit.
+# The limits add up to 103 min at the default 60 s, the measurements to 70 min. So that the summary is always
+# printed before CI's own 90-min kill, the whole pipeline also has a budget (FORMSIM_CI_BUDGET_MIN, default
+# 86 min from the start of this script): no step's limit runs past what is left of it.
+budget_min="${FORMSIM_CI_BUDGET_MIN:-86}"
 set -uo pipefail
 cd "$(dirname "$0")/.."  # tools/ -> the repository
 export DEBIAN_FRONTEND=noninteractive
@@ -46,9 +43,12 @@ status=0
 summary=()
 # step NAME MINUTES LOG COMMAND...: runs COMMAND under `timeout`, its output shown and kept in LOG, and
 # records the outcome (exit 124 or 137: the step timed out). Returns COMMAND's exit status.
+t_begin=$(date +%s)
 step() {
   local name="$1" minutes="$2" log="$3"
   shift 3
+  local left=$(( budget_min - ($(date +%s) - t_begin) / 60 ))
+  if [ "$left" -lt "$minutes" ]; then minutes=$(( left > 1 ? left : 1 )); name="$name [capped by the CI budget]"; fi
   echo "=== $name (limit ${minutes} min)"
   local start rc
   start=$(date +%s)

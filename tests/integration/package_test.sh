@@ -30,6 +30,13 @@ done
 
 # Out-of-tree builds against the prefix only (no path into the source or build tree).
 cfg=(-DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release)
+# The examples are built with the package's own compilers: the plug-in is loaded into the installed formsim,
+# and a sanitized package (preset asan: clang's static ASan runtime in the executable) refuses a plug-in that
+# gcc linked against its own libasan ("incompatible ASan runtimes").
+for lang in C CXX; do
+  compiler=$(sed -n "s/^CMAKE_${lang}_COMPILER:[A-Z]*=//p" "$build/CMakeCache.txt")
+  [ -n "$compiler" ] && cfg+=(-DCMAKE_${lang}_COMPILER="$compiler")
+done
 [ -n "${CMAKE_CXX_COMPILER_LAUNCHER:-}" ] && cfg+=(-DCMAKE_CXX_COMPILER_LAUNCHER="$CMAKE_CXX_COMPILER_LAUNCHER")
 run_logged "configure plug-in" "$tmp/p1.log" cmake -S "$src/examples/controllers" -B "$tmp/plugin" "${cfg[@]}" &&
   run_logged "build plug-in" "$tmp/p2.log" cmake --build "$tmp/plugin"

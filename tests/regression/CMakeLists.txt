@@ -5,7 +5,9 @@ target_link_libraries(test_regression PRIVATE nlohmann_json::nlohmann_json)
 add_test(NAME ShippedWorlds.ResultsEqualStoredDigests
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/world_digests.py --formsim $<TARGET_FILE:formsim>
                  check ${CMAKE_CURRENT_SOURCE_DIR}/digests.json)
-set_tests_properties(ShippedWorlds.ResultsEqualStoredDigests PROPERTIES LABELS regression TIMEOUT 600)
+# COST: the suite's longest test (asan preset: 242 s of its 1146 s at -j2) starts first, so that it runs beside
+# the others instead of alone at the end (a fresh tree has no CTest cost data to order by).
+set_tests_properties(ShippedWorlds.ResultsEqualStoredDigests PROPERTIES LABELS regression TIMEOUT 600 COST 1000)
 # worlds/paper_constrained.yaml: the commanded wheel speeds stay within the limits (issue 11).
 formsim_add_gtest(test_constrained_world SOURCES test_constrained_world.cpp DEPS formsim::runner LABELS regression TIMEOUT 600)
 target_link_libraries(test_constrained_world PRIVATE nlohmann_json::nlohmann_json)
