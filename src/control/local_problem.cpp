@@ -210,16 +210,22 @@ LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double s, std::span
   return info;
 }
 
-double LocalProblem::CouplingResidual(int k, double s, const NeighbourPlan& n, const Eigen::VectorXd& u) const {
+double LocalProblem::CouplingResidual(int k, double s, const NeighbourPlan& n, const Eigen::Ref<const Eigen::VectorXd>& u) const {
   const Term& t = terms_[static_cast<std::size_t>(k)];
   const Eigen::Map<const Eigen::VectorXd> uj(n.u.data(), nu_);
   return psi_.dot(u) + scale_ * s - t.scale_j * n.s - t.psi_j.dot(uj) - t.s_ref;
 }
 
 double LocalProblem::Cost(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
-                          const Eigen::VectorXd& u) const {
-  const Eigen::VectorXd xt = pred_.A_tilde * x + pred_.B_tilde * u;
-  double j = xt.dot(Qt_ * xt) + u.dot(St_ * u);
+                          const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  // The same operations, in the same order, as xt = A~ x + B~ u (Eigen assigns a sum with a product as
+  // "= first; += product") and j = xt.(Q~ xt) + u.(S~ u), into scratch that keeps its storage.
+  thread_local Eigen::VectorXd xt, qx, su;
+  xt.noalias() = pred_.A_tilde * x;
+  xt.noalias() += pred_.B_tilde * u;
+  qx.noalias() = Qt_ * xt;
+  su.noalias() = St_ * u;
+  double j = xt.dot(qx) + u.dot(su);
   for (std::size_t k = 0; k < terms_.size(); ++k) {
     const double e = CouplingResidual(static_cast<int>(k), s, nbrs[k], u);
     j += terms_[k].w * e * e;

@@ -36,14 +36,13 @@ void AddBlock(std::vector<Triplet>& t, int r0, int c0, const Eigen::MatrixXd& b)
       if (b(r, c) != 0.0) t.emplace_back(r0 + static_cast<int>(r), c0 + static_cast<int>(c), b(r, c));
 }
 
-std::vector<NeighbourPlan> PlansFrom(const LocalProblem& lp, std::span<const double> s, const Eigen::VectorXd& U,
-                                     int nu) {
-  std::vector<NeighbourPlan> plans;
+void PlansFrom(const LocalProblem& lp, std::span<const double> s, const Eigen::VectorXd& U, int nu,
+               std::vector<NeighbourPlan>& plans) {
+  plans.clear();
   for (const auto& t : lp.terms())
     plans.push_back({t.j, s[static_cast<std::size_t>(t.j)],
                      std::span<const double>(U.data() + static_cast<std::ptrdiff_t>(t.j) * nu,
                                              static_cast<std::size_t>(nu))});
-  return plans;
 }
 
 }  // namespace
@@ -187,7 +186,8 @@ Eigen::VectorXd DmpcProblem::ConstantTerm(std::span<const Eigen::Vector3d> x, st
 double DmpcProblem::LocalCost(RobotId i, std::span<const Eigen::Vector3d> x, std::span<const double> s,
                               const Eigen::VectorXd& U) const {
   const LocalProblem& lp = local(i);
-  const auto plans = PlansFrom(lp, s, U, nu());
+  thread_local std::vector<NeighbourPlan> plans;  // keeps its storage: no allocation per call
+  PlansFrom(lp, s, U, nu(), plans);
   const auto ui = static_cast<std::size_t>(i);
   return lp.Cost(x[ui], s[ui], plans, U.segment(i * nu(), nu()));
 }

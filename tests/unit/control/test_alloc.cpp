@@ -1,7 +1,7 @@
 // The per-step solve does not allocate: every heap allocation of this binary (malloc family, which
 // Eigen's aligned_malloc and libstdc++'s operator new both reach, and operator new itself) is counted
-// while LocalProblem::Solve, NashSolver::Solve and DmpcController::Step run, without and with input limits
-// (DenseQp, the constrained local solve).
+// while LocalProblem::Solve, NashSolver::Solve, DmpcProblem::TotalCost/LocalCost and DmpcController::Step
+// run, without and with input limits (DenseQp, the constrained local solve).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -76,6 +76,17 @@ TEST_P(SolveAllocation, LocalAndNashSolvesDoNotAllocate) {
   EXPECT_EQ(n, 0) << "allocations during the solves";
   EXPECT_EQ(r.status, NashStatus::kConverged);
   EXPECT_GT(r.iterations, 1);  // the rounds really ran
+
+  // The costs J_i and their sum at the plans, which the Nash-gap monitor evaluates twice per control step
+  // (issue 14: before, 3-4 allocations per robot per control step).
+  double j = pb.TotalCost(x, s, U);  // warm-up: the thread's scratch takes its size
+  {
+    CountScope scope;
+    for (int k = 0; k < 10; ++k) j += pb.TotalCost(x, s, U) + pb.LocalCost(1, x, s, U);
+    n = scope.allocations();
+  }
+  EXPECT_EQ(n, 0) << "allocations during the cost evaluations";
+  EXPECT_GT(j, 0.0);  // a real cost: the team is off its formation
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, SolveAllocation,

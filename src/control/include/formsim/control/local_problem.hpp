@@ -79,12 +79,13 @@ class LocalProblem {
   // Rows active at the last solve (indices into constraint_rows()).
   std::span<const int> active_set() const { return qp_.active_set(); }
 
-  // J_i of eq. 14 at plan `u` (2M) given the same inputs as Solve [dimensionless cost]. Allocates.
+  // J_i of eq. 14 at plan `u` (2M) given the same inputs as Solve [dimensionless cost]. Allocation-free
+  // after the first call on a thread (its products go to thread-local scratch vectors).
   double Cost(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
-              const Eigen::VectorXd& u) const;
+              const Eigen::Ref<const Eigen::VectorXd>& u) const;
 
   // Coupling residual Psi_i u + Phi_ij [m] for neighbour number k (in neighbours() order).
-  double CouplingResidual(int k, double s, const NeighbourPlan& nbr, const Eigen::VectorXd& u) const;
+  double CouplingResidual(int k, double s, const NeighbourPlan& nbr, const Eigen::Ref<const Eigen::VectorXd>& u) const;
 
   const DiscreteModel& model() const { return model_; }
   const Prediction& prediction() const { return pred_; }
