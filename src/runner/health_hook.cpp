@@ -60,8 +60,10 @@ nlohmann::ordered_json HealthJson(const sim::WorldHealth* health, int robot) {
 // Physics health hook: checks every robot after the step that reached `tick`; a message naming the robot,
 // the tick, the time and the quantity when one has blown up.
 std::optional<std::string> CheckHealth(sim::WorldHealth& health, const sim::PhysicsWorld& physics,
-                                       const scenario::Scenario& sc, long long tick) {
-  const auto f = health.Check(physics);
+                                       const scenario::Scenario& sc, long long tick, const Parallel& parallel) {
+  parallel.For(static_cast<std::size_t>(physics.RobotCount()),
+               [&](std::size_t begin, std::size_t end) { health.CheckRange(physics, begin, end); });
+  const auto f = health.FirstFailure();
   if (!f) return std::nullopt;
   char t[32];
   std::snprintf(t, sizeof t, "%.6g", static_cast<double>(tick) * sc.physics.dt);

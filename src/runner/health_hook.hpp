@@ -9,6 +9,7 @@
 #include <string>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/runner/parallel.hpp"
 #include "formsim/runner/runner.hpp"
 #include "formsim/sim/health.hpp"
 
@@ -20,10 +21,10 @@ void CheckStartOverlaps(const PreparedWorld& pw, const sim::PhysicsSettings& set
 // The health checker of a physical world (limits from the world's own numbers).
 std::unique_ptr<sim::WorldHealth> MakeHealth(const PreparedWorld& world, const sim::PhysicsSettings& settings);
 
-// Checks every robot after the step that reached `tick`; the failure message (robot, tick, time,
-// quantity) when one has blown up.
+// Checks every robot after the step that reached `tick` (robots in parallel on `parallel`'s threads); the
+// failure message (robot, tick, time, quantity) of the lowest-numbered robot that has blown up.
 std::optional<std::string> CheckHealth(sim::WorldHealth& health, const sim::PhysicsWorld& physics,
-                                       const scenario::Scenario& sc, long long tick);
+                                       const scenario::Scenario& sc, long long tick, const Parallel& parallel);
 
 // run.json's per-robot health figures: each limit and the largest fraction of it the run reached (null
 // without a health checker, e.g. on the unicycle plant).

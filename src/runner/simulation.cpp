@@ -135,20 +135,28 @@ const estimation::Estimator* Simulation::estimator(std::size_t i) const {
   return estimators_.empty() ? nullptr : estimators_[i].get();
 }
 
+// The per-robot stages below touch only robot i's state, so robots run in parallel (results do not depend
+// on the thread count).
 void Simulation::ReadTruth() {
-  for (std::size_t i = 0; i < n_; ++i) state_.robots[i].truth = plant_->Truth(i);
+  parallel_->For(n_, [this](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) state_.robots[i].truth = plant_->Truth(i);
+  });
 }
 
 void Simulation::UpdateTruthErrors() {
   if (paths_.empty()) return;
   const scenario::Scenario& sc = world_.scenario;
   const bool trajectory = sc.formation.virtual_vehicle == "trajectory";
-  for (std::size_t i = 0; i < n_; ++i) {
-    RobotSimState& r = state_.robots[i];
-    const double prev = r.truth_error.polar_angle;
-    r.truth_error = trajectory ? control::TrajectoryError(r.truth.pose, paths_[i], state_.t, sc.robots[i].phase, prev)
-                               : control::PathFollowingError(r.truth.pose, paths_[i], prev);
-  }
+  // [this, trajectory]: small enough for std::function's own storage (no allocation per step).
+  parallel_->For(n_, [this, trajectory](std::size_t begin, std::size_t end) {
+    const scenario::Scenario& sc = world_.scenario;
+    for (std::size_t i = begin; i < end; ++i) {
+      RobotSimState& r = state_.robots[i];
+      const double prev = r.truth_error.polar_angle;
+      r.truth_error = trajectory ? control::TrajectoryError(r.truth.pose, paths_[i], state_.t, sc.robots[i].phase, prev)
+                                 : control::PathFollowingError(r.truth.pose, paths_[i], prev);
+    }
+  });
 }
 
 // Sense: each robot's sensors sample the truth at this tick; its estimator predicts and updates.
@@ -213,14 +221,16 @@ void Simulation::Control() {
 
 // Actuate: the command becomes wheel joint targets (saturated at the wheel limits).
 void Simulation::Actuate() {
-  for (std::size_t i = 0; i < n_; ++i) {
-    RobotSimState& r = state_.robots[i];
-    Actuation a{r.drive_command, std::move(r.targets)};  // last tick's targets: their storage is reused
-    plant_->Actuate(i, r.command, a);
-    r.drive_command = a.executed;
-    r.targets = std::move(a.targets);
-    if (r.targets.saturated) ++r.saturated_ticks;
-  }
+  parallel_->For(n_, [this](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      RobotSimState& r = state_.robots[i];
+      Actuation a{r.drive_command, std::move(r.targets)};  // last tick's targets: their storage is reused
+      plant_->Actuate(i, r.command, a);
+      r.drive_command = a.executed;
+      r.targets = std::move(a.targets);
+      if (r.targets.saturated) ++r.saturated_ticks;
+    }
+  });
 }
 
 // Record: the state at t into the metrics and to the observers.
@@ -312,7 +322,7 @@ void Simulation::Step() {
   Advance();
   lap(st.physics);
   if (health_) {
-    failure_ = CheckHealth(*health_, *plant_->physics_world(), world_.scenario, state_.tick);
+    failure_ = CheckHealth(*health_, *plant_->physics_world(), world_.scenario, state_.tick, *parallel_);
     lap(st.health);
     if (failure_) return;
   }

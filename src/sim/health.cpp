@@ -126,16 +126,26 @@ WorldHealth::WorldHealth(const std::vector<const RobotModel*>& models, const Phy
     monitors_.emplace_back(HealthLimitsFor(*models[i], settings, max_friction.at(i)), settings.dt);
     stalls_.emplace_back(models[i]->drive, settings.dt);
   }
+  last_.resize(models.size());
 }
 
 std::optional<RobotHealthFailure> WorldHealth::Check(const PhysicsWorld& world) {
-  std::optional<RobotHealthFailure> first;
-  for (int i = 0; i < world.RobotCount(); ++i) {
-    const RobotState& s = world.State(i);
-    stalls_[static_cast<std::size_t>(i)].Observe(s);
-    if (auto f = monitors_[static_cast<std::size_t>(i)].Check(s); f && !first) first = RobotHealthFailure{i, *f};
+  CheckRange(world, 0, static_cast<std::size_t>(world.RobotCount()));
+  return FirstFailure();
+}
+
+void WorldHealth::CheckRange(const PhysicsWorld& world, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const RobotState& s = world.State(static_cast<int>(i));
+    stalls_[i].Observe(s);
+    last_[i] = monitors_[i].Check(s);
   }
-  return first;
+}
+
+std::optional<RobotHealthFailure> WorldHealth::FirstFailure() const {
+  for (std::size_t i = 0; i < last_.size(); ++i)
+    if (last_[i]) return RobotHealthFailure{static_cast<int>(i), *last_[i]};
+  return std::nullopt;
 }
 
 }  // namespace formsim::sim

@@ -31,6 +31,8 @@ class Plant {
   virtual ~Plant() = default;
   // Applies robot i's command from this tick on (zero-order hold); `out` receives what the drive executes (its
   // targets' storage is reused: the caller passes last tick's, so the step does not allocate).
+  // Actuate(i) and Truth(i) for different robots may run at once on the Simulation's threads: each touches
+  // only robot i.
   virtual void Actuate(std::size_t i, const control::Command& command, Actuation& out) = 0;
   // Advances every robot by one physics step dt.
   virtual void Step() = 0;

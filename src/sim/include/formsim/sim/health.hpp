@@ -117,6 +117,11 @@ class WorldHealth {
               const std::vector<double>& max_friction);
   // Checks every robot's state (in robot order) and counts stalls; the first failure, if any.
   std::optional<RobotHealthFailure> Check(const PhysicsWorld& world);
+  // The same in parts: CheckRange for robots [begin, end) (disjoint ranges may run on several threads at
+  // once: each robot's monitor and counter are its own), then FirstFailure, the failure of the lowest robot
+  // index among them, whatever the ranges were.
+  void CheckRange(const PhysicsWorld& world, std::size_t begin, std::size_t end);
+  std::optional<RobotHealthFailure> FirstFailure() const;
   long long stalled_steps(int robot) const { return stalls_.at(static_cast<std::size_t>(robot)).stalled_steps(); }
   const HealthLimits& limits(int robot) const { return monitors_.at(static_cast<std::size_t>(robot)).limits(); }
   const HealthLimits& peak_fraction(int robot) const { return monitors_.at(static_cast<std::size_t>(robot)).peak_fraction(); }
@@ -124,6 +129,7 @@ class WorldHealth {
  private:
   std::vector<HealthMonitor> monitors_;
   std::vector<StallCounter> stalls_;
+  std::vector<std::optional<HealthFailure>> last_;  // per robot: the failure found by the last CheckRange
 };
 
 }  // namespace formsim::sim
