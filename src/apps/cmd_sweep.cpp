@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -145,15 +146,18 @@ struct Tally {
 int RunLocally(const SweepArgs& a, const study::SweepDir& sd, const std::vector<const study::RunRecord*>& todo,
                std::size_t skipped) {
   const std::string self = SelfExe();
+  const int width = a.jobs > 0 ? a.jobs : study::AvailableCores();
+  // The cores are shared out between the processes (each run's --threads; results do not depend on it), so
+  // that --jobs 2 on 2 cores runs 2 threads in all, not 4 that take turns.
+  const std::string threads = std::to_string(std::max(1, study::AvailableCores() / width));
   std::vector<study::PoolJob> jobs;
   for (const study::RunRecord* r : todo) {
     const fs::path out = sd.dir / r->out;
     std::error_code ec;
     fs::remove(sd.dir / study::kExitsDir / (r->id + ".json"), ec);
-    jobs.push_back({{self, "run", "--progress", "off", (sd.dir / r->world).string(), "--out", out.string()},
+    jobs.push_back({{self, "run", "--progress", "off", "--threads", threads, (sd.dir / r->world).string(), "--out", out.string()},
                     (sd.dir / study::kLogsDir / (r->id + ".txt")).string()});
   }
-  const int width = a.jobs > 0 ? a.jobs : study::AvailableCores();
   formsim::Logger()->info("sweep: {} runs, {} complete already (kept), {} to run on {} processes", sd.runs.size(), skipped,
                           todo.size(), width);
   SweepProgress progress(todo.size(), SweepProgressMode(a.progress));

@@ -162,7 +162,8 @@ TEST(DmpcSolveCli, BadConstraintsAreKeyNamed) {
                                                 "/tests/unit/control/data/paper_step0_constrained.json"));
   in["params"]["constraints"]["colour"] = "blue";
   in["params"]["constraints"]["v_min"] = 5.0;  // above v_max
-  const std::string path = std::string(FORMSIM_BINARY_DIR) + "/bad_constraints.json";
+  const test_support::ScratchDir tmp;
+  const std::string path = tmp / "bad_constraints.json";
   std::ofstream(path) << in.dump(2);
   const CliRun r = RunFormsim("dmpc-solve " + path);
   EXPECT_EQ(r.exit_code, 2);
