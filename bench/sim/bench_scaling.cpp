@@ -77,28 +77,28 @@ int main(int argc, char** argv) {
   for (int r = 0; r < rounds; ++r) {
     for (std::size_t i = 0; i < ns.size(); ++i) {
       const int steps = std::max(20, static_cast<int>(kRobotStepsPerBlock / ns[i]));
+      // Runs f() and returns its wall time [us] per robot-step of one world.
+      auto wall_us = [&](const auto& f) {
+        const auto t0 = std::chrono::steady_clock::now();
+        f();
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / (steps * ns[i]) * 1e6;
+      };
       auto serial_block = [&] {
         const double c0 = CpuSeconds();
-        const auto t0 = std::chrono::steady_clock::now();
-        for (int k = 0; k < steps; ++k) worlds[i]->Step();
-        const double dw = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double dc = CpuSeconds() - c0;
-        cpu[i].push_back(dc / (steps * ns[i]) * 1e6);
-        wall[i].push_back(dw / (steps * ns[i]) * 1e6);
+        wall[i].push_back(wall_us([&] { for (int k = 0; k < steps; ++k) worlds[i]->Step(); }));
+        cpu[i].push_back((CpuSeconds() - c0) / (steps * ns[i]) * 1e6);
       };
       auto parallel_block = [&] {
-        const auto p0 = std::chrono::steady_clock::now();
-        for (int k = 0; k < steps; ++k) parallel[i]->Step();
-        wall_par[i].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count() / (steps * ns[i]) * 1e6);
+        wall_par[i].push_back(wall_us([&] { for (int k = 0; k < steps; ++k) parallel[i]->Step(); }));
       };
       auto pair_block = [&] {  // two more 1-thread worlds at once: wall time per robot-step of one of them
-        const auto q0 = std::chrono::steady_clock::now();
-        std::thread other([&] {
-          for (int k = 0; k < steps; ++k) twin_b[i]->Step();
-        });
-        for (int k = 0; k < steps; ++k) twin_a[i]->Step();
-        other.join();
-        wall_pair[i].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - q0).count() / (steps * ns[i]) * 1e6);
+        wall_pair[i].push_back(wall_us([&] {
+          std::thread other([&] {
+            for (int k = 0; k < steps; ++k) twin_b[i]->Step();
+          });
+          for (int k = 0; k < steps; ++k) twin_a[i]->Step();
+          other.join();
+        }));
       };
       if (speedup > 0 && r % 2 == 1) {
         if (ceiling) pair_block();

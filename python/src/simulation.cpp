@@ -357,10 +357,8 @@ void BindSimulationClass(py::module_& m) {
       .def_property_readonly("controller_figures", [](const S& s) { return ToDict(s.Read().ControllerFigures()); },
                              "the controller's own figures (summary.json's controller section)")
       .def_property_readonly("stage_times", [](const S& s) {
-        const runner::StageTimes& t = s.Read().stage_times();
         py::dict d;
-        d["control"] = t.control; d["actuate"] = t.actuate; d["record"] = t.record; d["physics"] = t.physics;
-        d["health"] = t.health; d["errors"] = t.errors; d["sense"] = t.sense;
+        for (const auto& [name, seconds] : s.Read().stage_times().Named()) d[name] = seconds;
         return d;
       }, "wall time [s] spent in each stage of step() so far (run.json's stage_wall_time_s)");
 }

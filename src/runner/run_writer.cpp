@@ -380,10 +380,8 @@ RunJudgement RunWriter::WriteSummary(const Simulation& sim, const std::string& s
   run["wall_time_s"] = timing.wall_time;
   run["real_time_factor"] = rtf;
   AddCostFigures(run, sim_time, timing, n);
-  const StageTimes& stages = sim.stage_times();
-  run["stage_wall_time_s"] = {{"control", stages.control}, {"actuate", stages.actuate}, {"record", stages.record},
-                              {"physics", stages.physics}, {"health", stages.health}, {"errors", stages.errors},
-                              {"sense", stages.sense}};
+  Json& stages = run["stage_wall_time_s"] = Json::object();
+  for (const auto& [name, seconds] : sim.stage_times().Named()) stages[name] = seconds;
   run["trace_rate_hz"] = 1.0 / (static_cast<double>(sim.record_every()) * sc.physics.dt);
   run["files"] = {{"trace", complete ? "trace.csv" : "trace.csv.partial"},
                   {"formation", formation ? (complete ? "formation.csv" : "formation.csv.partial") : ""},

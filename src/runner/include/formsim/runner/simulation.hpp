@@ -17,11 +17,13 @@
 #pragma once
 #include <Eigen/Core>
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "formsim/control/error_state.hpp"
@@ -84,7 +86,11 @@ struct StageTimes {
   double health = 0.0;   // the physics health check
   double errors = 0.0;   // the true path errors
   double sense = 0.0;    // sensors and estimators
-  double Total() const { return control + actuate + record + physics + health + errors + sense; }
+  // The stages by name, in the order of Step (run.json's stage_wall_time_s, Python's stage_times).
+  std::array<std::pair<const char*, double>, 7> Named() const {
+    return {{{"control", control}, {"actuate", actuate}, {"record", record}, {"physics", physics}, {"health", health},
+             {"errors", errors}, {"sense", sense}}};
+  }
 };
 
 // A plain record of one record tick, shared by the run writer and the renderer. NaN = not available.
