@@ -5,6 +5,9 @@
 # <tree> is build-fuzz (configured here with the preset fuzz), or FORMSIM_FUZZ_TREE: an already configured
 # clang tree with FORMSIM_BUILD_FUZZERS=ON (CI uses its asan tree, tools/ci-full.sh), only built here.
 # Exits 1 if any harness finds a crash, a leak, undefined behaviour, a hang or an uncaught exception.
+# FORMSIM_FUZZ_SEED=N fixes libFuzzer's seed (-seed=N), so that a run can be repeated: the same seed, corpus and
+# code give the same inputs in the same order (how many depends on the machine's speed). Unset: libFuzzer
+# draws one (it is printed either way). CI fixes it (tools/ci-full.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
@@ -28,6 +31,8 @@ cmake --build "$tree" --target "${targets[@]}" -j "$(nproc)"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+seed="${FORMSIM_FUZZ_SEED:-0}"  # libFuzzer: 0 = draw one
+case "$seed" in ''|*[!0-9]*) echo "fuzz.sh: FORMSIM_FUZZ_SEED must be a non-negative integer, not '$seed'" >&2; exit 2;; esac
 failed=()
 for h in "${harnesses[@]}"; do
   work="$tree/corpus/$h" artifacts="$tree/artifacts/$h"
@@ -39,13 +44,17 @@ for h in "${harnesses[@]}"; do
   start=$(date +%s)
   rc=0
   "$tree/fuzz/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$artifacts/" "${dict[@]}" "$work" "fuzz/corpus/$h" "fuzz/regressions/$h" >"$log" 2>&1 || rc=$?
+    -seed="$seed" -artifact_prefix="$artifacts/" "${dict[@]}" "$work" "fuzz/corpus/$h" "fuzz/regressions/$h" >"$log" 2>&1 || rc=$?
   # The last status line: "#N DONE cov: C ft: F corp: ... exec/s: E ..."
   status=$(grep -E '^#[0-9]+' "$log" | tail -n 1 || true)
-  echo "   fuzz_$h: $(( $(date +%s) - start )) s, exit $rc: ${status:-no status line}"
+  used_seed=$(sed -n 's/^INFO: Seed: \([0-9]*\)$/\1/p' "$log" | head -n 1)
+  echo "   fuzz_$h: $(( $(date +%s) - start )) s, exit $rc, seed ${used_seed:-?}: ${status:-no status line}"
   if [ "$rc" -ne 0 ]; then
     failed+=("$h")
-    grep -E 'ERROR|SUMMARY|runtime error|Test unit written|fuzz:' "$log" | head -n 20 | sed 's/^/   /' || true
+    # The report from its first line (with the top of its stacks, so that a CI log alone says where), then
+    # where the input went. A leak found only at exit is written as the empty input (crash-da39a3ee...):
+    # replay the corpus with the seed to find the input.
+    sed -n '/ERROR\|runtime error\|fuzz: /,$p' "$log" | grep -vE '^\s*$' | head -n 40 | sed 's/^/   /' || true
   fi
 done
 if [ "${#failed[@]}" -gt 0 ]; then

@@ -13,10 +13,12 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <list>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -74,11 +76,32 @@ SourceLocation LocateElement(const std::string& file, const std::string& text, c
   const std::string needle = "name=\"" + name + "\"";
   for (std::size_t pos = text.find(needle); pos != std::string::npos; pos = text.find(needle, pos + 1)) {
     const std::size_t open = text.rfind('<', pos);
+    const std::size_t comment = text.rfind("<!--", pos);  // an element quoted in a comment is not the element
+    if (comment != std::string::npos && text.find("-->", comment + 4) > pos) continue;
     if (open != std::string::npos && text.compare(open + 1, tag.size(), tag) == 0 &&
         text.find('>', open) > pos)
       return LocationAt(file, text, open, "<" + tag + " name=\"" + name + "\">");
   }
   return {file, 0, 0, "<" + tag + " name=\"" + name + "\">"};
+}
+
+// urdfdom's messages name the element they are about as "Joint [name]" or "link [name]" but give no line:
+// the first such element that the text has, located; else the file alone.
+SourceLocation LocateNamedElement(const std::string& file, const std::string& text, const std::string& message) {
+  // A plain scan, not std::regex: libstdc++'s regex recurses per character and a name can be long.
+  for (std::size_t open = message.find(" ["); open != std::string::npos; open = message.find(" [", open + 1)) {
+    const std::size_t close = message.find(']', open + 2);
+    if (close == std::string::npos) break;
+    // The word before " [", lower-cased: "joint" or "link" (a longer word, e.g. "sublink", is neither).
+    std::size_t begin = open;
+    while (begin > 0 && open - begin < 6 && std::isalpha(static_cast<unsigned char>(message[begin - 1]))) --begin;
+    std::string word = message.substr(begin, open - begin);
+    for (char& c : word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (word != "joint" && word != "link") continue;
+    const SourceLocation loc = LocateElement(file, text, word, message.substr(open + 2, close - open - 2));
+    if (loc.line > 0) return loc;
+  }
+  return SourceLocation{file};
 }
 
 // Positions of "$(" and "${" outside XML comments: xacro leftovers.
@@ -211,13 +234,41 @@ struct ParsedUrdf {
   CapturingHandler log;
 };
 
-// Parses each distinct URDF text once per process (a team of N robots from one file parses it once); the
-// tree is only read afterwards. Keyed by the text itself, so an edited file is parsed again.
+// The last `capacity` results of an expensive load, the least recently used dropped first: a team of N
+// robots from one file loads it once, and a long session that loads many different files (a Python study over
+// wheel radii, a fuzzer) stays bounded in memory. Not synchronized: its user holds a mutex.
+template <class Key, class Value>
+class RecentCache {
+ public:
+  explicit RecentCache(std::size_t capacity) : capacity_(capacity) {}
+  const Value* Find(const Key& key) {
+    for (auto it = items_.begin(); it != items_.end(); ++it) {
+      if (it->first != key) continue;
+      items_.splice(items_.begin(), items_, it);
+      return &items_.front().second;
+    }
+    return nullptr;
+  }
+  void Insert(Key key, Value value) {
+    items_.emplace_front(std::move(key), std::move(value));
+    if (items_.size() > capacity_) items_.pop_back();
+  }
+
+ private:
+  std::size_t capacity_;
+  std::list<std::pair<Key, Value>> items_;  // most recently used first
+};
+
+// Distinct URDF texts and meshes kept parsed (a world's models, with room to spare).
+constexpr std::size_t kParsedUrdfCacheEntries = 16, kMeshHullCacheEntries = 64;
+
+// urdfdom's tree of a URDF text, parsed once while it is in use (RecentCache). Keyed by the text itself, so an
+// edited file is parsed again. A text urdfdom refuses is not kept: loading it throws, and nothing runs.
 ParsedUrdf ParseCached(const std::string& text) {
   static std::mutex mutex;
-  static std::map<std::string, ParsedUrdf> cache;
+  static RecentCache<std::string, ParsedUrdf> cache(kParsedUrdfCacheEntries);
   const std::lock_guard<std::mutex> lock(mutex);  // also serializes console_bridge's global handler
-  if (const auto it = cache.find(text); it != cache.end()) return it->second;
+  if (const ParsedUrdf* hit = cache.Find(text)) return *hit;
   ParsedUrdf p;
   console_bridge::useOutputHandler(&p.log);
   try {
@@ -226,36 +277,33 @@ ParsedUrdf ParseCached(const std::string& text) {
     p.log.messages.push_back(e.what());
   }
   console_bridge::restorePreviousOutputHandler();
-  return cache.emplace(text, std::move(p)).first->second;
+  if (p.model) cache.Insert(text, p);
+  return p;
 }
 
-// LoadMeshHull once per distinct (file contents, scale): robots of one model share their hulls.
+// LoadMeshHull once per distinct (file contents, scale) while in use: robots of one model share their hulls.
+// A mesh that does not load is not kept (the URDF is refused).
 bool LoadMeshHullCached(const std::string& path, const Eigen::Vector3d& scale, std::vector<Eigen::Vector3d>& out,
                         std::string& error) {
-  struct Entry {
-    bool ok;
-    std::vector<Eigen::Vector3d> points;
-    std::string error;
-  };
   static std::mutex mutex;
-  static std::map<std::tuple<std::string, double, double, double>, Entry> cache;
+  static RecentCache<std::tuple<std::string, double, double, double>, std::vector<Eigen::Vector3d>> cache(
+      kMeshHullCacheEntries);
   std::string bytes;
   try {
     bytes = ReadFile(path);
   } catch (const std::exception&) {
     return LoadMeshHull(path, scale, out, error);  // let assimp say why
   }
-  const auto key = std::make_tuple(path + '\n' + bytes, scale.x(), scale.y(), scale.z());
+  auto key = std::make_tuple(path + '\n' + bytes, scale.x(), scale.y(), scale.z());
   const std::lock_guard<std::mutex> lock(mutex);
-  auto it = cache.find(key);
-  if (it == cache.end()) {
-    Entry e;
-    e.ok = LoadMeshHull(path, scale, e.points, e.error);
-    it = cache.emplace(key, std::move(e)).first;
+  if (const auto* hit = cache.Find(key)) {
+    out = *hit;
+    error.clear();
+    return true;
   }
-  out = it->second.points;
-  error = it->second.error;
-  return it->second.ok;
+  if (!LoadMeshHull(path, scale, out, error)) return false;
+  cache.Insert(std::move(key), out);
+  return true;
 }
 
 class Loader {
@@ -299,7 +347,8 @@ class Loader {
                          "xacro leftover '" + snippet + "': this is a xacro template, not a URDF (expand it with "
                          "xacro first); urdfdom says: " + reason);
       }
-      throw InputError(SourceLocation{path_}, "not a valid URDF: " + (reason.empty() ? "urdfdom could not parse it" : reason));
+      throw InputError(LocateNamedElement(path_, text_, reason),
+                       "not a valid URDF: " + (reason.empty() ? "urdfdom could not parse it" : reason));
     }
     for (std::size_t pos : leftovers) {
       const std::size_t end = text_.find_first_of(")}", pos);

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "formsim/core/diagnostics.hpp"
@@ -189,6 +191,36 @@ TEST(UrdfLoader, PackageUrisResolveThroughTheEnvironmentVariable) {
   setenv("FORMSIM_MODEL_PATH", ("/nonexistent:" + kThirdParty + "turtlebot3/search_path").c_str(), 1);
   EXPECT_TRUE(lds_hull(LoadRobotModel(urdf)));
   unsetenv("FORMSIM_MODEL_PATH");
+}
+
+// The loader keeps recently parsed URDF texts (and mesh hulls) so that a team from one file parses it once,
+// but only the most recent ones: a session loading many different files stays bounded. Whatever is kept or
+// dropped, a file edited in place gives the edited model, and one loaded again after many others gives the
+// same model as the first time.
+TEST(UrdfLoader, EditedAndReloadedFilesGiveTheirOwnModel) {
+  std::ifstream in(kModels + "formsim_diffbot.urdf");
+  std::stringstream original;
+  original << in.rdbuf();
+  const std::string text = original.str();
+  const std::string chassis = "<mass value=\"5.4\"/>";
+  ASSERT_NE(text.find(chassis), std::string::npos);
+  const test_support::ScratchDir dir;
+  const std::string urdf = dir / "edited.urdf";
+  // More variants than any cache of recent files would keep (16 URDF texts; see urdf_loader.cpp).
+  constexpr int kVariants = 40;
+  constexpr double kOtherMassKg = 2 * 0.3 + 2 * 0.05, kStepKg = 0.125;  // wheels and casters; a step in binary
+  auto write_variant = [&](int k) {
+    std::string t = text;
+    t.replace(t.find(chassis), chassis.size(), "<mass value=\"" + std::to_string(5.0 + kStepKg * k) + "\"/>");
+    std::ofstream(urdf, std::ios::trunc) << t;
+  };
+  for (int k = 0; k < kVariants; ++k) {
+    write_variant(k);
+    EXPECT_NEAR(LoadRobotModel(urdf).total_mass, 5.0 + kStepKg * k + kOtherMassKg, kMassTolKg) << "variant " << k;
+  }
+  write_variant(0);
+  EXPECT_NEAR(LoadRobotModel(urdf).total_mass, 5.0 + kOtherMassKg, kMassTolKg) << "the first variant again";
+  EXPECT_NEAR(LoadRobotModel(kModels + "formsim_diffbot.urdf").total_mass, 5.4 + kOtherMassKg, kMassTolKg);
 }
 
 }  // namespace
