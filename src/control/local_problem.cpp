@@ -46,7 +46,8 @@ LocalProblem::LocalProblem(const DmpcParams& p, RobotId i) : id_(i), nu_(2 * p.M
   G_ = G0_ + wsum * psi_ * psi_.transpose();
   H_ = pred_.B_tilde.transpose() * Qt_ * pred_.A_tilde;
   llt_.compute(G_);
-  FORMSIM_ASSERT(llt_.info() == Eigen::Success, "G_i is not positive definite (S_i must be SPD)");
+  hessian_rcond_ = llt_.info() == Eigen::Success ? llt_.rcond() : 0.0;
+  if (!usable()) return;  // ValidateParams reports it; Solve refuses to run on it
   v_ref_ = ReferenceSpeed(p.radii[ui], p.omega_r);
   A_.resize(0, nu_);
   if (!p.constraints.empty() && p.constraints[ui].Any()) BuildConstraints(p.constraints[ui], p.T, p.omega_r);
@@ -158,6 +159,7 @@ std::string RowName(const ConstraintRow& row) {
 
 LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
                          Eigen::Ref<Eigen::VectorXd> u_out) const {
+  FORMSIM_ASSERT(usable(), "LocalProblem::Solve: G_i is not numerically positive definite (not validated)");
   FORMSIM_ASSERT(nbrs.size() == terms_.size(), "LocalProblem::Solve: one plan per neighbour is required");
   FORMSIM_ASSERT(u_out.size() == nu_, "LocalProblem::Solve: u_out must have 2M entries");
   double sum = 0.0;  // sum_j w_ij Phi_ij

@@ -1,5 +1,7 @@
 #include "formsim/control/params.hpp"
 
+#include "formsim/control/local_problem.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
@@ -42,6 +44,37 @@ void CheckSpd(const Eigen::Matrix<double, n, n>& A, const std::string& key, cons
   if (!(lmin > 0.0)) {
     d.Error({file, 0, 0, key}, key + " is not positive definite (smallest eigenvalue " + Num(lmin) +
                                    "; the paper requires symmetric positive definite weights)");
+  }
+}
+
+// A figure for a message, to 3 significant digits.
+std::string Short(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v;
+  return os.str();
+}
+
+std::string EigenRange(const Eigen::MatrixXd& A) {
+  const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly).eigenvalues();
+  return Short(ev.minCoeff()) + " to " + Short(ev.maxCoeff());
+}
+
+// Each robot's local Hessian G_i must be numerically positive definite: Q_i and S_i are SPD (checked above),
+// so G_i is in exact arithmetic, but weights or a period that span too many orders of magnitude make it
+// singular in double precision, and every solve with it meaningless (or a failed factorization).
+void CheckHessians(const DmpcParams& p, const std::string& file, Diagnostics& d) {
+  for (RobotId i = 0; i < p.N; ++i) {
+    const LocalProblem lp(p, i);
+    if (lp.usable()) continue;
+    const std::string k = std::to_string(i);
+    d.Error({file, 0, 0, "Q[" + k + "]"},
+            "robot " + k + "'s local Hessian G_" + k + " = B~^T Q~ B~ + S~ + sum_j w_" + k +
+                "j Psi^T Psi is numerically singular (reciprocal condition number " + Short(lp.hessian_rcond()) +
+                ", below " + Short(kMinHessianRcond) + "): Q[" + k + "] (eigenvalues " + EigenRange(p.Q[static_cast<std::size_t>(i)]) +
+                "), S[" + k + "] (" + EigenRange(p.S[static_cast<std::size_t>(i)]) + "), its couplings W[" + k +
+                "][*] and T = " + Short(p.T) + " s span too many orders of magnitude for double precision");
+    return;  // one robot says it; the others have the same cause
   }
 }
 
@@ -180,6 +213,7 @@ Diagnostics ValidateParams(const DmpcParams& p, const std::string& file) {
               "] = " + Num(s) + " but sR[" + std::to_string(ij.second) + "][" + std::to_string(ij.first) +
               "] = " + Num(back->second) + " (must be its negative)");
   }
+  if (!d.HasErrors()) CheckHessians(p, file, d);
   return d;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "formsim/control/local_problem.hpp"
 #include "formsim/control/stability.hpp"
 #include "formsim/runner/runner.hpp"
 
@@ -20,6 +21,28 @@ std::vector<CheckWarning> Of(const std::vector<CheckWarning>& all, const std::st
   std::vector<CheckWarning> out;
   std::copy_if(all.begin(), all.end(), std::back_inserter(out), [&](const CheckWarning& w) { return w.check == check; });
   return out;
+}
+
+// ValidateParams refuses a world whose local Hessians G_i are numerically singular (rcond below
+// kMinHessianRcond); every shipped world's are far from that limit.
+TEST(WorldChecks, ShippedWorldsLocalHessiansAreWellConditioned) {
+  // Measured (2026-12-16): 3.88e-4 in turtlebot3_team.yaml, the least; 0.638 in the paper's worlds. Required:
+  // a factor 1e6 above the limit (1e-6), so that a shipped world nearing it fails here first.
+  constexpr double kShippedMarginOverLimit = 1e6;
+  int n = 0;
+  for (const auto& f : fs::directory_iterator(kSource / "worlds")) {
+    if (f.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(f.path().string());
+    const PreparedWorld w = Prepare(f.path().string());
+    if (!w.scenario.controller.enabled) continue;
+    const control::DmpcParams p = ControllerParams(w.scenario);
+    double worst = 1.0;
+    for (RobotId i = 0; i < p.N; ++i) worst = std::min(worst, control::LocalProblem(p, i).hessian_rcond());
+    std::printf("[measured] %s: smallest local Hessian rcond %.3g\n", f.path().filename().c_str(), worst);
+    EXPECT_GE(worst, control::kMinHessianRcond * kShippedMarginOverLimit);
+    ++n;
+  }
+  EXPECT_GE(n, 8);
 }
 
 // Every shipped world but low_grip.yaml (which is there to slide) and paper_constrained.yaml (motors just

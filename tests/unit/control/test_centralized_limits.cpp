@@ -121,8 +121,9 @@ TEST(CentralizedLimits, BindingLimitsGiveTheConstrainedOptimum) {
     const NashResult nr = nash.Solve(c.x, c.s, Un);
     const double j_c = pb.TotalCost(c.x, c.s, U), j_free = pb.TotalCost(c.x, c.s, cs.central().Solve(c.x, c.s));
     EXPECT_GE(j_c, j_free * (1.0 - kCostRelTol));
-    if (nr.status == NashStatus::kConverged && nr.qp_not_solved == 0)
+    if (nr.status == NashStatus::kConverged && nr.qp_not_solved == 0) {
       EXPECT_LE(j_c, pb.TotalCost(c.x, c.s, Un) * (1.0 + kCostRelTol));
+    }
   }
   EXPECT_GE(binding, 20);  // the limits really bind in most cases
   std::printf("[measured] binding: %d of 30 with active rows, worst row excess %.3g, worst KKT residual %.3g\n",

@@ -52,10 +52,22 @@ struct ConstraintRow {
 // "v_max[0]", "left_wheel_min[2]", "accel_v_up[1]", ...
 std::string RowName(const ConstraintRow& row);
 
+// Smallest reciprocal condition number of a local Hessian G_i accepted (ValidateParams). Below it a solve with
+// G_i loses more than 12 of double's ~16 digits, and Cholesky may fail outright: weights (Q, S, W) or T that
+// span that many orders of magnitude. The shipped worlds' G_i have 3.9e-4 or more (turtlebot3_team; the paper's
+// 0.64; tests/integration/test_world_checks.cpp), eight orders of magnitude above it.
+inline constexpr double kMinHessianRcond = 1e-12;
+
 class LocalProblem {
  public:
   // Setup for robot `i` of valid parameters `p` (see ValidateParams; not re-validated here). Allocates.
+  // Parameters whose G_i is not numerically positive definite (hessian_rcond() < kMinHessianRcond) give an
+  // unusable problem: ValidateParams refuses them by building this, and Solve aborts on one.
   LocalProblem(const DmpcParams& p, RobotId i);
+
+  // Reciprocal condition number of G_i (Eigen's LLT 1-norm estimate), 0 if its Cholesky factorization fails.
+  double hessian_rcond() const { return hessian_rcond_; }
+  bool usable() const { return hessian_rcond_ >= kMinHessianRcond; }
 
   RobotId id() const { return id_; }
   int num_inputs() const { return nu_; }                           // 2M
@@ -115,6 +127,7 @@ class LocalProblem {
   Eigen::MatrixXd G_;
   Eigen::MatrixXd H_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
+  double hessian_rcond_ = 0.0;
   Eigen::VectorXd psi_;
   double scale_;
   std::vector<Term> terms_;
