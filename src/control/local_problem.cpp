@@ -25,7 +25,29 @@ Eigen::VectorXd CouplingRow(const DmpcParams& p, RobotId i) {
   return psi;
 }
 
-LocalProblem::LocalProblem(const DmpcParams& p, RobotId i) : id_(i), nu_(2 * p.M) {
+CouplingsByRobot::CouplingsByRobot(const DmpcParams& p) : begin_(static_cast<std::size_t>(p.N) + 1, 0) {
+  for (const Coupling& c : p.couplings) {
+    FORMSIM_ASSERT(c.i >= 0 && c.i < p.N, "CouplingsByRobot: a coupling's robot is out of range (not validated)");
+    ++begin_[static_cast<std::size_t>(c.i) + 1];
+  }
+  for (std::size_t i = 1; i < begin_.size(); ++i) begin_[i] += begin_[i - 1];
+  std::vector<std::size_t> next(begin_.begin(), begin_.end() - 1);
+  sorted_.resize(p.couplings.size());
+  for (const Coupling& c : p.couplings) sorted_[next[static_cast<std::size_t>(c.i)]++] = c;
+}
+
+namespace {
+std::vector<Coupling> OwnCouplings(const DmpcParams& p, RobotId i) {
+  std::vector<Coupling> own;
+  for (const Coupling& c : p.couplings)
+    if (c.i == i) own.push_back(c);
+  return own;
+}
+}  // namespace
+
+LocalProblem::LocalProblem(const DmpcParams& p, RobotId i) : LocalProblem(p, i, OwnCouplings(p, i)) {}
+
+LocalProblem::LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupling> own) : id_(i), nu_(2 * p.M) {
   const auto ui = static_cast<std::size_t>(i);
   model_ = Discretize(ErrorModel(p.radii[ui], p.omega_r), p.T);
   pred_ = BuildPrediction(model_, p.P, p.M, p.tail);
@@ -36,8 +58,7 @@ LocalProblem::LocalProblem(const DmpcParams& p, RobotId i) : id_(i), nu_(2 * p.M
   psi_ = CouplingRow(p, i);
   scale_ = p.R_base / p.radii[ui];
   double wsum = 0.0;
-  for (const Coupling& c : p.couplings) {
-    if (c.i != i) continue;
+  for (const Coupling& c : own) {
     terms_.push_back({c.j, c.w, c.s_ref, p.R_base / p.radii[static_cast<std::size_t>(c.j)], CouplingRow(p, c.j)});
     nbr_ids_.push_back(c.j);
     wsum += c.w;

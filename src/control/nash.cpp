@@ -134,7 +134,8 @@ ConvergenceReport ReportConvergence(double rho, double bound) {
 DmpcProblem::DmpcProblem(DmpcParams p) : params_(std::move(p)) {
   ValidateParamsOrThrow(params_);
   locals_.reserve(static_cast<std::size_t>(params_.N));
-  for (RobotId i = 0; i < params_.N; ++i) locals_.emplace_back(params_, i);
+  const CouplingsByRobot own(params_);
+  for (RobotId i = 0; i < params_.N; ++i) locals_.emplace_back(params_, i, own.of(i));
 
   // rho(G^{-1} T): T = -Psi^T W Psi with Psi = diag(Psi_i) (N x N 2M), so the nonzero eigenvalues of G^{-1} T
   // are those of -W D, D = diag(d_i), d_i = Psi_i G_i^{-1} Psi_i^T (AB and BA share them).

@@ -64,8 +64,9 @@ std::string EigenRange(const Eigen::MatrixXd& A) {
 // so G_i is in exact arithmetic, but weights or a period that span too many orders of magnitude make it
 // singular in double precision, and every solve with it meaningless (or a failed factorization).
 void CheckHessians(const DmpcParams& p, const std::string& file, Diagnostics& d) {
+  const CouplingsByRobot own(p);
   for (RobotId i = 0; i < p.N; ++i) {
-    const LocalProblem lp(p, i);
+    const LocalProblem lp(p, i, own.of(i));
     if (lp.usable()) continue;
     const std::string k = std::to_string(i);
     d.Error({file, 0, 0, "Q[" + k + "]"},

@@ -258,8 +258,9 @@ ClosedLoopPieces BuildPieces(const DmpcParams& p, ErrorDefinition definition) {
   const int s_col = traj ? 0 : 2;
   const double s_factor = traj ? -sigma : 1.0;
   std::vector<Eigen::Triplet<double>> gt, l;
+  const CouplingsByRobot own(p);
   for (RobotId i = 0; i < n; ++i) {
-    const LocalProblem lp(p, i);
+    const LocalProblem lp(p, i, own.of(i));
     AddBlock(gt, i * nu, i * nu, lp.G());
     AddBlock(l, i * nu, 3 * i, traj ? Eigen::MatrixXd(lp.H()) : Eigen::MatrixXd(lp.H().rightCols(2)));
     for (const LocalProblem::Term& t : lp.terms()) {

@@ -58,12 +58,29 @@ std::string RowName(const ConstraintRow& row);
 // 0.64; tests/integration/test_world_checks.cpp), eight orders of magnitude above it.
 inline constexpr double kMinHessianRcond = 1e-12;
 
+// p.couplings grouped by robot i, each robot's in their order in p.couplings (valid parameters: 0 <= i < N).
+class CouplingsByRobot {
+ public:
+  explicit CouplingsByRobot(const DmpcParams& p);
+  std::span<const Coupling> of(RobotId i) const {
+    const auto ui = static_cast<std::size_t>(i);
+    return std::span<const Coupling>(sorted_).subspan(begin_[ui], begin_[ui + 1] - begin_[ui]);
+  }
+
+ private:
+  std::vector<Coupling> sorted_;
+  std::vector<std::size_t> begin_;  // robot i's are sorted_[begin_[i], begin_[i + 1])
+};
+
 class LocalProblem {
  public:
   // Setup for robot `i` of valid parameters `p` (see ValidateParams; not re-validated here). Allocates.
   // Parameters whose G_i is not numerically positive definite (hessian_rcond() < kMinHessianRcond) give an
   // unusable problem: ValidateParams refuses them by building this, and Solve aborts on one.
   LocalProblem(const DmpcParams& p, RobotId i);
+  // The same, given robot i's couplings (those of p.couplings with c.i == i, in their order): building all N
+  // robots' problems from CouplingsByRobot is O(N + couplings) instead of O(N * couplings).
+  LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupling> own);
 
   // Reciprocal condition number of G_i (Eigen's LLT 1-norm estimate), 0 if its Cholesky factorization fails.
   double hessian_rcond() const { return hessian_rcond_; }
