@@ -17,9 +17,12 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.require_subcommand(0, 1);
+  // Global options also after the command (formsim run W --log-level warn), as users type them: a
+  // subcommand hands the options it does not know to this one. Set before the subcommands, which inherit it.
+  app.fallthrough();
   app.footer(
-      "Exit codes: 0 success, 1 runtime failure, 2 bad input (nothing was run), 130 interrupted (SIGINT),\n"
-      "143 terminated (SIGTERM).\n"
+      "Exit codes: 0 success, 1 runtime failure, 2 bad input (nothing was run), 3 the run completed but missed\n"
+      "a threshold of its world's expect: (or --expect), 130 interrupted (SIGINT), 143 terminated (SIGTERM).\n"
       "Run 'formsim COMMAND --help' for a command's options.");
   app.parse_complete_callback([&] { formsim::SetupLogging(log_level); });
 

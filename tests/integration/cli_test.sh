@@ -13,6 +13,12 @@ grep -q "Exit codes" "$tmp/out"; check "--help documents exit codes" $?
 expect_exit "run --help" 0 "$bin" run --help
 expect_exit "unknown flag" 2 "$bin" run --no-such-flag
 expect_exit "bad log level" 2 "$bin" --log-level loud model "$src/models/formsim_diffbot.urdf"
+# Global options after the command too, as users type them.
+expect_exit "--log-level after the command" 0 "$bin" model "$src/models/formsim_diffbot.urdf" --log-level warn
+! grep -q "\[info\]" "$tmp/err"; check "--log-level warn after the command silences info" $?
+expect_exit "bad log level after the command" 2 "$bin" model "$src/models/formsim_diffbot.urdf" --log-level loud
+expect_exit "--help again" 0 "$bin" --help
+grep -q "3 the run completed" "$tmp/out"; check "--help documents exit code 3 (a missed expect:)" $?
 
 # formsim model
 expect_exit "model --json" 0 "$bin" model --json "$src/models/formsim_diffbot.urdf"
