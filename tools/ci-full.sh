@@ -11,9 +11,8 @@
 #      are compiled once for both: a separate fuzz build would cost another ~9 min), then
 #   5. its whole suite (tools/lsan.supp: Mesa's own leak only; a sanitizer report exits 86 and fails it);
 #   6. each of the 4 harnesses for FORMSIM_CI_FUZZ_SECONDS (default 60) from the committed corpus and
-#      regressions (FORMSIM_FUZZ_TREE=build-asan tools/fuzz.sh) with a fixed seed (FORMSIM_CI_FUZZ_SEED), so
-#      that CI's verdict on a commit does not depend on luck and a finding can be repeated with the seed
-#      the log prints (exploring further is tools/fuzz.sh's job, with a seed of its own); a crash, leak, UB report, hang or
+#      regressions (FORMSIM_FUZZ_TREE=build-asan tools/fuzz.sh; a seed libFuzzer draws, or FORMSIM_CI_FUZZ_SEED;
+#      on a finding the log holds the report and the input in base64); a crash, leak, UB report, hang or
 #      uncaught exception fails CI.
 # The log ends with a summary: every step's time, limit and outcome, each suite's pass/fail line and
 # failed tests, each harness's last libFuzzer status line. Exit status: 0 only if every step passed.
@@ -28,7 +27,7 @@ lim_clang=4       # clang + libclang-rt-14-dev (65-100 MB of .debs): not measura
 lim_asan_build=40 # asan tree + harnesses: 1718 s measured (2657 CPU-s) x 1.4, the release step's margin
 lim_asan_suite=27 # asan suite: 1146 s measured (1939 CPU-s; 380 tests) x 1.4
 fuzz_seconds="${FORMSIM_CI_FUZZ_SECONDS:-60}"
-fuzz_seed="${FORMSIM_CI_FUZZ_SEED:-20261216}"
+fuzz_seed="${FORMSIM_CI_FUZZ_SEED:-0}"  # 0: libFuzzer draws one (a fixed seed does not make a run repeatable)
 # fuzzers: 4 x fuzz_seconds (libFuzzer stops itself) + loading the corpus and the no-op rebuild: 248 s
 # measured at 60 s (8 s beyond the 240 s of fuzzing); 2 min of slack.
 lim_fuzz=$(( 2 + (4 * fuzz_seconds + 59) / 60 ))

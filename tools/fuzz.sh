@@ -5,9 +5,10 @@
 # <tree> is build-fuzz (configured here with the preset fuzz), or FORMSIM_FUZZ_TREE: an already configured
 # clang tree with FORMSIM_BUILD_FUZZERS=ON (CI uses its asan tree, tools/ci-full.sh), only built here.
 # Exits 1 if any harness finds a crash, a leak, undefined behaviour, a hang or an uncaught exception.
-# FORMSIM_FUZZ_SEED=N fixes libFuzzer's seed (-seed=N), so that a run can be repeated: the same seed, corpus and
-# code give the same inputs in the same order (how many depends on the machine's speed). Unset: libFuzzer
-# draws one (it is printed either way). CI fixes it (tools/ci-full.sh).
+# FORMSIM_FUZZ_SEED=N passes libFuzzer -seed=N (unset: libFuzzer draws one; it is printed either way). A seed
+# starts the same mutations but does not make a run repeatable: with ASan's allocator and the comparison
+# tracing, two runs of one seed drift apart (measured: fuzz/README.md). What makes a finding repeatable is its
+# input: on a finding this prints the input in base64 (up to 64 KiB), so that a CI log alone reproduces it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
@@ -52,9 +53,18 @@ for h in "${harnesses[@]}"; do
   if [ "$rc" -ne 0 ]; then
     failed+=("$h")
     # The report from its first line (with the top of its stacks, so that a CI log alone says where), then
-    # where the input went. A leak found only at exit is written as the empty input (crash-da39a3ee...):
-    # replay the corpus with the seed to find the input.
+    # where the input went, and the input itself.
     sed -n '/ERROR\|runtime error\|fuzz: /,$p' "$log" | grep -vE '^\s*$' | head -n 40 | sed 's/^/   /' || true
+    input=$(ls -t "$artifacts"/* 2>/dev/null | head -n 1 || true)
+    if [ -n "$input" ]; then
+      bytes=$(stat -c %s "$input")
+      if [ "$bytes" -le 65536 ]; then
+        echo "   input $(basename "$input"), $bytes bytes, base64 (base64 -d > input; $tree/fuzz/fuzz_$h input):"
+        base64 -w 76 "$input" | sed 's/^/   | /'
+      else
+        echo "   input $(basename "$input"): $bytes bytes, too long to print"
+      fi
+    fi
   fi
 done
 if [ "${#failed[@]}" -gt 0 ]; then
