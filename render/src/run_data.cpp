@@ -139,7 +139,11 @@ Csv ParseCsv(std::string text, const std::string& path) {
     if (line.empty()) continue;
     SplitInto(line, cells);
     if (csv.columns.empty()) {
-      for (std::size_t i = 0; i < cells.size(); ++i) csv.columns.emplace(std::string(cells[i]), static_cast<int>(i));
+      // A name given twice would leave the header one column wider than the map, and a row as wide as the
+      // map short of the last column's index.
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (!csv.columns.emplace(std::string(cells[i]), static_cast<int>(i)).second)
+          Fail(path, line_no, "column '" + std::string(cells[i]) + "' is named twice in the header");
       continue;
     }
     if (cells.size() != csv.columns.size())

@@ -139,6 +139,19 @@ TEST(RunDataText, TraceRowsAreCheckedWithTheirLines) {
   EXPECT_EQ(err("0,0,0,nan,2,3,4\n0,0,1,1,2,3,\n"), "");
 }
 
+// A column named twice made the header one wider than the column map; rows as wide as the map passed the
+// width check and the last column's index read past them (heap-buffer-overflow, fuzz_run_data).
+TEST(RunDataText, ColumnNamedTwiceIsRefused) {
+  const Scene scene = ParseScene(kTwoRobotScene, "scene.json");
+  const std::string err = TextErrorOf(
+      [&] { ParseTrace("tick,t,robot,x,y,y,nash_iter\n0,0,0,1,2,3\n0,0,1,1,2,3\n", "trace.csv", scene); });
+  EXPECT_NE(err.find("trace.csv:1: error: column 'y' is named twice in the header"), std::string::npos) << err;
+  const std::vector<TickSample> samples = ParseTrace("tick,t,robot,x,y,yaw\n5,0,0,1,2,3\n5,0,1,1,2,3\n", "trace.csv", scene);
+  std::vector<TickSample> copy = samples;
+  EXPECT_NE(TextErrorOf([&] { ParseFormation("tick,edge,edge,error\n5,0,0.1\n", "f.csv", copy); })
+                .find("f.csv:1: error: column 'edge' is named twice"), std::string::npos);
+}
+
 TEST(RunDataText, FormationRowsNeedTheirTickAndEdge) {
   const Scene scene = ParseScene(kTwoRobotScene, "scene.json");
   std::vector<TickSample> samples = ParseTrace("tick,t,robot,x,y,yaw\n5,0,0,1,2,3\n5,0,1,1,2,3\n", "trace.csv", scene);
