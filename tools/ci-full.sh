@@ -101,6 +101,8 @@ done
 if [ -f "$logs/fuzz.log" ]; then
   echo "--- fuzzers:"
   grep -E '^   fuzz_[a-z_]+: [0-9]+ s, exit|^fuzz:' "$logs/fuzz.log" || echo "   (no harness finished)"
+  # A finding's first report line and its input (base64), so that the end of the log alone reproduces it.
+  grep -E '^   ==[0-9]+== ?ERROR|^   [^ ].*runtime error|^   input |^   \| ' "$logs/fuzz.log" | head -n 120 || true
 fi
 if [ "$status" -eq 0 ]; then echo "CI: PASSED"; else echo "CI: FAILED"; fi
 exit "$status"
