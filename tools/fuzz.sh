@@ -6,8 +6,8 @@
 # clang tree with FORMSIM_BUILD_FUZZERS=ON (CI uses its asan tree, tools/ci-full.sh), only built here.
 # Exits 1 if any harness finds a crash, a leak, undefined behaviour, a hang or an uncaught exception.
 # FORMSIM_FUZZ_SEED=N passes libFuzzer -seed=N (unset: libFuzzer draws one; it is printed either way). A seed
-# starts the same mutations but does not make a run repeatable: with ASan's allocator and the comparison
-# tracing, two runs of one seed drift apart (measured: fuzz/README.md). What makes a finding repeatable is its
+# starts the same mutations but does not make a run repeatable: two runs of one seed drift apart (measured,
+# cause not isolated: fuzz/README.md). What makes a finding repeatable is its
 # input: on a finding this prints the input in base64 (up to 64 KiB), so that a CI log alone reproduces it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
