@@ -36,17 +36,6 @@ CouplingsByRobot::CouplingsByRobot(const DmpcParams& p) : begin_(static_cast<std
   for (const Coupling& c : p.couplings) sorted_[next[static_cast<std::size_t>(c.i)]++] = c;
 }
 
-namespace {
-std::vector<Coupling> OwnCouplings(const DmpcParams& p, RobotId i) {
-  std::vector<Coupling> own;
-  for (const Coupling& c : p.couplings)
-    if (c.i == i) own.push_back(c);
-  return own;
-}
-}  // namespace
-
-LocalProblem::LocalProblem(const DmpcParams& p, RobotId i) : LocalProblem(p, i, OwnCouplings(p, i)) {}
-
 LocalProblem::LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupling> own) : id_(i), nu_(2 * p.M) {
   const auto ui = static_cast<std::size_t>(i);
   model_ = Discretize(ErrorModel(p.radii[ui], p.omega_r), p.T);

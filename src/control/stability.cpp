@@ -138,7 +138,8 @@ Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition
   const double sigma = p.omega_r >= 0.0 ? 1.0 : -1.0;
   std::vector<LocalProblem> locals;
   locals.reserve(static_cast<std::size_t>(n));
-  for (RobotId i = 0; i < n; ++i) locals.emplace_back(p, i);
+  const CouplingsByRobot own(p);
+  for (RobotId i = 0; i < n; ++i) locals.emplace_back(p, i, own.of(i));
   // (G + T) U = -(L z): G + T of eq. 19 and L, the linear map from the stacked plant states to H x + Pi.
   Eigen::MatrixXd gt = Eigen::MatrixXd::Zero(n * nu, n * nu);
   Eigen::MatrixXd l = Eigen::MatrixXd::Zero(n * nu, 3 * n);

@@ -36,8 +36,9 @@ TEST(WorldChecks, ShippedWorldsLocalHessiansAreWellConditioned) {
     const PreparedWorld w = Prepare(f.path().string());
     if (!w.scenario.controller.enabled) continue;
     const control::DmpcParams p = ControllerParams(w.scenario);
+    const control::CouplingsByRobot own(p);
     double worst = 1.0;
-    for (RobotId i = 0; i < p.N; ++i) worst = std::min(worst, control::LocalProblem(p, i).hessian_rcond());
+    for (RobotId i = 0; i < p.N; ++i) worst = std::min(worst, control::LocalProblem(p, i, own.of(i)).hessian_rcond());
     std::printf("[measured] %s: smallest local Hessian rcond %.3g\n", f.path().filename().c_str(), worst);
     EXPECT_GE(worst, control::kMinHessianRcond * kShippedMarginOverLimit);
     ++n;

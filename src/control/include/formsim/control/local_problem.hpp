@@ -74,12 +74,10 @@ class CouplingsByRobot {
 
 class LocalProblem {
  public:
-  // Setup for robot `i` of valid parameters `p` (see ValidateParams; not re-validated here). Allocates.
-  // Parameters whose G_i is not numerically positive definite (hessian_rcond() < kMinHessianRcond) give an
-  // unusable problem: ValidateParams refuses them by building this, and Solve aborts on one.
-  LocalProblem(const DmpcParams& p, RobotId i);
-  // The same, given robot i's couplings (those of p.couplings with c.i == i, in their order): building all N
-  // robots' problems from CouplingsByRobot is O(N + couplings) instead of O(N * couplings).
+  // Setup for robot `i` of valid parameters `p` (see ValidateParams; not re-validated here), given its
+  // couplings `own` (CouplingsByRobot(p).of(i): building all N robots' problems is then O(N + couplings)).
+  // Allocates. Parameters whose G_i is not numerically positive definite (hessian_rcond() < kMinHessianRcond)
+  // give an unusable problem: ValidateParams refuses them by building this, and Solve aborts on one.
   LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupling> own);
 
   // Reciprocal condition number of G_i (Eigen's LLT 1-norm estimate), 0 if its Cholesky factorization fails.
