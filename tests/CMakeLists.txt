@@ -19,7 +19,7 @@ function(formsim_add_gtest name)
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 
-foreach(dir unit/core unit/scenario unit/sim unit/estimation unit/comms unit/control unit/runner
+foreach(dir unit/core unit/path unit/scenario unit/sim unit/estimation unit/comms unit/control unit/runner
             unit/render unit/study integration regression)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
