@@ -33,20 +33,28 @@ constexpr double kOmegaR = 1.5, kPeriod = 0.15, kSep = std::numbers::pi / 6.0;
 double Radius(int i) { return i % 2 == 0 ? 1.0 : 2.0; }  // alternating 1 m / 2 m circles, base R = 1 m
 double Phase(int i) { return -i * kSep; }                 // the formation's polar angles on the base path
 
+// The concentric circle of radius Radius(i) about the 1 m base circle.
+formsim::path::ParallelPath CirclePath(int i) {
+  static const auto base = std::make_shared<const formsim::path::Path>(formsim::path::Path::Circle({0, 0}, 1.0));
+  return formsim::path::ParallelPath::Concentric(base, Radius(i));
+}
+
 std::vector<RobotTask> ChainTasks(int N) {
   std::vector<RobotTask> tasks(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i) {
     RobotTask& t = tasks[static_cast<std::size_t>(i)];
     t.id = i;
     t.team_size = N;
-    t.path = {0.0, 0.0, Radius(i), kOmegaR};
+    t.path = CirclePath(i);
+    t.reference.speed = kOmegaR * 1.0;
+    t.reference.yaw_rate = kOmegaR;
     t.period = kPeriod;
     t.drive = {0.05, 0.3, 100.0, 0.0};
     t.initial_belief = {Radius(i) * std::cos(Phase(i)), Radius(i) * std::sin(Phase(i)), Phase(i) + std::numbers::pi / 2};
   }
   for (int i = 0; i + 1 < N; ++i) {  // s^R = pi/6 on every chain edge, w = 100 (the paper's)
-    tasks[static_cast<std::size_t>(i)].edges.push_back({i + 1, kSep, 100.0, Radius(i + 1)});
-    tasks[static_cast<std::size_t>(i + 1)].edges.push_back({i, -kSep, 100.0, Radius(i)});
+    tasks[static_cast<std::size_t>(i)].edges.push_back({i + 1, kSep, 100.0, CirclePath(i + 1)});
+    tasks[static_cast<std::size_t>(i + 1)].edges.push_back({i, -kSep, 100.0, CirclePath(i)});
   }
   return tasks;
 }

@@ -2,11 +2,12 @@
 // robot, through the ControllerFactory constructor), print the formation errors between steps, and write
 // the run directory (summary.json ...) with formsim's RunWriter.
 //
-// The controller is this program's own: each robot follows its circle, steering on its believed path
-// errors, and sets its speed along the circle by consensus on the arc gaps to its neighbours (one message
-// round: its polar angle theta_i): the law of examples/controllers/ without its k_x x_e term:
-//   v     = R_i (|omega_r| - k_arc sum_j wrap(theta_i - theta_j - s^R_ij / R)) cos(alpha_e)
+// The controller is this program's own: each robot follows its path, steering on its believed path errors,
+// and sets its speed along the path by consensus on the progress gaps to its neighbours (one message round:
+// its progress sigma_i on the base path): the law of examples/controllers/ without its k_x x_e term:
+//   v     = (v_r - k_arc sum_j (sigma_i - sigma_j - s^R_ij) / g) cos(alpha_e)
 //   omega = omega_r + v_r (k_y y_e + k_theta sin(alpha_e))
+// with (v_r, omega_r) its virtual vehicle's reference and g its progress gain (control/reference.hpp).
 //
 // Usage: formsim_consumer [WORLD] [OUT_DIR]   (default: the installed paper_three_robots.yaml, consumer_run)
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <string>
 
 #include "formsim/control/error_state.hpp"
+#include "formsim/control/reference.hpp"
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/logging.hpp"
 #include "formsim/runner/run_writer.hpp"
@@ -26,37 +28,36 @@ using namespace formsim;
 
 class ArcConsensus final : public control::RobotController {
  public:
-  explicit ArcConsensus(const control::RobotTask& task)
-      : task_(task), polar_(control::PolarAngle(task.initial_belief, task.path)) {}
+  explicit ArcConsensus(const control::RobotTask& task) : task_(task) {}
 
   bool Begin(const control::ControlInput& in, control::Message& out) override {
-    const control::ErrorState e = control::PathFollowingError(in.belief, task_.path, polar_);
-    polar_ = e.polar_angle;
+    const control::ErrorState e = control::PathFollowingError(in.belief, task_.path, hint_);
+    hint_ = e.hint;
+    sigma_ = e.sigma;
     error_ = e.x;
-    out.scalar = polar_;
+    control::ReferenceSchedule(task_.path, task_.reference, sigma_, in.t, task_.period, std::span<control::StepReference>(&ref_, 1));
+    gain_ = control::Gains(task_.path, task_.reference, sigma_, in.t, task_.period).speed;
+    out.scalar = sigma_;
     return true;
   }
   control::RoundOutput Round(int, std::span<const control::Heard> heard, control::Message&) override {
     gap_ = 0.0;
     for (std::size_t k = 0; k < heard.size(); ++k)
-      if (heard[k].heard)
-        gap_ += WrapAngle(polar_ - heard[k].msg->scalar - task_.edges[k].separation / task_.base_radius);
+      if (heard[k].heard) gap_ += sigma_ - heard[k].msg->scalar - task_.edges[k].separation;
     return {.converged = true, .change = 0.0, .send = false};
   }
   control::Command Decide() override {
     constexpr double kArc = 1.0, kY = 2.0, kTheta = 2.0;  // gains [1/s], [1/m^2], [1/m]
-    const control::CirclePath& p = task_.path;
-    const double v_r = std::abs(p.omega_r) * p.radius;
-    const double direction = p.omega_r >= 0.0 ? 1.0 : -1.0;
     control::Command c;
-    c.twist.v = p.radius * (std::abs(p.omega_r) - kArc * direction * gap_) * std::cos(error_[2]);
-    c.twist.omega = p.omega_r + v_r * (kY * error_[1] + kTheta * std::sin(error_[2]));
+    c.twist.v = (ref_.v - kArc * gap_ / gain_) * std::cos(error_[2]);
+    c.twist.omega = ref_.omega + ref_.v * (kY * error_[1] + kTheta * std::sin(error_[2]));
     return c;
   }
 
  private:
   control::RobotTask task_;
-  double polar_, gap_ = 0.0;
+  double hint_ = std::nan(""), sigma_ = 0.0, gap_ = 0.0, gain_ = 1.0;
+  control::StepReference ref_;
   Eigen::Vector3d error_ = Eigen::Vector3d::Zero();
 };
 

@@ -18,15 +18,19 @@ import os as _os
 from . import _formsim
 from ._formsim import (
     Command,
-    CirclePath,
     ControlInput,
     DriveLimits,
     EdgeTask,
+    Foot,
+    Frame,
     Heard,
     InputError,
     MAX_MESSAGE_VALUES,
     Message,
+    Path,
     Pose2,
+    ReferenceMotion,
+    RobotPath,
     RobotTask,
     RoundOutput,
     Simulation,
@@ -34,7 +38,8 @@ from ._formsim import (
     World,
     load_world,
     path_error,
-    polar_angle,
+    progress_gains,
+    reference_at,
     set_log_level,
     wrap_angle,
 )
@@ -45,9 +50,10 @@ from ._plotting import separations_figure
 __version__ = _formsim.__version__
 
 __all__ = [
-    "Command", "CirclePath", "ControlInput", "Controller", "DriveLimits", "EdgeTask", "Heard", "InputError",
-    "MAX_MESSAGE_VALUES", "Message", "Pose2", "RobotTask", "RoundOutput", "Run", "Simulation", "Twist2", "World",
-    "load_world", "path_error", "polar_angle", "read_run", "run", "separations_figure", "set_log_level", "shipped_world", "wrap_angle",
+    "Command", "ControlInput", "Controller", "DriveLimits", "EdgeTask", "Foot", "Frame", "Heard", "InputError",
+    "MAX_MESSAGE_VALUES", "Message", "Path", "Pose2", "ReferenceMotion", "RobotPath", "RobotTask", "RoundOutput", "Run",
+    "Simulation", "Twist2", "World", "load_world", "path_error", "progress_gains", "read_run", "reference_at", "run",
+    "separations_figure", "set_log_level", "shipped_world", "wrap_angle",
     "__version__",
 ]
 

@@ -5,11 +5,17 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <memory>
+#include <span>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "bindings.hpp"
 #include "controller_adapter.hpp"
 #include "formsim/control/error_state.hpp"
+#include "formsim/control/reference.hpp"
+#include "formsim/path/path.hpp"
 #include "formsim/control/robot_controller.hpp"
 
 namespace formsim::python {
@@ -38,45 +44,105 @@ void BindGeometry(py::module_& m) {
       .def_readwrite("v", &Twist2::v, "[m/s]")
       .def_readwrite("omega", &Twist2::omega, "[rad/s]")
       .def("__repr__", [](const Twist2& t) { return "Twist2(v=" + Fmt(t.v) + ", omega=" + Fmt(t.omega) + ")"; });
-  py::class_<control::CirclePath>(m, "CirclePath",
-                                  "A robot's reference circle: centre (cx, cy) [m], radius [m], omega_r [rad/s] (sign = direction).")
-      .def(py::init([](double cx, double cy, double r, double w) { return control::CirclePath{cx, cy, r, w}; }),
-           py::arg("cx") = 0.0, py::arg("cy") = 0.0, py::arg("radius") = 1.0, py::arg("omega_r") = 1.5)
-      .def_readwrite("cx", &control::CirclePath::cx)
-      .def_readwrite("cy", &control::CirclePath::cy)
-      .def_readwrite("radius", &control::CirclePath::radius)
-      .def_readwrite("omega_r", &control::CirclePath::omega_r)
-      .def("__repr__", [](const control::CirclePath& c) {
-        return "CirclePath(cx=" + Fmt(c.cx) + ", cy=" + Fmt(c.cy) + ", radius=" + Fmt(c.radius) + ", omega_r=" + Fmt(c.omega_r) + ")";
+}
+
+// Paths (formsim/path/path.hpp): the base path, a robot's path (its parallel) and projections onto it.
+void BindPaths(py::module_& m) {
+  py::class_<path::Frame>(m, "Frame", "A path at one arc coordinate: x, y [m], heading [rad] (continuous, not wrapped), curvature [1/m] (positive left).")
+      .def_readonly("x", &path::Frame::x)
+      .def_readonly("y", &path::Frame::y)
+      .def_readonly("heading", &path::Frame::heading)
+      .def_readonly("curvature", &path::Frame::curvature)
+      .def("__repr__", [](const path::Frame& f) {
+        return "Frame(x=" + Fmt(f.x) + ", y=" + Fmt(f.y) + ", heading=" + Fmt(f.heading) + ", curvature=" + Fmt(f.curvature) + ")";
       });
+  py::class_<path::Foot>(m, "Foot",
+                         "Where a point projects onto a robot's path: sigma (progress on the base path [m]), arc (along this "
+                         "path [m]), x, y, heading (the tangent, continuous) and curvature of this path there, its radius of "
+                         "curvature, lateral (the point's signed distance from the path, left +), turn_radius (signed radius of "
+                         "the parallel through the point) and param (pass it back as the next projection's hint).")
+      .def_readonly("sigma", &path::Foot::sigma)
+      .def_readonly("arc", &path::Foot::arc)
+      .def_readonly("x", &path::Foot::x)
+      .def_readonly("y", &path::Foot::y)
+      .def_readonly("heading", &path::Foot::heading)
+      .def_readonly("curvature", &path::Foot::curvature)
+      .def_readonly("radius", &path::Foot::radius)
+      .def_readonly("lateral", &path::Foot::lateral)
+      .def_readonly("turn_radius", &path::Foot::turn_radius)
+      .def_readonly("param", &path::Foot::param)
+      .def("__repr__", [](const path::Foot& f) {
+        return "Foot(sigma=" + Fmt(f.sigma) + ", lateral=" + Fmt(f.lateral) + ", heading=" + Fmt(f.heading) + ")";
+      });
+  py::class_<path::Path, std::shared_ptr<path::Path>>(m, "Path",
+                                                       "The team's base path: a directed curve parametrized by its arc length "
+                                                       "sigma [m] (a circle, line, arc or smoothed waypoints; docs/paths.md).")
+      .def_property_readonly("kind", [](const path::Path& p) { return path::ToString(p.kind()); })
+      .def_property_readonly("closed", &path::Path::closed)
+      .def_property_readonly("length", &path::Path::length, "[m] (one lap when closed)")
+      .def("at", &path::Path::At, py::arg("sigma"), "The Frame at arc coordinate sigma [m] (laps; the end tangents beyond an open path's ends).")
+      .def("curvature", &path::Path::CurvatureAt, py::arg("sigma"), "[1/m] at sigma")
+      .def("project", [](const path::Path& p, double x, double y, double hint) { return p.Project({x, y}, hint); },
+           py::arg("x"), py::arg("y"), py::arg("hint") = std::nan(""),
+           "The arc coordinate [m] of the nearest point within 3 m of `hint` (NaN: anywhere).")
+      .def("polyline", [](const path::Path& p, double offset) {
+             std::vector<std::pair<double, double>> out;
+             for (const path::Point& q : p.Polyline(offset)) out.push_back({q.x, q.y});
+             return out;
+           }, py::arg("offset") = 0.0, "Points [(x, y)] of the parallel at `offset` [m], within 2 mm of the curve.")
+      .def("__repr__", [](const path::Path& p) { return "Path(" + p.Describe() + ")"; });
+  py::class_<path::ParallelPath>(m, "RobotPath",
+                                 "A robot's path: the parallel of the base path at its lateral offset [m] (left of the direction of "
+                                 "travel positive; the paper's concentric circles are one case).")
+      .def_property_readonly("base", [](const path::ParallelPath& p) { return std::const_pointer_cast<path::Path>(p.base_ptr()); })
+      .def_property_readonly("offset", &path::ParallelPath::offset, "[m]")
+      .def_property_readonly("circle_radius", &path::ParallelPath::circle_radius, "on a circle its radius R_i [m], else 0")
+      .def("at", &path::ParallelPath::At, py::arg("sigma"), "The Frame of this path abeam base progress sigma [m].")
+      .def("arc", &path::ParallelPath::Arc, py::arg("sigma"), "Arc length along this path from base progress 0 to sigma [m].")
+      .def("speed_ratio", &path::ParallelPath::SpeedRatio, py::arg("sigma"), "Metres of this path per metre of base path at sigma.")
+      .def("project", [](const path::ParallelPath& p, const Pose2& q, double hint) { return p.Project({q.x, q.y}, hint); },
+           py::arg("pose"), py::arg("hint") = std::nan(""),
+           "The Foot of `pose` on this path, found next to `hint` (the previous Foot's param; NaN: anywhere).")
+      .def("__repr__", [](const path::ParallelPath& p) { return "RobotPath(offset=" + Fmt(p.offset()) + ", base=" + p.base().Describe() + ")"; });
+  py::class_<path::ReferenceMotion>(m, "ReferenceMotion",
+                                    "How the formation's reference moves along the base path: speed [m/s], and on an open path "
+                                    "where it stops (stop_distance [m] from its start, braking at deceleration [m/s^2]).")
+      .def_readonly("speed", &path::ReferenceMotion::speed, "[m/s]")
+      .def_readonly("stop_distance", &path::ReferenceMotion::stop_distance, "[m] (inf: never stops)")
+      .def_readonly("deceleration", &path::ReferenceMotion::deceleration, "[m/s^2]")
+      .def_readonly("yaw_rate", &path::ReferenceMotion::yaw_rate, "the paper's omega_r on its circle [rad/s] (0: given as a speed)")
+      .def("distance_at", &path::ReferenceMotion::DistanceAt, py::arg("t"), "distance travelled since t = 0 [m]")
+      .def("speed_at", &path::ReferenceMotion::SpeedAt, py::arg("t"), "[m/s]")
+      .def("stop_time", &path::ReferenceMotion::StopTime, "when it comes to rest [s] (inf: never)");
 }
 
 void BindTask(py::module_& m) {
-  py::class_<control::EdgeTask>(m, "EdgeTask", "One formation edge seen from a robot: neighbour j, desired separation s^R_ij [m], weight, R_j [m].")
+  py::class_<control::EdgeTask>(m, "EdgeTask", "One formation edge seen from a robot: neighbour j, desired separation s^R_ij = sigma_i - sigma_j [m], weight, the neighbour's path.")
       .def_readonly("j", &control::EdgeTask::j, "the neighbour's robot id")
-      .def_readonly("separation", &control::EdgeTask::separation, "s^R_ij on the base path [m]")
+      .def_readonly("separation", &control::EdgeTask::separation, "s^R_ij: desired sigma_i - sigma_j on the base path [m]")
       .def_readonly("weight", &control::EdgeTask::weight, "w_ij [1/m^2]")
-      .def_readonly("radius_j", &control::EdgeTask::radius_j, "the neighbour's circle radius R_j [m]");
+      .def_readonly("path_j", &control::EdgeTask::path_j, "the neighbour's RobotPath");
   py::class_<control::DriveLimits>(m, "DriveLimits", "A differential drive's limits as a controller may plan with them.")
       .def_readonly("wheel_radius", &control::DriveLimits::wheel_radius, "[m]")
       .def_readonly("track", &control::DriveLimits::track, "distance between left and right wheel contacts [m]")
       .def_readonly("max_wheel_speed", &control::DriveLimits::max_wheel_speed, "[rad/s] (inf = none)")
       .def_readonly("max_wheel_acceleration", &control::DriveLimits::max_wheel_acceleration, "[rad/s^2] (0 = none)");
   py::class_<control::RobotTask>(m, "RobotTask",
-                                 "What one robot is asked to do, fixed for the run (control::RobotTask): its id, circle, "
-                                 "formation edges (in the order round() hears them), control period and drive limits.")
+                                 "What one robot is asked to do, fixed for the run (control::RobotTask): its id, its path, the "
+                                 "formation's reference motion, its formation edges (in the order round() hears them), "
+                                 "control period and drive limits.")
       .def_readonly("id", &control::RobotTask::id)
       .def_readonly("team_size", &control::RobotTask::team_size)
-      .def_readonly("path", &control::RobotTask::path, "its reference circle (CirclePath)")
-      .def_readonly("base_radius", &control::RobotTask::base_radius, "R of the base path [m]")
-      .def_readonly("phase0", &control::RobotTask::phase0, "virtual_vehicle: trajectory - the phase at t = 0 [rad]")
+      .def_readonly("path", &control::RobotTask::path, "its RobotPath (the parallel of the base path at its offset)")
+      .def_readonly("reference", &control::RobotTask::reference, "the formation's ReferenceMotion along the base path")
+      .def_readonly("reference_sigma0", &control::RobotTask::reference_sigma0, "virtual_vehicle: trajectory - its virtual vehicle's progress at t = 0 [m]")
       .def_readonly("trajectory", &control::RobotTask::trajectory, "the virtual vehicle moves on time")
       .def_readonly("edges", &control::RobotTask::edges, "list of EdgeTask, in the order of round()'s `heard`")
       .def_readonly("period", &control::RobotTask::period, "control period T [s]")
       .def_readonly("drive", &control::RobotTask::drive, "DriveLimits")
       .def_readonly("initial_belief", &control::RobotTask::initial_belief, "its belief at t = 0 (Pose2)")
       .def("__repr__", [](const control::RobotTask& t) {
-        return "RobotTask(id=" + std::to_string(t.id) + ", radius=" + Fmt(t.path.radius) + ", edges=" + std::to_string(t.edges.size()) + ")";
+        return "RobotTask(id=" + std::to_string(t.id) + ", offset=" + Fmt(t.path.offset()) + ", edges=" + std::to_string(t.edges.size()) + ")";
       });
 }
 
@@ -145,23 +211,42 @@ void BindOutputs(py::module_& m) {
 
 void BindPathHelpers(py::module_& m) {
   m.def("wrap_angle", &WrapAngle, py::arg("angle"), "Wraps an angle [rad] into (-pi, pi].");
-  m.def("polar_angle", &control::PolarAngle, py::arg("pose"), py::arg("path"),
-        "Polar angle [rad] of `pose` about the circle's centre, in (-pi, pi].");
   m.def(
       "path_error",
-      [](const Pose2& pose, const control::CirclePath& path, double prev) {
-        const control::ErrorState e = control::PathFollowingError(pose, path, prev);
-        return py::make_tuple(e.x[0], e.x[1], e.x[2], e.polar_angle);
+      [](const Pose2& pose, const path::ParallelPath& path, double hint) {
+        const control::ErrorState e = control::PathFollowingError(pose, path, hint);
+        return py::make_tuple(e.x[0], e.x[1], e.x[2], e.sigma, e.hint);
       },
-      py::arg("pose"), py::arg("path"), py::arg("prev_polar_angle"),
-      "The paper's path errors (eq. 3) of `pose` against its circle, with the orthogonal projection as virtual "
-      "vehicle: (x_e [m], y_e [m], alpha_e [rad], polar angle [rad] unwrapped next to prev_polar_angle).");
+      py::arg("pose"), py::arg("path"), py::arg("hint") = std::nan(""),
+      "The paper's path errors (eq. 3) of `pose` against its RobotPath, with the orthogonal projection as virtual "
+      "vehicle: (x_e [m], y_e [m], alpha_e [rad], sigma [m] its progress on the base path, hint) - pass the hint to "
+      "the next call (NaN: search the whole path).");
+  m.def(
+      "reference_at",
+      [](const path::ParallelPath& path, const path::ReferenceMotion& ref, double sigma, double t, double T) {
+        control::StepReference r;
+        control::ReferenceSchedule(path, ref, sigma, t, T, std::span<control::StepReference>(&r, 1));
+        return py::make_tuple(r.v, r.omega);
+      },
+      py::arg("path"), py::arg("reference"), py::arg("sigma"), py::arg("t"), py::arg("period"),
+      "(v [m/s], omega [rad/s]): the mean speed and yaw rate of the virtual vehicle at base progress sigma [m] over "
+      "the period from t [s] (on the paper's circles |omega_r| R_i and omega_r).");
+  m.def(
+      "progress_gains",
+      [](const path::ParallelPath& path, const path::ReferenceMotion& ref, double sigma, double t, double T) {
+        const control::ProgressGains g = control::Gains(path, ref, sigma, t, T);
+        return py::make_tuple(g.speed, g.yaw);
+      },
+      py::arg("path"), py::arg("reference"), py::arg("sigma"), py::arg("t"), py::arg("period"),
+      "(speed, yaw): metres of base-path progress per metre of the robot's own path (R / R_i on the paper's "
+      "circles) and per radian it turns, over the period from t.");
 }
 
 }  // namespace
 
 void BindTypes(py::module_& m) {
   BindGeometry(m);
+  BindPaths(m);
   BindTask(m);
   BindInputs(m);
   BindOutputs(m);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "formsim/control/reference.hpp"
+
 namespace formsim::control {
 
 ConstrainedCentralizedSolver::ConstrainedCentralizedSolver(const DmpcProblem& problem)
@@ -40,11 +42,21 @@ bool ConstrainedCentralizedSolver::Feasible(const Eigen::VectorXd& U) const {
   return true;
 }
 
-CentralSolveInfo ConstrainedCentralizedSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s,
+bool ConstrainedCentralizedSolver::Refresh() {
+  if (!central_.Refresh()) return false;
+  if (qp_ready_) {  // the joint QP's Hessian changed with the local problems
+    const Eigen::MatrixXd G(central_.hessian());
+    FORMSIM_ASSERT(qp_.Refactor(G), "centralized Hessian is not positive definite");
+  }
+  return true;
+}
+
+CentralSolveInfo ConstrainedCentralizedSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma,
                                                      Eigen::Ref<Eigen::VectorXd> U) {
   const DmpcProblem& pb = *problem_;
   FORMSIM_ASSERT(U.size() == pb.size(), "ConstrainedCentralizedSolver::Solve: U must have N 2M entries");
-  U0_ = central_.Solve(x, s);  // the unconstrained optimum, the same bits as CentralizedSolver gives
+  Refresh();
+  U0_ = central_.Solve(x, sigma);  // the unconstrained optimum, the same bits as CentralizedSolver gives
   U = U0_;
   CentralSolveInfo info;
   if (rows_ == 0) return info;
@@ -62,7 +74,7 @@ CentralSolveInfo ConstrainedCentralizedSolver::Solve(std::span<const Eigen::Vect
     info.too_large = true;
     return info;
   }
-  g_ = central_.LinearTerm(x, s);
+  g_ = central_.LinearTerm(x, sigma);
   if (!qp_ready_) {
     const Eigen::MatrixXd G(central_.hessian());
     FORMSIM_ASSERT(qp_.Setup(G, rows_), "centralized Hessian is not positive definite");
@@ -92,23 +104,41 @@ CentralizedMpcController::CentralizedMpcController(std::shared_ptr<DmpcProblem> 
     : problem_(std::move(problem)), tasks_(std::move(tasks)), limited_(*problem_) {
   for (const RobotTask& t : tasks_) {
     ErrorState e;
-    e.polar_angle = PolarAngle(t.initial_belief, t.path);
+    e.hint = t.path.Project({t.initial_belief.x, t.initial_belief.y}, std::nan("")).param;
     err_.push_back(e);
   }
   x_.resize(tasks_.size());
   s_.resize(tasks_.size());
   U_.resize(problem_->size());
+  steps_ref_.resize(static_cast<std::size_t>(problem_->params().P));
 }
 
 void CentralizedMpcController::Step(std::span<const ControlInput> in, std::span<Command> out) {
+  const double T = problem_->params().T;
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     const RobotTask& t = tasks_[i];
-    const double prev = err_[i].polar_angle;
-    err_[i] = t.trajectory ? TrajectoryError(in[i].belief, t.path, in[i].t, t.phase0, prev)
-                           : PathFollowingError(in[i].belief, t.path, prev);
+    const double hint = err_[i].hint;
+    const double sigma_ref = TrajectoryProgress(t.reference, t.reference_sigma0, in[i].t);
+    err_[i] = t.trajectory ? TrajectoryError(in[i].belief, t.path, sigma_ref, hint)
+                           : PathFollowingError(in[i].belief, t.path, hint);
     x_[i] = err_[i].x;
-    s_[i] = err_[i].s;
+    s_[i] = err_[i].sigma;
+    // Each robot's model about its reference over the horizon (a no-op on the circles).
+    const double at = t.trajectory ? sigma_ref : err_[i].sigma;
+    ReferenceSchedule(t.path, t.reference, at, in[i].t, T, steps_ref_);
+    const auto id = static_cast<RobotId>(i);
+    problem_->Relinearize(id, steps_ref_, Gains(t.path, t.reference, at, in[i].t, T));
   }
+  // Every robot's neighbours' coupling rows at their places, now that all are known.
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const LocalProblem& lp = problem_->local(static_cast<RobotId>(i));
+    for (std::size_t k = 0; k < lp.terms().size(); ++k) {
+      const auto j = static_cast<std::size_t>(lp.terms()[k].j);
+      problem_->SetNeighbourGains(static_cast<RobotId>(i), static_cast<int>(k),
+                                  Gains(tasks_[j].path, tasks_[j].reference, s_[j], in[j].t, T));
+    }
+  }
+  limited_.Refresh();
   if (limited_.constrained()) {
     const CentralSolveInfo info = limited_.Solve(x_, s_, U_);
     steps_active_ += info.active > 0;
@@ -120,7 +150,8 @@ void CentralizedMpcController::Step(std::span<const ControlInput> in, std::span<
   const int nu = problem_->nu();
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     out[i] = Command{};
-    out[i].twist = CommandFromInput(U_.segment<2>(static_cast<Eigen::Index>(i) * nu), x_[i](2), tasks_[i].path);
+    out[i].twist = CommandFromInput(U_.segment<2>(static_cast<Eigen::Index>(i) * nu), x_[i](2),
+                                    problem_->local(static_cast<RobotId>(i)).step_reference(0));
     if (limited_.constrained()) problem_->SetPreviousCommand(static_cast<RobotId>(i), out[i].twist);
   }
   ++steps_;

@@ -4,27 +4,36 @@
 #include <cmath>
 
 #include "formsim/control/model.hpp"
+#include "formsim/control/reference.hpp"
 
 namespace formsim::control {
 
 ConsensusRobotController::ConsensusRobotController(const ConsensusParams& params, const RobotTask& task)
     : params_(params), task_(task) {
-  v_ref_ = ReferenceSpeed(task_.path.radius, task_.path.omega_r);
+  pc_ = ToPathCoordinates(task_.initial_belief, task_.path, std::nan(""));
+  const StepReference start = ReferenceNow(pc_.sigma, 0.0);
+  v_ref_ = start.v;
   gains_ = GainsFromBandwidth(params_.bandwidth, params_.damping, v_ref_);
-  pc_.polar_angle = PolarAngle(task_.initial_belief, task_.path);
-  command_.twist = {v_ref_, task_.path.omega_r};
+  command_.twist = {start.v, start.omega};
   last_step_.assign(task_.edges.size(), -1);
+}
+
+StepReference ConsensusRobotController::ReferenceNow(double sigma, double t) const {
+  StepReference r;
+  ReferenceSchedule(task_.path, task_.reference, sigma, t, task_.period, std::span<StepReference>(&r, 1));
+  return r;
 }
 
 bool ConsensusRobotController::Begin(const ControlInput& in, Message& out) {
   t_ = in.t;
-  pc_ = ToPathCoordinates(in.belief, task_.path, pc_.polar_angle);
-  PackArc(task_.base_radius * pc_.polar_angle, t_, out);
+  pc_ = ToPathCoordinates(in.belief, task_.path, pc_.hint);
+  v_ref_ = ReferenceNow(pc_.sigma, t_).v;  // on the paper's circles always |omega_r| R_i
+  PackArc(pc_.sigma, t_, out);
   return true;
 }
 
 RoundOutput ConsensusRobotController::Round(int, std::span<const Heard> heard, Message&) {
-  const double xi = task_.base_radius * pc_.polar_angle;
+  const double xi = pc_.sigma;
   double e = 0.0;
   bool stale = false, missing = false;
   for (std::size_t k = 0; k < task_.edges.size(); ++k) {
@@ -38,16 +47,16 @@ RoundOutput ConsensusRobotController::Round(int, std::span<const Heard> heard, M
       continue;
     }
     last_step_[k] = h.step;
-    const double xj = HeardArc(h, t_, task_.path.omega_r, task_.base_radius, params_.extrapolate);
+    const double xj = HeardArc(h, t_, task_.reference, params_.extrapolate);
     e += xi - xj - task_.edges[k].separation;
   }
   stale_steps_ += stale ? 1 : 0;
   missing_steps_ += missing ? 1 : 0;
   bool saturated = false;
   arc_error_ = e;
-  correction_ = SpeedCorrection(e, params_.k_c, params_.max_correction, task_.path.omega_r, &saturated);
+  correction_ = SpeedCorrection(e, params_.k_c, params_.max_correction, &saturated);
   saturated_steps_ += saturated ? 1 : 0;
-  command_ = CoordinatedPathCommand(pc_, task_.path, v_ref_, correction_, gains_);
+  command_ = CoordinatedPathCommand(pc_, v_ref_, correction_, gains_);
   return {true, 0.0, false};  // one round; nothing more to send this step
 }
 

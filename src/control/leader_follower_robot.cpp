@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "formsim/control/model.hpp"
+#include "formsim/control/reference.hpp"
 
 namespace formsim::control {
 namespace {
@@ -55,8 +56,8 @@ std::string LeaderStarTasks(const std::vector<RobotTask>& formation, RobotId lea
   for (RobotTask& t : star) t.edges.clear();
   for (std::size_t i = 0; i < star.size(); ++i) {
     if (i == l) continue;
-    star[l].edges.push_back({static_cast<RobotId>(i), -offset[i], 1.0, formation[i].path.radius});
-    star[i].edges.push_back({leader, offset[i], 1.0, formation[l].path.radius});
+    star[l].edges.push_back({static_cast<RobotId>(i), -offset[i], 1.0, formation[i].path});
+    star[i].edges.push_back({leader, offset[i], 1.0, formation[l].path});
   }
   return "";
 }
@@ -65,17 +66,25 @@ LeaderFollowerRobotController::LeaderFollowerRobotController(const LeaderFollowe
     : params_(params), task_(task) {
   FORMSIM_ASSERT(is_leader() || (task_.edges.size() == 1 && task_.edges[0].j == params_.leader),
                  "LeaderFollowerRobotController: a follower's task must have the leader as its one edge");
-  v_ref_ = ReferenceSpeed(task_.path.radius, task_.path.omega_r);
+  pc_ = ToPathCoordinates(task_.initial_belief, task_.path, std::nan(""));
+  const StepReference start = ReferenceNow(pc_.sigma, 0.0);
+  v_ref_ = start.v;
   gains_ = GainsFromBandwidth(params_.bandwidth, params_.damping, v_ref_);
-  pc_.polar_angle = PolarAngle(task_.initial_belief, task_.path);
-  command_.twist = {v_ref_, task_.path.omega_r};
+  command_.twist = {start.v, start.omega};
+}
+
+StepReference LeaderFollowerRobotController::ReferenceNow(double sigma, double t) const {
+  StepReference r;
+  ReferenceSchedule(task_.path, task_.reference, sigma, t, task_.period, std::span<StepReference>(&r, 1));
+  return r;
 }
 
 bool LeaderFollowerRobotController::Begin(const ControlInput& in, Message& out) {
   t_ = in.t;
-  pc_ = ToPathCoordinates(in.belief, task_.path, pc_.polar_angle);
+  pc_ = ToPathCoordinates(in.belief, task_.path, pc_.hint);
+  v_ref_ = ReferenceNow(pc_.sigma, t_).v;  // on the paper's circles always |omega_r| R_i
   if (!is_leader()) return false;  // followers send nothing
-  PackArc(task_.base_radius * pc_.polar_angle, t_, out);
+  PackArc(pc_.sigma, t_, out);
   return true;
 }
 
@@ -88,18 +97,18 @@ void LeaderFollowerRobotController::FollowerSpeed(std::span<const Heard> heard) 
     arc_error_ = correction_ = 0.0;
     return;
   }
-  const double xi = task_.base_radius * pc_.polar_angle;
-  const double xl = HeardArc(h, t_, task_.path.omega_r, task_.base_radius, params_.extrapolate);
+  const double xi = pc_.sigma;
+  const double xl = HeardArc(h, t_, task_.reference, params_.extrapolate);
   arc_error_ = xi - xl - task_.edges[0].separation;
   bool saturated = false;
-  correction_ = SpeedCorrection(arc_error_, params_.k_f, params_.max_correction, task_.path.omega_r, &saturated);
+  correction_ = SpeedCorrection(arc_error_, params_.k_f, params_.max_correction, &saturated);
   saturated_steps_ += saturated ? 1 : 0;
 }
 
 RoundOutput LeaderFollowerRobotController::Round(int, std::span<const Heard> heard, Message&) {
   if (is_leader()) arc_error_ = correction_ = 0.0;
   else FollowerSpeed(heard);
-  command_ = CoordinatedPathCommand(pc_, task_.path, v_ref_, correction_, gains_);
+  command_ = CoordinatedPathCommand(pc_, v_ref_, correction_, gains_);
   return {true, 0.0, false};  // one round; nothing more to send this step
 }
 

@@ -1,28 +1,39 @@
 #include "formsim/control/local_problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace formsim::control {
 
-// Arc progress models (docs/controller.md, "arc_progress: speed"). Both are s_i(k+1) = s_i(k) + T R_i omega_r
-// - T R_i F_i u_i(k), so in R s_i(k+1)/R_i the input enters through Psi_i = -R T F-tilde_i.
-//  * omega (eq. 12-13): s advances with the yaw rate, F_i = [0 1].
-//  * speed: with the projection definition s_i = R_i phi_i, and phi_dot = sigma v cos(alpha_e) / r for a robot
-//    at distance r from the centre (sigma = sign(omega_r)). With v = v_r cos(alpha_e) - u1 and r = R_i + O(y_e),
-//    to first order in (x, u): s_dot = R_i omega_r - sigma u1 - |omega_r| y_e. The y_e term is a known state
-//    term of robot i that would need y_e,j in every neighbour message; it is dropped (it vanishes at the
-//    equilibrium). Hence F_i = [sigma/R_i 0].
+// Arc progress models (docs/controller.md, "arc_progress: speed" and "Paths"). Progress sigma on the base path is
+// measured in the direction of travel; both models are sigma(k+1) = sigma(k) + (the reference's advance) - T g
+// F_i u_i(k), so the input enters through Psi_i = -T g F-tilde_i.
+//  * omega (eq. 12-13): sigma advances with the yaw rate, by R (omega_r - u2) sign(omega_r) on the circles
+//    (F_i = [0 1], g = R sign(omega_r)): the progress gain per radian turned, 1/k on a path of curvature k.
+//  * speed: with the projection definition and phi_dot = v cos(alpha_e) / r at distance r from the centre, to
+//    first order in (x, u) sigma_dot = v_r - (R/R_i) u1 - (R/R_i) |omega_r| y_e on a circle (g = R/R_i =
+//    1/(1 - k d_i), F_i = [1 0]); the y_e term is a known state term of robot i that would need y_e,j in every
+//    neighbour message; it is dropped (it vanishes at the equilibrium).
 Eigen::VectorXd CouplingRow(const DmpcParams& p, RobotId i) {
   Eigen::VectorXd psi = Eigen::VectorXd::Zero(2 * p.M);
+  if (!p.nominal.empty()) {
+    CouplingRowFromGains(p.arc_progress, p.T, p.nominal[static_cast<std::size_t>(i)].gains, psi);
+    return psi;
+  }
   const double rt = p.R_base * p.T;
   if (p.arc_progress == ArcProgress::kOmega) {
-    psi(1) = -rt;  // F = [0 1]
+    psi(1) = -rt * (p.omega_r >= 0.0 ? 1.0 : -1.0);  // F = [0 sign(omega_r)]
   } else {
-    const double sigma = p.omega_r >= 0.0 ? 1.0 : -1.0;
-    psi(0) = -rt * sigma / p.radii[static_cast<std::size_t>(i)];  // F = [sign(omega_r)/R_i 0]
+    psi(0) = -rt / p.radii[static_cast<std::size_t>(i)];  // F = [1/R_i 0]
   }
   return psi;
+}
+
+void CouplingRowFromGains(ArcProgress progress, double T, const ProgressGains& g, Eigen::Ref<Eigen::VectorXd> psi) {
+  psi.setZero();
+  if (progress == ArcProgress::kOmega) psi(1) = -T * g.yaw;
+  else psi(0) = -T * g.speed;
 }
 
 CouplingsByRobot::CouplingsByRobot(const DmpcParams& p) : begin_(static_cast<std::size_t>(p.N) + 1, 0) {
@@ -36,83 +47,134 @@ CouplingsByRobot::CouplingsByRobot(const DmpcParams& p) : begin_(static_cast<std
   for (const Coupling& c : p.couplings) sorted_[next[static_cast<std::size_t>(c.i)]++] = c;
 }
 
-LocalProblem::LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupling> own) : id_(i), nu_(2 * p.M) {
+LocalProblem::LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupling> own)
+    : id_(i), nu_(2 * p.M), P_(p.P), T_(p.T), tail_(p.tail), progress_(p.arc_progress) {
   const auto ui = static_cast<std::size_t>(i);
-  model_ = Discretize(ErrorModel(p.radii[ui], p.omega_r), p.T);
+  const StepReference nominal = NominalStep(p, i);
+  model_ = Discretize(ErrorModelAt(nominal.v, nominal.omega), p.T);
   pred_ = BuildPrediction(model_, p.P, p.M, p.tail);
+  steps_.assign(static_cast<std::size_t>(p.P), nominal);
+  gains_ = NominalGains(p, i);
   Qt_ = Eigen::MatrixXd::Zero(3 * p.P, 3 * p.P);
   for (int k = 0; k < p.P; ++k) Qt_.block<3, 3>(3 * k, 3 * k) = p.Q[ui];
   St_ = Eigen::MatrixXd::Zero(nu_, nu_);
   for (int k = 0; k < p.M; ++k) St_.block<2, 2>(2 * k, 2 * k) = p.S[ui];
   psi_ = CouplingRow(p, i);
-  scale_ = p.R_base / p.radii[ui];
   double wsum = 0.0;
   for (const Coupling& c : own) {
-    terms_.push_back({c.j, c.w, c.s_ref, p.R_base / p.radii[static_cast<std::size_t>(c.j)], CouplingRow(p, c.j)});
+    terms_.push_back({c.j, c.w, c.s_ref, NominalGains(p, c.j), CouplingRow(p, c.j)});
     nbr_ids_.push_back(c.j);
     wsum += c.w;
   }
+  wsum_ = wsum;
   G0_ = pred_.B_tilde.transpose() * Qt_ * pred_.B_tilde + St_;
   G_ = G0_ + wsum * psi_ * psi_.transpose();
   H_ = pred_.B_tilde.transpose() * Qt_ * pred_.A_tilde;
   llt_.compute(G_);
   hessian_rcond_ = llt_.info() == Eigen::Success ? llt_.rcond() : 0.0;
   if (!usable()) return;  // ValidateParams reports it; Solve refuses to run on it
-  v_ref_ = ReferenceSpeed(p.radii[ui], p.omega_r);
+  models_.assign(static_cast<std::size_t>(p.P), model_);
+  bq_.resize(nu_, 3 * p.P);
   A_.resize(0, nu_);
-  if (!p.constraints.empty() && p.constraints[ui].Any()) BuildConstraints(p.constraints[ui], p.T, p.omega_r);
+  if (!p.constraints.empty() && p.constraints[ui].Any()) BuildConstraints(p.constraints[ui], p.T);
 }
 
-// Rows on u-tilde for each step k of the control horizon, with u1 = u(2k), u2 = u(2k+1), c = v_r cos(alpha_e):
-// v_k = c - u1, omega_k = omega_r - u2 (eq. 8, the same map as CommandFromInput, with the measured alpha_e
-// for the whole horizon). Each row: A u <= k0 + kc c + kv v_prev + kw omega_prev.
-void LocalProblem::BuildConstraints(const InputConstraints& c, double T, double omega_r) {
+bool LocalProblem::Relinearize(std::span<const StepReference> steps, const ProgressGains& gains) {
+  FORMSIM_ASSERT(usable(), "LocalProblem::Relinearize: G_i is not numerically positive definite (not validated)");
+  FORMSIM_ASSERT(static_cast<int>(steps.size()) == P_, "LocalProblem::Relinearize: one reference per step of the horizon");
+  const bool same_steps = std::equal(steps.begin(), steps.end(), steps_.begin());
+  if (same_steps && gains == gains_) return false;
+  if (!same_steps) {
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      if (k > 0 && steps[k] == steps[k - 1]) {
+        models_[k] = models_[k - 1];
+      } else if (!(steps[k] == steps_[k])) {
+        models_[k] = Discretize(ErrorModelAt(steps[k].v, steps[k].omega), T_);
+      }
+      steps_[k] = steps[k];
+    }
+    BuildPrediction(models_, nu_ / 2, tail_, pred_, phi_);
+  }
+  gains_ = gains;
+  CouplingRowFromGains(progress_, T_, gains_, psi_);
+  bq_.noalias() = pred_.B_tilde.transpose() * Qt_;
+  G0_.noalias() = bq_ * pred_.B_tilde;
+  G0_ += St_;
+  G_ = G0_;
+  G_.noalias() += wsum_ * psi_ * psi_.transpose();
+  H_.noalias() = bq_ * pred_.A_tilde;
+  llt_.compute(G_);
+  hessian_rcond_ = llt_.info() == Eigen::Success ? llt_.rcond() : 0.0;
+  FORMSIM_ASSERT(usable(), "LocalProblem::Relinearize: G_i became numerically singular along the path");
+  if (constrained_) {
+    UpdateRowConstants();
+    const bool ok = qp_.Refactor(G_);
+    FORMSIM_ASSERT(ok, "G_i is not positive definite");
+    rhs_dirty_ = true;
+  }
+  ++revision_;
+  return true;
+}
+
+void LocalProblem::SetNeighbourGains(int k, const ProgressGains& gains) {
+  Term& t = terms_[static_cast<std::size_t>(k)];
+  if (t.gains_j == gains) return;
+  t.gains_j = gains;
+  CouplingRowFromGains(progress_, T_, gains, t.psi_j);
+  ++revision_;
+}
+
+// Rows on u-tilde for each step k of the control horizon, with u1 = u(2k), u2 = u(2k+1), c = v_r,k cos(alpha_e):
+// v_k = c - u1, omega_k = omega_r,k - u2 (eq. 8, the same map as CommandFromInput, with the measured alpha_e
+// for the whole horizon). Each row: A u <= k0 + kc c + kv v_prev + kw omega_prev, k0 = c0 + cw omega_r,k.
+void LocalProblem::BuildConstraints(const InputConstraints& c, double T) {
   struct Row {
     LimitKind kind;
     int step;
     std::vector<std::pair<int, double>> a;
-    std::array<double, 4> rhs;
+    std::array<double, 4> rhs;  // c0 (then k0), kc, kv, kw
+    double cw;                  // k0 = c0 + cw omega_r,k
   };
   std::vector<Row> rows;
   const int M = nu_ / 2;
   for (int k = 0; k < M; ++k) {
     const int u1 = 2 * k, u2 = 2 * k + 1;
-    if (std::isfinite(c.v_max)) rows.push_back({LimitKind::kVMax, k, {{u1, -1.0}}, {c.v_max, -1.0, 0, 0}});
-    if (std::isfinite(c.v_min)) rows.push_back({LimitKind::kVMin, k, {{u1, 1.0}}, {-c.v_min, 1.0, 0, 0}});
-    if (std::isfinite(c.omega_max))
-      rows.push_back({LimitKind::kOmegaMax, k, {{u2, -1.0}}, {c.omega_max - omega_r, 0, 0, 0}});
-    if (std::isfinite(c.omega_min))
-      rows.push_back({LimitKind::kOmegaMin, k, {{u2, 1.0}}, {omega_r - c.omega_min, 0, 0, 0}});
+    if (std::isfinite(c.v_max)) rows.push_back({LimitKind::kVMax, k, {{u1, -1.0}}, {c.v_max, -1.0, 0, 0}, 0.0});
+    if (std::isfinite(c.v_min)) rows.push_back({LimitKind::kVMin, k, {{u1, 1.0}}, {-c.v_min, 1.0, 0, 0}, 0.0});
+    if (std::isfinite(c.omega_max))  // omega_max - omega_r
+      rows.push_back({LimitKind::kOmegaMax, k, {{u2, -1.0}}, {c.omega_max, 0, 0, 0}, -1.0});
+    if (std::isfinite(c.omega_min))  // omega_r - omega_min
+      rows.push_back({LimitKind::kOmegaMin, k, {{u2, 1.0}}, {-c.omega_min, 0, 0, 0}, 1.0});
     if (std::isfinite(c.wheel_speed_max)) {
       // v + sigma h omega = c + sigma h omega_r - (u1 + sigma h u2), within +-W.
       const double W = c.wheel_radius * c.wheel_speed_max, h = c.track / 2.0;
       for (const double sigma : {1.0, -1.0}) {
         const bool right = sigma > 0.0;
         rows.push_back({right ? LimitKind::kRightWheelMax : LimitKind::kLeftWheelMax, k,
-                        {{u1, -1.0}, {u2, -sigma * h}}, {W - sigma * h * omega_r, -1.0, 0, 0}});
+                        {{u1, -1.0}, {u2, -sigma * h}}, {W, -1.0, 0, 0}, -(sigma * h)});
         rows.push_back({right ? LimitKind::kRightWheelMin : LimitKind::kLeftWheelMin, k,
-                        {{u1, 1.0}, {u2, sigma * h}}, {W + sigma * h * omega_r, 1.0, 0, 0}});
+                        {{u1, 1.0}, {u2, sigma * h}}, {W, 1.0, 0, 0}, sigma * h});
       }
     }
     // v_k - v_{k-1} = -(u1_k - u1_{k-1}) for k >= 1; for k = 0 it is c - u1 - v_prev (likewise omega).
     if (std::isfinite(c.accel_v)) {
       const double dv = c.accel_v * T;
       if (k == 0) {
-        rows.push_back({LimitKind::kAccelVUp, 0, {{u1, -1.0}}, {dv, -1.0, 1.0, 0}});
-        rows.push_back({LimitKind::kAccelVDown, 0, {{u1, 1.0}}, {dv, 1.0, -1.0, 0}});
+        rows.push_back({LimitKind::kAccelVUp, 0, {{u1, -1.0}}, {dv, -1.0, 1.0, 0}, 0.0});
+        rows.push_back({LimitKind::kAccelVDown, 0, {{u1, 1.0}}, {dv, 1.0, -1.0, 0}, 0.0});
       } else {
-        rows.push_back({LimitKind::kAccelVUp, k, {{u1, -1.0}, {u1 - 2, 1.0}}, {dv, 0, 0, 0}});
-        rows.push_back({LimitKind::kAccelVDown, k, {{u1, 1.0}, {u1 - 2, -1.0}}, {dv, 0, 0, 0}});
+        rows.push_back({LimitKind::kAccelVUp, k, {{u1, -1.0}, {u1 - 2, 1.0}}, {dv, 0, 0, 0}, 0.0});
+        rows.push_back({LimitKind::kAccelVDown, k, {{u1, 1.0}, {u1 - 2, -1.0}}, {dv, 0, 0, 0}, 0.0});
       }
     }
     if (std::isfinite(c.accel_omega)) {
       const double dw = c.accel_omega * T;
-      if (k == 0) {
-        rows.push_back({LimitKind::kAccelOmegaUp, 0, {{u2, -1.0}}, {dw - omega_r, 0, 0, 1.0}});
-        rows.push_back({LimitKind::kAccelOmegaDown, 0, {{u2, 1.0}}, {dw + omega_r, 0, 0, -1.0}});
+      if (k == 0) {  // dw - omega_r and dw + omega_r
+        rows.push_back({LimitKind::kAccelOmegaUp, 0, {{u2, -1.0}}, {dw, 0, 0, 1.0}, -1.0});
+        rows.push_back({LimitKind::kAccelOmegaDown, 0, {{u2, 1.0}}, {dw, 0, 0, -1.0}, 1.0});
       } else {
-        rows.push_back({LimitKind::kAccelOmegaUp, k, {{u2, -1.0}, {u2 - 2, 1.0}}, {dw, 0, 0, 0}});
-        rows.push_back({LimitKind::kAccelOmegaDown, k, {{u2, 1.0}, {u2 - 2, -1.0}}, {dw, 0, 0, 0}});
+        rows.push_back({LimitKind::kAccelOmegaUp, k, {{u2, -1.0}, {u2 - 2, 1.0}}, {dw, 0, 0, 0}, 0.0});
+        rows.push_back({LimitKind::kAccelOmegaDown, k, {{u2, 1.0}, {u2 - 2, -1.0}}, {dw, 0, 0, 0}, 0.0});
       }
     }
   }
@@ -123,12 +185,27 @@ void LocalProblem::BuildConstraints(const InputConstraints& c, double T, double 
     const auto& a = rows[r].a;
     sparse_.push_back({a[0].first, a.size() > 1 ? a[1].first : -1, a[0].second, a.size() > 1 ? a[1].second : 0.0});
     rhs_.push_back(rows[r].rhs);
+    k0_.push_back({rows[r].rhs[0], rows[r].cw});
   }
+  UpdateRowConstants();
   constrained_ = true;
   const bool ok = qp_.Setup(G_, static_cast<int>(rows.size()));
   FORMSIM_ASSERT(ok, "G_i is not positive definite");
   g_.resize(nu_);
   b_.resize(static_cast<Eigen::Index>(rows.size()));
+}
+
+// k0 = c0 + cw omega_r,k: on the paper's circles omega_max - omega_r, omega_r - omega_min, W -+ h omega_r and
+// dw -+ omega_r, operation for operation as they were written before the reference could change.
+void LocalProblem::UpdateRowConstants() {
+  for (std::size_t r = 0; r < rows_.size(); ++r) {
+    const double w = steps_[static_cast<std::size_t>(rows_[r].step)].omega;
+    const auto& [c0, cw] = k0_[r];
+    if (cw == 0.0) rhs_[r][0] = c0;
+    else if (cw == 1.0) rhs_[r][0] = w + c0;    // omega_r - omega_min, dw + omega_r
+    else if (cw == -1.0) rhs_[r][0] = c0 - w;   // omega_max - omega_r, dw - omega_r
+    else rhs_[r][0] = cw > 0.0 ? c0 + cw * w : c0 - -cw * w;  // W + h omega_r, W - h omega_r
+  }
 }
 
 void LocalProblem::SetPreviousCommand(const Twist2& cmd) {
@@ -139,9 +216,10 @@ void LocalProblem::SetPreviousCommand(const Twist2& cmd) {
 
 void LocalProblem::ConstraintRhs(double alpha_e, Eigen::Ref<Eigen::VectorXd> b) const {
   FORMSIM_ASSERT(b.size() == A_.rows(), "LocalProblem::ConstraintRhs: b must have one entry per row");
-  const double c = v_ref_ * std::cos(alpha_e);
+  const double ca = std::cos(alpha_e);
   for (std::size_t r = 0; r < rhs_.size(); ++r) {
     const auto& k = rhs_[r];
+    const double c = steps_[static_cast<std::size_t>(rows_[r].step)].v * ca;
     const bool needs_prev = k[2] != 0.0 || k[3] != 0.0;
     b(static_cast<Eigen::Index>(r)) = needs_prev && !have_prev_
                                           ? std::numeric_limits<double>::infinity()
@@ -167,7 +245,7 @@ std::string RowName(const ConstraintRow& row) {
   return std::string(kNames[static_cast<int>(row.kind)]) + "[" + std::to_string(row.step) + "]";
 }
 
-LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
+LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double sigma, std::span<const NeighbourPlan> nbrs,
                          Eigen::Ref<Eigen::VectorXd> u_out) const {
   FORMSIM_ASSERT(usable(), "LocalProblem::Solve: G_i is not numerically positive definite (not validated)");
   FORMSIM_ASSERT(nbrs.size() == terms_.size(), "LocalProblem::Solve: one plan per neighbour is required");
@@ -179,7 +257,7 @@ LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double s, std::span
     FORMSIM_ASSERT(n.id == t.j && n.u.size() == static_cast<std::size_t>(nu_),
                    "LocalProblem::Solve: plan does not match neighbours() (id or size)");
     const Eigen::Map<const Eigen::VectorXd> uj(n.u.data(), nu_);
-    const double phi = scale_ * s - t.scale_j * n.s - t.psi_j.dot(uj) - t.s_ref;
+    const double phi = sigma - n.sigma - t.psi_j.dot(uj) - t.s_ref;
     sum += t.w * phi;
   }
   u_out.noalias() = H_ * x;  // eq. 16 in closed form
@@ -222,13 +300,13 @@ LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double s, std::span
   return info;
 }
 
-double LocalProblem::CouplingResidual(int k, double s, const NeighbourPlan& n, const Eigen::Ref<const Eigen::VectorXd>& u) const {
+double LocalProblem::CouplingResidual(int k, double sigma, const NeighbourPlan& n, const Eigen::Ref<const Eigen::VectorXd>& u) const {
   const Term& t = terms_[static_cast<std::size_t>(k)];
   const Eigen::Map<const Eigen::VectorXd> uj(n.u.data(), nu_);
-  return psi_.dot(u) + scale_ * s - t.scale_j * n.s - t.psi_j.dot(uj) - t.s_ref;
+  return psi_.dot(u) + sigma - n.sigma - t.psi_j.dot(uj) - t.s_ref;
 }
 
-double LocalProblem::Cost(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
+double LocalProblem::Cost(const Eigen::Vector3d& x, double sigma, std::span<const NeighbourPlan> nbrs,
                           const Eigen::Ref<const Eigen::VectorXd>& u) const {
   // The same operations, in the same order, as xt = A~ x + B~ u (Eigen assigns a sum with a product as
   // "= first; += product") and j = xt.(Q~ xt) + u.(S~ u), into scratch that keeps its storage.
@@ -239,7 +317,7 @@ double LocalProblem::Cost(const Eigen::Vector3d& x, double s, std::span<const Ne
   su.noalias() = St_ * u;
   double j = xt.dot(qx) + u.dot(su);
   for (std::size_t k = 0; k < terms_.size(); ++k) {
-    const double e = CouplingResidual(static_cast<int>(k), s, nbrs[k], u);
+    const double e = CouplingResidual(static_cast<int>(k), sigma, nbrs[k], u);
     j += terms_[k].w * e * e;
   }
   return j;

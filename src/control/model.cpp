@@ -8,10 +8,11 @@ namespace formsim::control {
 
 double ReferenceSpeed(double radius, double omega_r) { return std::abs(omega_r) * radius; }
 
-ContinuousModel ErrorModel(double radius, double omega_r) {
+ContinuousModel ErrorModel(double radius, double omega_r) { return ErrorModelAt(ReferenceSpeed(radius, omega_r), omega_r); }
+
+ContinuousModel ErrorModelAt(double v_r, double omega_r) {
   ContinuousModel m;
-  const double v_r = ReferenceSpeed(radius, omega_r);
-  const double kv = omega_r;  // k_p v_r with signed curvature k_p = sign(omega_r) / R_i
+  const double kv = omega_r;  // k_p v_r with signed curvature k_p
   m.Ap << 0.0, kv, 0.0,  //
       -kv, 0.0, v_r,     //
       0.0, 0.0, 0.0;
@@ -54,6 +55,35 @@ Prediction BuildPrediction(const DiscreteModel& m, int P, int M, Tail tail) {
     }
   }
   return pr;
+}
+
+void BuildPrediction(std::span<const DiscreteModel> steps, int M, Tail tail, Prediction& out,
+                     std::vector<Eigen::Matrix3d>& phi) {
+  const int P = static_cast<int>(steps.size());
+  out.A_tilde.resize(3 * P, 3);
+  out.B_tilde.resize(3 * P, 2 * M);
+  out.B_tilde.setZero();
+  phi.resize(static_cast<std::size_t>(P));
+  // After row r, phi[m] = A_r ... A_{m+1} (phi[r] = I), each built by multiplying on the left as the constant
+  // builder's powers A^l = A A^{l-1} are, so that the two agree bit for bit on a constant model.
+  Eigen::Matrix3d acc = Eigen::Matrix3d::Identity();  // A_r ... A_0
+  for (int r = 0; r < P; ++r) {
+    const Eigen::Matrix3d& A = steps[static_cast<std::size_t>(r)].A;
+    for (int m = 0; m < r; ++m) phi[static_cast<std::size_t>(m)] = A * phi[static_cast<std::size_t>(m)];
+    phi[static_cast<std::size_t>(r)].setIdentity();
+    acc = A * acc;
+    out.A_tilde.block<3, 3>(3 * r, 0) = acc;
+    for (int c = 0; c < M && c <= r; ++c) {
+      Matrix32 blk;
+      if (c == M - 1 && tail == Tail::kHold) {
+        blk.setZero();
+        for (int l = 0; l <= r - c; ++l) blk += phi[static_cast<std::size_t>(r - l)] * steps[static_cast<std::size_t>(r - l)].B;
+      } else {
+        blk = phi[static_cast<std::size_t>(c)] * steps[static_cast<std::size_t>(c)].B;
+      }
+      out.B_tilde.block<3, 2>(3 * r, 2 * c) = blk;
+    }
+  }
 }
 
 }  // namespace formsim::control

@@ -36,11 +36,11 @@ void AddBlock(std::vector<Triplet>& t, int r0, int c0, const Eigen::MatrixXd& b)
       if (b(r, c) != 0.0) t.emplace_back(r0 + static_cast<int>(r), c0 + static_cast<int>(c), b(r, c));
 }
 
-void PlansFrom(const LocalProblem& lp, std::span<const double> s, const Eigen::VectorXd& U, int nu,
+void PlansFrom(const LocalProblem& lp, std::span<const double> sigma, const Eigen::VectorXd& U, int nu,
                std::vector<NeighbourPlan>& plans) {
   plans.clear();
   for (const auto& t : lp.terms())
-    plans.push_back({t.j, s[static_cast<std::size_t>(t.j)],
+    plans.push_back({t.j, sigma[static_cast<std::size_t>(t.j)],
                      std::span<const double>(U.data() + static_cast<std::ptrdiff_t>(t.j) * nu,
                                              static_cast<std::size_t>(nu))});
 }
@@ -151,6 +151,20 @@ DmpcProblem::DmpcProblem(DmpcParams p) : params_(std::move(p)) {
   convergence_ = ReportConvergence(JacobiRho(d, params_.couplings), bound);
 }
 
+long long DmpcProblem::revision() const {
+  long long r = 0;
+  for (const LocalProblem& lp : locals_) r += lp.revision();
+  return r;
+}
+
+std::vector<double> DmpcProblem::ProgressFromArcs(std::span<const double> s) const {
+  FORMSIM_ASSERT(params_.nominal.empty() && s.size() == static_cast<std::size_t>(N()),
+                 "DmpcProblem::ProgressFromArcs: the paper's circles, one arc per robot");
+  std::vector<double> sigma(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) sigma[i] = params_.R_base / params_.radii[i] * s[i];
+  return sigma;
+}
+
 bool DmpcProblem::constrained() const {
   for (const LocalProblem& lp : locals_)
     if (lp.constrained()) return true;
@@ -171,32 +185,32 @@ Eigen::MatrixXd DmpcProblem::DenseT() const {
   return T;
 }
 
-Eigen::VectorXd DmpcProblem::ConstantTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
+Eigen::VectorXd DmpcProblem::ConstantTerm(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const {
   Eigen::VectorXd b(size());
   for (RobotId i = 0; i < N(); ++i) {
     const LocalProblem& lp = local(i);
     const auto ui = static_cast<std::size_t>(i);
     double sum = 0.0;
     for (const auto& t : lp.terms())
-      sum += t.w * (lp.scale() * s[ui] - t.scale_j * s[static_cast<std::size_t>(t.j)] - t.s_ref);
+      sum += t.w * (sigma[ui] - sigma[static_cast<std::size_t>(t.j)] - t.s_ref);
     b.segment(i * nu(), nu()) = lp.H() * x[ui] + sum * lp.psi();
   }
   return b;
 }
 
-double DmpcProblem::LocalCost(RobotId i, std::span<const Eigen::Vector3d> x, std::span<const double> s,
+double DmpcProblem::LocalCost(RobotId i, std::span<const Eigen::Vector3d> x, std::span<const double> sigma,
                               const Eigen::VectorXd& U) const {
   const LocalProblem& lp = local(i);
   thread_local std::vector<NeighbourPlan> plans;  // keeps its storage: no allocation per call
-  PlansFrom(lp, s, U, nu(), plans);
+  PlansFrom(lp, sigma, U, nu(), plans);
   const auto ui = static_cast<std::size_t>(i);
-  return lp.Cost(x[ui], s[ui], plans, U.segment(i * nu(), nu()));
+  return lp.Cost(x[ui], sigma[ui], plans, U.segment(i * nu(), nu()));
 }
 
-double DmpcProblem::TotalCost(std::span<const Eigen::Vector3d> x, std::span<const double> s,
+double DmpcProblem::TotalCost(std::span<const Eigen::Vector3d> x, std::span<const double> sigma,
                               const Eigen::VectorXd& U) const {
   double j = 0.0;
-  for (RobotId i = 0; i < N(); ++i) j += LocalCost(i, x, s, U);
+  for (RobotId i = 0; i < N(); ++i) j += LocalCost(i, x, sigma, U);
   return j;
 }
 
@@ -215,14 +229,14 @@ NashSolver::NashSolver(const DmpcProblem& problem)
   }
 }
 
-NashResult NashSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s,
+NashResult NashSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma,
                              Eigen::Ref<Eigen::VectorXd> U) {
   const DmpcProblem& pb = *problem_;
   const int nu = pb.nu();
   FORMSIM_ASSERT(U.size() == pb.size() && x.size() == static_cast<std::size_t>(pb.N()) &&
-                     s.size() == static_cast<std::size_t>(pb.N()),
-                 "NashSolver::Solve: sizes must be N (x, s) and N 2M (U)");
-  for (NeighbourPlan& p : plans_) p.s = s[static_cast<std::size_t>(p.id)];
+                     sigma.size() == static_cast<std::size_t>(pb.N()),
+                 "NashSolver::Solve: sizes must be N (x, sigma) and N 2M (U)");
+  for (NeighbourPlan& p : plans_) p.sigma = sigma[static_cast<std::size_t>(p.id)];
   NashResult r;
   for (int round = 1; round <= pb.params().max_iter; ++round) {
     U_prev_ = U;
@@ -233,7 +247,7 @@ NashResult NashSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const
       const auto ui = static_cast<std::size_t>(i);
       const std::span<const NeighbourPlan> nb(plans_.data() + offsets_[ui], offsets_[ui + 1] - offsets_[ui]);
       auto ui_seg = U.segment(i * nu, nu);
-      const LocalSolveInfo info = pb.local(i).Solve(x[ui], s[ui], nb, ui_seg);
+      const LocalSolveInfo info = pb.local(i).Solve(x[ui], sigma[ui], nb, ui_seg);
       last_round_[ui] = info;
       if (info.constrained) {
         ++r.qp_solves;
@@ -271,12 +285,22 @@ FixedPointSolver::FixedPointSolver(const DmpcProblem& problem) : problem_(&probl
   FORMSIM_ASSERT(lu_.info() == Eigen::Success, "G + T is singular");
 }
 
-Eigen::VectorXd FixedPointSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
-  const Eigen::VectorXd b = problem_->ConstantTerm(x, s);
+Eigen::VectorXd FixedPointSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const {
+  const Eigen::VectorXd b = problem_->ConstantTerm(x, sigma);
   return -lu_.solve(b);
 }
 
-CentralizedSolver::CentralizedSolver(const DmpcProblem& problem) : problem_(&problem) {
+CentralizedSolver::CentralizedSolver(const DmpcProblem& problem) : problem_(&problem) { Build(); }
+
+bool CentralizedSolver::Refresh() {
+  if (problem_->revision() == revision_) return false;
+  Build();
+  return true;
+}
+
+void CentralizedSolver::Build() {
+  const DmpcProblem& problem = *problem_;
+  revision_ = problem.revision();
   std::vector<Triplet> t;
   const int nu = problem.nu();
   for (RobotId i = 0; i < problem.N(); ++i) {
@@ -298,11 +322,11 @@ CentralizedSolver::CentralizedSolver(const DmpcProblem& problem) : problem_(&pro
   FORMSIM_ASSERT(ldlt_.info() == Eigen::Success, "centralized Hessian is not positive definite");
 }
 
-Eigen::VectorXd CentralizedSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
-  return -ldlt_.solve(LinearTerm(x, s));
+Eigen::VectorXd CentralizedSolver::Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const {
+  return -ldlt_.solve(LinearTerm(x, sigma));
 }
 
-Eigen::VectorXd CentralizedSolver::LinearTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const {
+Eigen::VectorXd CentralizedSolver::LinearTerm(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const {
   const DmpcProblem& pb = *problem_;
   const int nu = pb.nu();
   Eigen::VectorXd g(pb.size());
@@ -311,7 +335,7 @@ Eigen::VectorXd CentralizedSolver::LinearTerm(std::span<const Eigen::Vector3d> x
     const LocalProblem& lp = pb.local(i);
     const auto ui = static_cast<std::size_t>(i);
     for (const auto& term : lp.terms()) {
-      const double c = lp.scale() * s[ui] - term.scale_j * s[static_cast<std::size_t>(term.j)] - term.s_ref;
+      const double c = sigma[ui] - sigma[static_cast<std::size_t>(term.j)] - term.s_ref;
       g.segment(i * nu, nu) += term.w * c * lp.psi();
       g.segment(term.j * nu, nu) -= term.w * c * term.psi_j;
     }

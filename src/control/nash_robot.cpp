@@ -1,13 +1,15 @@
 #include "formsim/control/nash_robot.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace formsim::control {
 
 NashRobotController::NashRobotController(std::shared_ptr<DmpcProblem> problem, const RobotTask& task)
     : problem_(std::move(problem)), local_(problem_->local(task.id)), task_(task) {
   const int nu = local_.num_inputs();
-  err_.polar_angle = PolarAngle(task_.initial_belief, task_.path);
+  err_.hint = task_.path.Project({task_.initial_belief.x, task_.initial_belief.y}, std::nan("")).param;
+  steps_.resize(static_cast<std::size_t>(problem_->params().P));
   plan_ = Eigen::VectorXd::Zero(nu);
   next_ = Eigen::VectorXd::Zero(nu);
   neutral_u_.assign(static_cast<std::size_t>(nu), 0.0);
@@ -21,15 +23,22 @@ NashRobotController::NashRobotController(std::shared_ptr<DmpcProblem> problem, c
 }
 
 void NashRobotController::Pack(Message& out) const {
-  out.scalar = err_.s;
+  out.scalar = err_.sigma;
   out.size = static_cast<int>(plan_.size());
   for (int k = 0; k < out.size; ++k) out.values[static_cast<std::size_t>(k)] = plan_(k);
 }
 
 bool NashRobotController::Begin(const ControlInput& in, Message& out) {
-  const double prev = err_.polar_angle;
-  err_ = task_.trajectory ? TrajectoryError(in.belief, task_.path, in.t, task_.phase0, prev)
-                          : PathFollowingError(in.belief, task_.path, prev);
+  t_ = in.t;
+  const double hint = err_.hint;
+  const double sigma_ref = TrajectoryProgress(task_.reference, task_.reference_sigma0, in.t);
+  err_ = task_.trajectory ? TrajectoryError(in.belief, task_.path, sigma_ref, hint)
+                          : PathFollowingError(in.belief, task_.path, hint);
+  // The model over the horizon about the reference ahead of the virtual vehicle (a no-op on the circles).
+  const double T = problem_->params().T;
+  const double at = task_.trajectory ? sigma_ref : err_.sigma;
+  ReferenceSchedule(task_.path, task_.reference, at, in.t, T, steps_);
+  problem_->Relinearize(task_.id, steps_, Gains(task_.path, task_.reference, at, in.t, T));
   // Input limits: the acceleration rows of step 0 start from the last command (as DmpcController does).
   if (have_last_) problem_->SetPreviousCommand(task_.id, last_command_);
   Pack(out);  // S1/S2: s_i(k) and the warm start u~_i^0(k) = u~_i*(k-1)
@@ -38,17 +47,20 @@ bool NashRobotController::Begin(const ControlInput& in, Message& out) {
 
 RoundOutput NashRobotController::Round(int r, std::span<const Heard> heard, Message& out) {
   const auto ids = local_.neighbours();
+  const double T = problem_->params().T;
   for (std::size_t k = 0; k < ids.size(); ++k) {
-    const Heard& h = heard[static_cast<std::size_t>(heard_index_[k])];
+    const auto e = static_cast<std::size_t>(heard_index_[k]);
+    const Heard& h = heard[e];
     if (h.heard) {
       nbr_[k] = {ids[k], h.msg->scalar, std::span<const double>(h.msg->values.data(), static_cast<std::size_t>(h.msg->size))};
+      // Its coupling row at its place (a no-op on the circles, where it never changes).
+      problem_->SetNeighbourGains(task_.id, static_cast<int>(k), Gains(task_.edges[e].path_j, task_.reference, h.msg->scalar, t_, T));
     } else {
       // Never heard: place j where the edge is satisfied, so it pulls neither way.
-      const auto& term = local_.terms()[k];
-      nbr_[k] = {ids[k], (local_.scale() * err_.s - term.s_ref) / term.scale_j, neutral_u_};
+      nbr_[k] = {ids[k], err_.sigma - local_.terms()[k].s_ref, neutral_u_};
     }
   }
-  last_solve_ = local_.Solve(err_.x, err_.s, nbr_, next_);
+  last_solve_ = local_.Solve(err_.x, err_.sigma, nbr_, next_);
   if (last_solve_.constrained && last_solve_.status != QpStatus::kSolved) ++solves_not_solved_;
   if (last_solve_.relaxed) ++solves_relaxed_;
   RoundOutput o;
@@ -61,7 +73,7 @@ RoundOutput NashRobotController::Round(int r, std::span<const Heard> heard, Mess
 
 Command NashRobotController::Decide() {
   Command c;
-  c.twist = CommandFromInput(plan_.head<2>(), err_.x(2), task_.path);
+  c.twist = CommandFromInput(plan_.head<2>(), err_.x(2), local_.step_reference(0));
   last_command_ = c.twist;
   have_last_ = true;
   if (last_solve_.constrained && last_solve_.active > 0) ++steps_active_;
@@ -107,7 +119,7 @@ void NashGapMonitor::AfterStep() {
   const int nu = problem_->nu();
   for (std::size_t i = 0; i < team_.size(); ++i) {
     x_[i] = team_[i]->error().x;
-    s_[i] = team_[i]->error().s;
+    s_[i] = team_[i]->error().sigma;
     U_.segment(static_cast<Eigen::Index>(i) * nu, nu) = team_[i]->plan();
   }
   const double nash = problem_->TotalCost(x_, s_, U_);

@@ -1,6 +1,7 @@
 #include "formsim/control/params.hpp"
 
 #include "formsim/control/local_problem.hpp"
+#include "formsim/control/model.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -119,6 +120,18 @@ void CheckConstraints(const InputConstraints& c, const std::string& key, Diagnos
 
 }  // namespace
 
+StepReference NominalStep(const DmpcParams& p, RobotId i) {
+  const auto ui = static_cast<std::size_t>(i);
+  if (!p.nominal.empty()) return p.nominal[ui].step;
+  return {ReferenceSpeed(p.radii[ui], p.omega_r), p.omega_r};
+}
+
+ProgressGains NominalGains(const DmpcParams& p, RobotId i) {
+  const auto ui = static_cast<std::size_t>(i);
+  if (!p.nominal.empty()) return p.nominal[ui].gains;
+  return {p.R_base / p.radii[ui], p.omega_r >= 0.0 ? p.R_base : -p.R_base};
+}
+
 bool InputConstraints::Any() const {
   return std::isfinite(v_min) || std::isfinite(v_max) || std::isfinite(omega_min) || std::isfinite(omega_max) ||
          std::isfinite(wheel_speed_max) || std::isfinite(accel_v) || std::isfinite(accel_omega);
@@ -161,18 +174,34 @@ Diagnostics ValidateParams(const DmpcParams& p, const std::string& file) {
   if (static_cast<long long>(p.N) * 2 * std::clamp(p.M, 0, kMaxHorizonSteps) > std::numeric_limits<int>::max())
     err("N", "N * 2M (the stacked plan size) must fit in an int (got N = " + std::to_string(p.N) + ")");
   if (!(p.T > 0.0) || !std::isfinite(p.T)) err("T", "sampling period T must be positive and finite (got " + Num(p.T) + " s)");
-  if (!(p.R_base > 0.0) || !std::isfinite(p.R_base))
+  const bool circles = p.nominal.empty();
+  if (circles && (!(p.R_base > 0.0) || !std::isfinite(p.R_base)))
     err("R_base", "base path radius R_base must be positive and finite (got " + Num(p.R_base) + " m)");
-  if (!(p.omega_r != 0.0) || !std::isfinite(p.omega_r))
+  if (circles && (!(p.omega_r != 0.0) || !std::isfinite(p.omega_r)))
     err("omega_r", "omega_r must be nonzero and finite; its sign gives the direction of travel (got " +
                        Num(p.omega_r) + " rad/s)");
   if (!(p.eps > 0.0) || !std::isfinite(p.eps)) err("eps", "eps must be positive and finite (got " + Num(p.eps) + ")");
   if (p.max_iter < 1) err("max_iter", "max_iter must be at least 1 (got " + std::to_string(p.max_iter) + ")");
 
   const auto n = static_cast<std::size_t>(std::max(p.N, 0));
-  if (p.radii.size() != n)
+  if (circles && p.radii.size() != n)
     err("radii", "radii has " + std::to_string(p.radii.size()) + " entries, N = " + std::to_string(p.N));
-  for (std::size_t i = 0; i < p.radii.size(); ++i) {
+  if (!circles && p.nominal.size() != n)
+    err("nominal", "nominal has " + std::to_string(p.nominal.size()) + " entries, N = " + std::to_string(p.N));
+  for (std::size_t i = 0; !circles && i < p.nominal.size(); ++i) {
+    const NominalReference& r = p.nominal[i];
+    const std::string k = "nominal[" + std::to_string(i) + "]";
+    if (!(r.step.v >= 0.0) || !std::isfinite(r.step.v) || !std::isfinite(r.step.omega))
+      err(k, k + ": the reference speed must be non-negative and finite and its yaw rate finite (got " + Num(r.step.v) +
+                 " m/s, " + Num(r.step.omega) + " rad/s)");
+    if (!(r.gains.speed > 0.0) || !std::isfinite(r.gains.speed) || !std::isfinite(r.gains.yaw))
+      err(k, k + ": progress gains must be finite, the speed gain positive (got " + Num(r.gains.speed) + ", " +
+                 Num(r.gains.yaw) + ")");
+    if (p.arc_progress == ArcProgress::kOmega && r.gains.yaw == 0.0)
+      err("arc_progress", "arc_progress omega (progress from the yaw rate, eq. 12) needs a path of constant nonzero "
+                          "curvature; robot " + std::to_string(i) + "'s path is straight where it starts: use arc_progress speed");
+  }
+  for (std::size_t i = 0; circles && i < p.radii.size(); ++i) {
     if (!(p.radii[i] > 0.0) || !std::isfinite(p.radii[i]))
       err("radii[" + std::to_string(i) + "]", "radius R_" + std::to_string(i) +
                                                   " must be positive and finite (got " + Num(p.radii[i]) + " m)");

@@ -349,19 +349,19 @@ std::string SolveDmpcProblemToJson(const DmpcProblemFile& pr) {
   for (std::size_t i = 0; i < pr.previous.size(); ++i) pb.SetPreviousCommand(static_cast<RobotId>(i), pr.previous[i]);
   NashSolver nash(pb);
   Eigen::VectorXd U = pr.U0;
-  const NashResult r = nash.Solve(pr.x, pr.s, U);
-  const Eigen::VectorXd Ufp = FixedPointSolver(pb).Solve(pr.x, pr.s);
-  const Eigen::VectorXd Uc = CentralizedSolver(pb).Solve(pr.x, pr.s);
+  const std::vector<double> sigma = pb.ProgressFromArcs(pr.s);  // the file gives arcs on the robots' own circles
+  const NashResult r = nash.Solve(pr.x, sigma, U);
+  const Eigen::VectorXd Ufp = FixedPointSolver(pb).Solve(pr.x, sigma);
+  const Eigen::VectorXd Uc = CentralizedSolver(pb).Solve(pr.x, sigma);
   std::string A = "[", B = "[", vo = "[";
   std::vector<double> cost;
   for (RobotId i = 0; i < n; ++i) {
     A += (i ? ", " : "") + Mat2(pb.local(i).model().A);
     B += (i ? ", " : "") + Mat2(pb.local(i).model().B);
-    const CirclePath path_i{0.0, 0.0, pr.params.radii[static_cast<std::size_t>(i)], pr.params.omega_r};
     const Twist2 c = CommandFromInput(U.segment<2>(static_cast<Eigen::Index>(i) * nu),
-                                      pr.x[static_cast<std::size_t>(i)](2), path_i);
+                                      pr.x[static_cast<std::size_t>(i)](2), pb.local(i).step_reference(0));
     vo += std::string(i ? ", " : "") + "[" + Num(c.v) + ", " + Num(c.omega) + "]";
-    cost.push_back(pb.LocalCost(i, pr.x, pr.s, U));
+    cost.push_back(pb.LocalCost(i, pr.x, sigma, U));
   }
   std::string out = "{\n";
   out += "  \"A\": " + A + "],\n";
@@ -379,7 +379,7 @@ std::string SolveDmpcProblemToJson(const DmpcProblemFile& pr) {
   double total = 0.0;
   for (double c : cost) total += c;
   out += "  \"cost_total_nash\": " + Num(total) + ",\n";
-  out += "  \"cost_total_centralized\": " + Num(pb.TotalCost(pr.x, pr.s, Uc));
+  out += "  \"cost_total_centralized\": " + Num(pb.TotalCost(pr.x, sigma, Uc));
   if (pb.constrained()) {  // issue 11: only with params.constraints, so unconstrained output is unchanged
     out += ",\n  \"qp\": " + QpReport(pb, nash) + ",\n";
     out += "  \"qp_solves\": " + std::to_string(r.qp_solves) + ",\n";

@@ -72,6 +72,23 @@ bool DenseQp::Setup(const Eigen::MatrixXd& G, int max_ineq, int max_eq, int max_
   return true;
 }
 
+bool DenseQp::Refactor(const Eigen::MatrixXd& G) {
+  FORMSIM_ASSERT(n_ > 0 && G.rows() == n_ && G.cols() == n_, "DenseQp::Refactor: G must keep the size of Setup");
+  G_ = G;
+  llt_.compute(G_);
+  if (llt_.info() != Eigen::Success) {
+    n_ = 0;
+    return false;
+  }
+  J0_.setIdentity();
+  llt_.matrixU().solveInPlace(J0_);
+  J_ = J0_;
+  R_.setZero();
+  warm_count_ = 0;
+  factor_dirty_ = true;  // the next Restart clears the rest of the active-set state
+  return true;
+}
+
 void DenseQp::Direction(const Eigen::VectorXd& np) {
   for (int j = 0; j < n_; ++j) d_(j) = J_.col(j).dot(np);  // d = J^T n
   z_.setZero();                                             // z = J2 d2

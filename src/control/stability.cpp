@@ -116,14 +116,16 @@ PlantLinearization TruePlantModel(double radius, double omega_r, double T, Error
     ac = m.Ap;
     bc = m.Bp;
   } else {
+    // s~ is the arc along the robot's circle in the direction of travel (the mirror image of the
+    // counter-clockwise case when omega_r < 0).
     const double v_r = ReferenceSpeed(radius, omega_r), w = std::abs(omega_r);
     const double sigma = omega_r >= 0.0 ? 1.0 : -1.0;
     ac << 0.0, v_r, 0.0,      //
         -w / radius, 0.0, 0.0,  //
-        -w, 0.0, 0.0;
+        -sigma * w, 0.0, 0.0;
     bc << 0.0, 0.0,           //
         -sigma / radius, 1.0,  //
-        -sigma, 0.0;
+        -1.0, 0.0;
   }
   Eigen::Matrix<double, 5, 5> aug = Eigen::Matrix<double, 5, 5>::Zero();
   aug.topLeftCorner<3, 3>() = ac * T;
@@ -132,10 +134,41 @@ PlantLinearization TruePlantModel(double radius, double omega_r, double T, Error
   return {e.topLeftCorner<3, 3>(), e.topRightCorner<3, 2>()};
 }
 
+PlantLinearization TruePlantModelAt(double v_r, double curvature, double T, ErrorDefinition definition) {
+  Eigen::Matrix3d ac;
+  Matrix32 bc;
+  if (definition == ErrorDefinition::kTrajectory) {
+    const ContinuousModel m = ErrorModelAt(v_r, curvature * v_r);
+    ac = m.Ap;
+    bc = m.Bp;
+  } else {
+    const double k = curvature;
+    ac << 0.0, v_r, 0.0,       //
+        -k * k * v_r, 0.0, 0.0,  //
+        -k * v_r, 0.0, 0.0;
+    bc << 0.0, 0.0,  //
+        -k, 1.0,     //
+        -1.0, 0.0;
+  }
+  Eigen::Matrix<double, 5, 5> aug = Eigen::Matrix<double, 5, 5>::Zero();
+  aug.topLeftCorner<3, 3>() = ac * T;
+  aug.topRightCorner<3, 2>() = bc * T;
+  const Eigen::Matrix<double, 5, 5> e = aug.exp();
+  return {e.topLeftCorner<3, 3>(), e.topRightCorner<3, 2>()};
+}
+
+namespace {
+// Robot i's plant: the paper's circle, or about its nominal reference (curvature = yaw rate / speed).
+PlantLinearization RobotPlant(const DmpcParams& p, RobotId i, ErrorDefinition definition) {
+  if (p.nominal.empty()) return TruePlantModel(p.radii[static_cast<std::size_t>(i)], p.omega_r, p.T, definition);
+  const StepReference r = NominalStep(p, i);
+  return TruePlantModelAt(r.v, r.v > 0.0 ? r.omega / r.v : 0.0, p.T, definition);
+}
+}  // namespace
+
 Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition) {
   const int n = p.N, nu = 2 * p.M;
   const bool traj = definition == ErrorDefinition::kTrajectory;
-  const double sigma = p.omega_r >= 0.0 ? 1.0 : -1.0;
   std::vector<LocalProblem> locals;
   locals.reserve(static_cast<std::size_t>(n));
   const CouplingsByRobot own(p);
@@ -143,9 +176,10 @@ Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition
   // (G + T) U = -(L z): G + T of eq. 19 and L, the linear map from the stacked plant states to H x + Pi.
   Eigen::MatrixXd gt = Eigen::MatrixXd::Zero(n * nu, n * nu);
   Eigen::MatrixXd l = Eigen::MatrixXd::Zero(n * nu, 3 * n);
-  // The column of z that carries s~_i (path_following: its own state; trajectory: -sigma x_e), and its factor.
+  // The column of z that carries s~_i (path_following: its own state; trajectory: -x_e), and its factor; the
+  // progress on the base path is (R / R_i) s~_i (the robot's speed gain).
   const int s_col = traj ? 0 : 2;
-  const double s_factor = traj ? -sigma : 1.0;
+  const double s_factor = traj ? -1.0 : 1.0;
   for (RobotId i = 0; i < n; ++i) {
     const LocalProblem& lp = locals[static_cast<std::size_t>(i)];
     gt.block(i * nu, i * nu, nu, nu) += lp.G();
@@ -153,14 +187,14 @@ Eigen::MatrixXd ClosedLoopMatrix(const DmpcParams& p, ErrorDefinition definition
     else l.block(i * nu, 3 * i, nu, 2) = lp.H().rightCols(2);  // x = (0, y_e, alpha_e)
     for (const LocalProblem::Term& t : lp.terms()) {
       gt.block(i * nu, t.j * nu, nu, nu) += -t.w * lp.psi() * t.psi_j.transpose();
-      l.col(3 * i + s_col).segment(i * nu, nu) += t.w * lp.scale() * s_factor * lp.psi();
-      l.col(3 * t.j + s_col).segment(i * nu, nu) += -t.w * t.scale_j * s_factor * lp.psi();
+      l.col(3 * i + s_col).segment(i * nu, nu) += t.w * lp.gains().speed * s_factor * lp.psi();
+      l.col(3 * t.j + s_col).segment(i * nu, nu) += -t.w * t.gains_j.speed * s_factor * lp.psi();
     }
   }
   const Eigen::MatrixXd feedback = -gt.partialPivLu().solve(l);  // U = feedback z
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3 * n, 3 * n);
   for (RobotId i = 0; i < n; ++i) {
-    const PlantLinearization pl = TruePlantModel(p.radii[static_cast<std::size_t>(i)], p.omega_r, p.T, definition);
+    const PlantLinearization pl = RobotPlant(p, i, definition);
     a.block<3, 3>(3 * i, 3 * i) += pl.A;
     a.middleRows(3 * i, 3) += pl.B * feedback.middleRows(i * nu, 2);  // the first input of robot i's plan
   }
@@ -212,7 +246,8 @@ Eigen::MatrixXd NeutralModes(const DmpcParams& p) {
   Eigen::MatrixXd v = Eigen::MatrixXd::Zero(3 * n, static_cast<Eigen::Index>(roots.size()));
   for (int i = 0; i < n; ++i) {
     const auto c = std::find(roots.begin(), roots.end(), root[static_cast<std::size_t>(i)]) - roots.begin();
-    v(3 * i + 2, c) = p.radii[static_cast<std::size_t>(i)];
+    // Every robot advanced by the same progress: its own arc by 1 / (its speed gain), R_i / R on a circle.
+    v(3 * i + 2, c) = p.nominal.empty() ? p.radii[static_cast<std::size_t>(i)] : 1.0 / NominalGains(p, i).speed;
   }
   return v;
 }
@@ -255,9 +290,8 @@ ClosedLoopPieces BuildPieces(const DmpcParams& p, ErrorDefinition definition) {
   k.nu = 2 * p.M;
   const int n = k.n, nu = k.nu;
   const bool traj = definition == ErrorDefinition::kTrajectory;
-  const double sigma = p.omega_r >= 0.0 ? 1.0 : -1.0;
   const int s_col = traj ? 0 : 2;
-  const double s_factor = traj ? -sigma : 1.0;
+  const double s_factor = traj ? -1.0 : 1.0;
   std::vector<Eigen::Triplet<double>> gt, l;
   const CouplingsByRobot own(p);
   for (RobotId i = 0; i < n; ++i) {
@@ -266,10 +300,10 @@ ClosedLoopPieces BuildPieces(const DmpcParams& p, ErrorDefinition definition) {
     AddBlock(l, i * nu, 3 * i, traj ? Eigen::MatrixXd(lp.H()) : Eigen::MatrixXd(lp.H().rightCols(2)));
     for (const LocalProblem::Term& t : lp.terms()) {
       AddBlock(gt, i * nu, t.j * nu, -t.w * lp.psi() * t.psi_j.transpose());
-      AddBlock(l, i * nu, 3 * i + s_col, t.w * lp.scale() * s_factor * lp.psi());
-      AddBlock(l, i * nu, 3 * t.j + s_col, -t.w * t.scale_j * s_factor * lp.psi());
+      AddBlock(l, i * nu, 3 * i + s_col, t.w * lp.gains().speed * s_factor * lp.psi());
+      AddBlock(l, i * nu, 3 * t.j + s_col, -t.w * t.gains_j.speed * s_factor * lp.psi());
     }
-    const PlantLinearization pl = TruePlantModel(p.radii[static_cast<std::size_t>(i)], p.omega_r, p.T, definition);
+    const PlantLinearization pl = RobotPlant(p, i, definition);
     k.a.push_back(pl.A);
     k.b.push_back(pl.B);
   }

@@ -195,6 +195,53 @@ bool Path::ConstantCurvature() const {
   return true;
 }
 
+bool Path::ConstantCurvatureOver(double a, double b, double* k) const {
+  if (kind_ == Kind::kCircle) {
+    *k = pieces_[0].k0;
+    return true;
+  }
+  if (ConstantCurvature() && (closed_ || (a >= 0.0 && b <= length_))) {
+    *k = pieces_[0].k0;
+    return true;
+  }
+  // Walk the stretch piece by piece (and the straight extensions of an open path).
+  bool first = true;
+  double kk = 0.0;
+  auto take = [&](double k0, double k1) {
+    if (k0 != k1) return false;
+    if (first) kk = k0, first = false;
+    return k0 == kk;
+  };
+  double lo = a;
+  if (closed_) {
+    if (b - a >= length_) return false;
+    const double lap = std::floor(a / length_);
+    lo = a - lap * length_;
+  }
+  double hi = lo + (b - a);
+  for (int guard = 0; guard < 3 && lo <= hi; ++guard) {  // at most two laps' worth of pieces for a closed path
+    if (!closed_ && lo < 0.0) {
+      if (!take(0.0, 0.0)) return false;
+      lo = 0.0;
+      if (lo > hi) break;
+    }
+    for (const Piece& p : pieces_) {
+      const double ps = p.s0, pe = p.s0 + p.length;
+      if (pe < lo || ps > hi) continue;
+      if (!take(p.k0, p.k1)) return false;
+    }
+    if (!closed_) {
+      if (hi > length_ && !take(0.0, 0.0)) return false;
+      break;
+    }
+    if (hi < length_) break;
+    lo = 0.0;
+    hi -= length_;
+  }
+  *k = first ? 0.0 : kk;
+  return true;
+}
+
 ValueAt Path::MaxCurvature() const {
   ValueAt best{-kInf, 0.0};
   for (const Piece& p : pieces_) {
@@ -457,6 +504,13 @@ Foot ParallelPath::Project(Point q, double hint) const {
   f.lateral = lat_base - offset_;
   f.turn_radius = k == 0.0 ? kInf : (1.0 - k * lat_base) / k;
   return f;
+}
+
+double ProgressDifference(const ParallelPath& a, double arc_a, double sigma_a, const ParallelPath& b, double arc_b,
+                          double sigma_b) {
+  if (a.base().kind() == Kind::kCircle && a.base_ptr() == b.base_ptr())
+    return a.base().radius() * (arc_a / a.circle_radius() - arc_b / b.circle_radius());
+  return sigma_a - sigma_b;
 }
 
 }  // namespace formsim::path

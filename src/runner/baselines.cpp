@@ -138,11 +138,8 @@ void CheckBaselineController(const scenario::Scenario& sc, Diagnostics& diags) {
       ReadConsensusParams(sc);
     } else {
       const control::LeaderFollowerParams p = ReadLeaderFollowerParams(sc);
-      std::vector<control::RobotTask> formation(sc.robots.size());
-      for (std::size_t i = 0; i < formation.size(); ++i) {
-        formation[i].id = static_cast<RobotId>(i);
-        formation[i].path.radius = sc.robots[i].path_radius;
-      }
+      std::vector<control::RobotTask> formation(sc.robots.size());  // only the graph matters here
+      for (std::size_t i = 0; i < formation.size(); ++i) formation[i].id = static_cast<RobotId>(i);
       AddFormationEdges(sc, formation);
       StarTasks(sc, formation, p.leader);
     }

@@ -6,6 +6,7 @@
 #include "formsim/control/centralized.hpp"
 #include "formsim/control/nash_robot.hpp"
 #include "formsim/runner/baselines.hpp"
+#include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/plugin.hpp"
 #include "formsim/sim/diff_drive.hpp"
 
@@ -155,13 +156,24 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<con
   control::DmpcParams p;
   p.N = static_cast<int>(sc.robots.size());
   for (const auto& r : sc.robots) {
-    p.radii.push_back(r.path_radius);
     p.Q.push_back(ToMatrix<3>(r.q.value_or(c.q)));
     p.S.push_back(ToMatrix<2>(r.s.value_or(c.s)));
   }
-  p.R_base = sc.formation.base_radius;
-  p.omega_r = sc.formation.omega_r;
   p.T = c.period;
+  if (sc.formation.paper_circle) {  // the paper's circles: radii, R and omega_r, as eq. 8-19 write them
+    for (const auto& r : sc.robots) p.radii.push_back(r.path_radius > 0.0 ? r.path_radius : sc.formation.base_radius - (sc.formation.omega_r < 0 ? -r.offset : r.offset));
+    p.R_base = sc.formation.base_radius;
+    p.omega_r = sc.formation.omega_r;
+  } else if (sc.formation.base) {  // any other path: each robot's reference where its controller starts
+    const FormationGeometry g = MakeFormationGeometry(sc);
+    for (std::size_t i = 0; i < sc.robots.size(); ++i) {
+      const bool traj = sc.formation.virtual_vehicle == "trajectory";
+      const double at = traj ? g.reference_sigma0[i] : g.start_sigma[i];
+      control::StepReference step;
+      control::ReferenceSchedule(g.paths[i], g.reference, at, 0.0, p.T, std::span<control::StepReference>(&step, 1));
+      p.nominal.push_back({step, control::Gains(g.paths[i], g.reference, at, 0.0, p.T)});
+    }
+  }
   p.P = c.prediction_horizon;
   p.M = c.control_horizon;
   for (const auto& e : sc.formation.edges) {
@@ -196,15 +208,18 @@ std::vector<control::RobotTask> RobotTasks(const PreparedWorld& world, std::span
   const scenario::Scenario& sc = world.scenario;
   const std::size_t n = sc.robots.size();
   std::vector<control::RobotTask> tasks(n);
+  FormationGeometry g;
+  if (sc.formation.enabled) g = MakeFormationGeometry(sc);
   for (std::size_t i = 0; i < n; ++i) {
     control::RobotTask& t = tasks[i];
-    const scenario::RobotSpec& r = sc.robots[i];
     const sim::DriveModel& d = world.models[i].drive;
     t.id = static_cast<RobotId>(i);
     t.team_size = static_cast<int>(n);
-    t.path = {sc.formation.center[0], sc.formation.center[1], r.path_radius, sc.formation.omega_r};
-    t.base_radius = sc.formation.base_radius;
-    t.phase0 = r.phase;
+    if (sc.formation.enabled) {
+      t.path = g.paths[i];
+      t.reference = g.reference;
+      t.reference_sigma0 = g.reference_sigma0[i];
+    }
     t.trajectory = sc.formation.virtual_vehicle == "trajectory";
     t.period = sc.controller.enabled ? sc.controller.period : sc.physics.dt;
     t.drive = {d.wheel_radius, d.track, d.max_speed, d.max_acceleration};
@@ -218,8 +233,8 @@ void AddFormationEdges(const scenario::Scenario& sc, std::vector<control::RobotT
   // Edges in world order, each seen from both ends (s^R_ji = -s^R_ij).
   for (const auto& e : sc.formation.edges) {
     const auto i = static_cast<std::size_t>(e.i), j = static_cast<std::size_t>(e.j);
-    tasks[i].edges.push_back({e.j, e.separation, e.weight, sc.robots[j].path_radius});
-    tasks[j].edges.push_back({e.i, -e.separation, e.weight, sc.robots[i].path_radius});
+    tasks[i].edges.push_back({e.j, e.separation, e.weight, tasks[j].path});
+    tasks[j].edges.push_back({e.i, -e.separation, e.weight, tasks[i].path});
   }
 }
 

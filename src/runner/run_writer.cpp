@@ -44,7 +44,7 @@ constexpr int kRunFormatVersion = 1;
 
 std::string TraceHeader(std::size_t max_wheels) {
   std::string line =
-      "tick,t,robot,x,y,yaw,z,roll,pitch,v,omega,est_x,est_y,est_yaw,cmd_v,cmd_omega,x_e,y_e,alpha_e,s,ctrl_iter,"
+      "tick,t,robot,x,y,yaw,z,roll,pitch,v,omega,est_x,est_y,est_yaw,cmd_v,cmd_omega,x_e,y_e,alpha_e,s,progress,ctrl_iter,"
       "saturated,tipped";
   for (std::size_t k = 0; k < max_wheels; ++k) {
     const std::string w = "w" + std::to_string(k) + "_";
@@ -214,9 +214,9 @@ void RunWriter::OnRecord(const Simulation& sim) {
     AppendCells(line_, {r.drive_command.v, r.drive_command.omega});
     if (formation) {
       const control::ErrorState& e = r.truth_error;
-      AppendCells(line_, {e.x(0), e.x(1), e.x(2), e.s});
+      AppendCells(line_, {e.x(0), e.x(1), e.x(2), e.arc, e.sigma});
     } else {
-      line_ += ",,,,";
+      line_ += ",,,,,";
     }
     line_ += ',';
     if (rec.robots[i].ctrl_iter >= 0) AppendNumber(line_, static_cast<long long>(rec.robots[i].ctrl_iter));

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formsim/core/geometry.hpp"
+#include "formsim/runner/formation_geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -109,18 +110,54 @@ std::string SceneJson(const PreparedWorld& world) {
   }
   scene["robots"] = robots;
   Json paths = Json::array(), edges = Json::array();
-  if (sc.formation.enabled) {
+  if (sc.formation.enabled && sc.formation.base) {
     const auto& f = sc.formation;
-    for (std::size_t i = 0; i < sc.robots.size(); ++i) {
-      const double r = sc.robots[i].path_radius;
-      paths.push_back({{"robot", i}, {"type", "circle"}, {"center", {f.center[0], f.center[1]}}, {"radius", r}});
-      xmin = std::min(xmin, f.center[0] - r);
-      xmax = std::max(xmax, f.center[0] + r);
-      ymin = std::min(ymin, f.center[1] - r);
-      ymax = std::max(ymax, f.center[1] + r);
-    }
+    const FormationGeometry g = MakeFormationGeometry(sc);
+    const path::Path& base = *f.base;
+    // Each robot's path (robot i) and the base path (robot -1): circles as circles, any other path as a
+    // polyline within 2 mm of the curve.
+    auto add = [&](int robot, const path::ParallelPath& p) {
+      Json j{{"robot", robot}};
+      if (base.kind() == path::Kind::kCircle) {
+        const double r = robot < 0 ? base.radius() : p.circle_radius();
+        j["type"] = "circle";
+        j["center"] = {base.center().x, base.center().y};
+        j["radius"] = r;
+        xmin = std::min(xmin, base.center().x - r);
+        xmax = std::max(xmax, base.center().x + r);
+        ymin = std::min(ymin, base.center().y - r);
+        ymax = std::max(ymax, base.center().y + r);
+      } else {
+        Json pts = Json::array();
+        for (const path::Point& q : base.Polyline(p.offset())) {
+          pts.push_back({q.x, q.y});
+          xmin = std::min(xmin, q.x);
+          xmax = std::max(xmax, q.x);
+          ymin = std::min(ymin, q.y);
+          ymax = std::max(ymax, q.y);
+        }
+        j["type"] = "polyline";
+        j["closed"] = base.closed();
+        j["points"] = pts;
+      }
+      paths.push_back(j);
+    };
+    for (std::size_t i = 0; i < sc.robots.size(); ++i) add(static_cast<int>(i), g.paths[i]);
+    add(-1, path::ParallelPath(f.base, 0.0));
     for (const auto& e : f.edges) edges.push_back({{"i", e.i}, {"j", e.j}, {"desired_m", e.separation}});
-    scene["formation"] = {{"center", {f.center[0], f.center[1]}}, {"omega_r", f.omega_r}, {"base_radius", f.base_radius}};
+    Json fj{{"path", {{"kind", path::ToString(base.kind())}, {"length_m", base.length()}, {"closed", base.closed()},
+                      {"description", base.Describe()}}},
+            {"speed_mps", f.speed}};
+    if (f.paper_circle) {
+      fj["center"] = {f.center[0], f.center[1]};
+      fj["omega_r"] = f.omega_r;
+      fj["base_radius"] = f.base_radius;
+    }
+    Json offsets = Json::array();
+    for (const auto& p : g.paths) offsets.push_back(p.offset());
+    fj["offsets_m"] = offsets;
+    if (!base.closed()) fj["reference_stops_at_s"] = g.reference.StopTime();
+    scene["formation"] = fj;
   }
   scene["paths"] = paths;
   scene["edges"] = edges;

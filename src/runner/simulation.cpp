@@ -10,6 +10,7 @@
 
 #include "formsim/estimation/ekf.hpp"
 #include "formsim/runner/exchange.hpp"
+#include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/parallel.hpp"
 #include "formsim/sim/health.hpp"
 #include "health_hook.hpp"
@@ -53,10 +54,12 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
   std::vector<Pose2> initial(n_);
   for (std::size_t i = 0; i < n_; ++i) initial[i] = state_.robots[i].truth.pose;
   if (sc.formation.enabled) {
-    for (std::size_t i = 0; i < n_; ++i) {
-      paths_.push_back({sc.formation.center[0], sc.formation.center[1], sc.robots[i].path_radius, sc.formation.omega_r});
-      state_.robots[i].truth_error.polar_angle = control::PolarAngle(initial[i], paths_[i]);
-    }
+    const FormationGeometry g = MakeFormationGeometry(sc);
+    paths_ = g.paths;
+    reference_ = g.reference;
+    reference_sigma0_ = g.reference_sigma0;
+    for (std::size_t i = 0; i < n_; ++i)
+      state_.robots[i].truth_error.hint = paths_[i].Project({initial[i].x, initial[i].y}, std::nan("")).param;
   }
   // Controllers start from the beliefs at t = 0, which are the true poses.
   for (std::size_t i = 0; i < n_; ++i) state_.robots[i].belief = initial[i];
@@ -145,16 +148,15 @@ void Simulation::ReadTruth() {
 
 void Simulation::UpdateTruthErrors() {
   if (paths_.empty()) return;
-  const scenario::Scenario& sc = world_.scenario;
-  const bool trajectory = sc.formation.virtual_vehicle == "trajectory";
+  const bool trajectory = world_.scenario.formation.virtual_vehicle == "trajectory";
   // [this, trajectory]: small enough for std::function's own storage (no allocation per step).
   parallel_->For(n_, [this, trajectory](std::size_t begin, std::size_t end) {
-    const scenario::Scenario& sc = world_.scenario;
     for (std::size_t i = begin; i < end; ++i) {
       RobotSimState& r = state_.robots[i];
-      const double prev = r.truth_error.polar_angle;
-      r.truth_error = trajectory ? control::TrajectoryError(r.truth.pose, paths_[i], state_.t, sc.robots[i].phase, prev)
-                                 : control::PathFollowingError(r.truth.pose, paths_[i], prev);
+      const double hint = r.truth_error.hint;
+      r.truth_error = trajectory ? control::TrajectoryError(r.truth.pose, paths_[i],
+                                                            control::TrajectoryProgress(reference_, reference_sigma0_[i], state_.t), hint)
+                                 : control::PathFollowingError(r.truth.pose, paths_[i], hint);
     }
   });
 }
@@ -264,12 +266,13 @@ void Simulation::Record() {
     }
   }
   if (formation) {
-    const double R = sc.formation.base_radius;
     for (std::size_t k = 0; k < sc.formation.edges.size(); ++k) {
       const auto& e = sc.formation.edges[k];
       const auto i = static_cast<std::size_t>(e.i), j = static_cast<std::size_t>(e.j);
-      const double s_ij = R * (state_.robots[i].truth_error.s / sc.robots[i].path_radius -
-                               state_.robots[j].truth_error.s / sc.robots[j].path_radius);
+      // Measured along the base path: the robots' progress sigma_i - sigma_j (eq. 10 on the circles).
+      const control::ErrorState& ei = state_.robots[i].truth_error;
+      const control::ErrorState& ej = state_.robots[j].truth_error;
+      const double s_ij = path::ProgressDifference(paths_[i], ei.arc, ei.sigma, paths_[j], ej.arc, ej.sigma);
       const double err = s_ij - e.separation;
       metrics_.edges[k].Add(t, err);
       state_.edge_separation[k] = s_ij;

@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "formsim/control/stability.hpp"
+#include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/runner.hpp"
 
 namespace formsim::runner {
@@ -31,7 +33,7 @@ void CheckCycles(const scenario::Scenario& sc, Diagnostics& diags) {
     SourceLocation where = e.location;
     where.key = "formation.edges[" + std::to_string(c.closing_edge) + "].separation";
     diags.Error(where, fmt::format("the desired separations do not add up around the cycle {}: they sum to {:.6g} m, "
-                                   "not 0 (arc positions are unwrapped, so s^R_ij = phi_i - phi_j and every cycle "
+                                   "not 0 (progress on the base path is unwrapped, so s^R_ij = sigma_i - sigma_j and every cycle "
                                    "sums to 0); with the other edges as given, this edge ({} - {}) must be {:.17g} m",
                                    cycle, c.sum, Name(sc, e.i), Name(sc, e.j), c.consistent_value));
   }
@@ -56,41 +58,109 @@ double WheelGroundMu(const scenario::Scenario& sc, const scenario::RobotSpec& r,
   return (any ? lowest : wheel) * sc.ground.surface.lateral;
 }
 
+// Where on its path a robot's reference asks the most: its speed v_i [m/s] and yaw rate |omega_i| [rad/s] there
+// and its path's radius of curvature [m] (+inf straight), at base progress sigma [m].
+struct Demand {
+  double sigma = 0.0, v = 0.0, omega = 0.0, radius = std::numeric_limits<double>::infinity();
+};
+
+// The places that bound what the reference asks of robot i: on the paper's circles the one place (|omega_r|
+// R_i, |omega_r|, R_i), else the curvature extremes of the base path's pieces (the curvature is linear within a
+// piece, so the demands peak at their ends) at the cruise speed.
+std::vector<Demand> Demands(const scenario::Scenario& sc, std::size_t i) {
+  const scenario::RobotSpec& r = sc.robots[i];
+  const auto& f = sc.formation;
+  if (f.paper_circle) {
+    const double w = std::abs(f.omega_r), radius = r.path_radius > 0 ? r.path_radius : f.base_radius - (f.omega_r < 0 ? -r.offset : r.offset);
+    return {{0.0, w * radius, w, radius}};
+  }
+  std::vector<Demand> out;
+  for (const path::Piece& p : f.base->pieces())
+    for (const auto& [k, s] : {std::pair{p.k0, p.s0}, std::pair{p.k1, p.s0 + p.length}}) {
+      const double ratio = 1.0 - k * r.offset;  // > 0: the scenario refuses cusps
+      const double k_own = k / ratio;
+      out.push_back({s, f.speed * ratio, std::abs(k) * f.speed, k_own == 0.0 ? std::numeric_limits<double>::infinity() : 1.0 / std::abs(k_own)});
+    }
+  return out;
+}
+
+std::string Where(const scenario::Scenario& sc, const Demand& d) {
+  if (sc.formation.paper_circle) return fmt::format("on its {:.3g} m circle", d.radius);
+  return std::isinf(d.radius) ? fmt::format("on its path at sigma = {:.4g} m (straight)", d.sigma)
+                              : fmt::format("on its path at sigma = {:.4g} m (radius {:.3g} m)", d.sigma, d.radius);
+}
+
 void CheckRobot(const scenario::Scenario& sc, std::size_t i, const sim::RobotModel& m, std::vector<CheckWarning>& out) {
   const scenario::RobotSpec& r = sc.robots[i];
-  const double w = std::abs(sc.formation.omega_r), radius = r.path_radius;
-  const double v_r = w * radius;
+  const std::vector<Demand> demands = Demands(sc, i);
+  const std::string key = sc.formation.paper_circle ? "path_radius" : "offset";
   const bool physical = sc.plant == "bullet";
+  // The worst place for each check.
+  auto worst = [&](auto figure) {
+    const Demand* w = &demands.front();
+    for (const Demand& d : demands)
+      if (figure(d) > figure(*w)) w = &d;
+    return *w;
+  };
+  const std::string rate = sc.formation.paper_circle ? fmt::format("omega_r = {:.3g} rad/s", std::abs(sc.formation.omega_r))
+                                                     : fmt::format("v_r = {:.3g} m/s", sc.formation.speed);
   if (physical) {
     const double g = std::hypot(sc.physics.gravity[0], sc.physics.gravity[1], sc.physics.gravity[2]);
     const double mu = WheelGroundMu(sc, r, m);
-    const double need = v_r * v_r / radius, have = mu * g;
+    const Demand d = worst([](const Demand& x) { return x.v * x.v / x.radius; });
+    const double need = d.v * d.v / d.radius, have = mu * g;
     if (need > kGripUsableFraction * have)
-      out.push_back({"grip", RobotKey(r, i, "path_radius"),
-                     fmt::format("robot '{}' on its {:.3g} m circle at omega_r = {:.3g} rad/s needs {:.3g} m/s^2 of "
+      out.push_back({"grip", RobotKey(r, i, key),
+                     fmt::format("robot '{}' {} at {} needs {:.3g} m/s^2 of "
                                  "lateral grip (v_r^2/R_i, v_r = {:.3g} m/s); the wheel-ground friction mu = {:.3g} "
                                  "gives {:.3g} m/s^2 ({:.0f} %, more than {:.0f} %): expect the wheels to slide",
-                                 r.name, radius, w, need, v_r, mu, have, 100.0 * need / have, 100.0 * kGripUsableFraction),
+                                 r.name, Where(sc, d), rate, need, d.v, mu, have, 100.0 * need / have, 100.0 * kGripUsableFraction),
                      need, have});
   }
-  const sim::DriveModel& d = m.drive;
-  if (radius < 0.5 * d.track)
-    out.push_back({"inner_wheel", RobotKey(r, i, "path_radius"),
-                   fmt::format("robot '{}': path radius {:.3g} m is below half its track ({:.3g} m): the inner wheel "
-                               "must turn backwards", r.name, radius, 0.5 * d.track),
-                   radius, 0.5 * d.track});
-  const double outer = (v_r + w * 0.5 * d.track) / d.wheel_radius;
-  if (d.max_speed > 0.0 && outer > kWheelSpeedUsableFraction * d.max_speed) {
+  const sim::DriveModel& dm = m.drive;
+  const Demand tight = worst([](const Demand& x) { return -x.radius; });
+  if (tight.radius < 0.5 * dm.track)
+    out.push_back({"inner_wheel", RobotKey(r, i, key),
+                   fmt::format("robot '{}': path radius {:.3g} m{} is below half its track ({:.3g} m): the inner wheel "
+                               "must turn backwards", r.name, tight.radius,
+                               sc.formation.paper_circle ? "" : fmt::format(" at sigma = {:.4g} m", tight.sigma), 0.5 * dm.track),
+                   tight.radius, 0.5 * dm.track});
+  const Demand fast = worst([&](const Demand& x) { return x.v + x.omega * 0.5 * dm.track; });
+  const double outer = (fast.v + fast.omega * 0.5 * dm.track) / dm.wheel_radius;
+  if (dm.max_speed > 0.0 && outer > kWheelSpeedUsableFraction * dm.max_speed) {
     const std::string consequence =
-        physical ? (outer > d.max_speed ? "commands are scaled down at the limit and the robot falls behind its reference"
-                                        : "little is left for the controller to catch up an error")
+        physical ? (outer > dm.max_speed ? "commands are scaled down at the limit and the robot falls behind its reference"
+                                         : "little is left for the controller to catch up an error")
                  : "the unicycle plant has no limits, so this run asks more than the robot can do";
-    out.push_back({"wheel_speed", RobotKey(r, i, "path_radius"),
-                   fmt::format("robot '{}' on its {:.3g} m circle needs {:.3g} m/s and {:.3g} rad/s on its outer wheel "
+    out.push_back({"wheel_speed", RobotKey(r, i, key),
+                   fmt::format("robot '{}' {} needs {:.3g} m/s and {:.3g} rad/s on its outer wheel "
                                "((v_r + |omega_r| track/2)/r), {:.0f} % of the motor limit {:.3g} rad/s ({:.3g} m/s at "
-                               "the rim): {}", r.name, radius, v_r, outer, 100.0 * outer / d.max_speed, d.max_speed,
-                               d.max_speed * d.wheel_radius, consequence),
-                   outer, d.max_speed});
+                               "the rim): {}", r.name, Where(sc, fast), fast.v, outer, 100.0 * outer / dm.max_speed, dm.max_speed,
+                               dm.max_speed * dm.wheel_radius, consequence),
+                   outer, dm.max_speed});
+  }
+}
+
+// An open path: the reference comes to rest at its end; say when, if the run lasts longer.
+void CheckPathEnd(const scenario::Scenario& sc, std::vector<CheckWarning>& out) {
+  const auto& f = sc.formation;
+  if (!f.base || f.base->closed()) return;
+  const FormationGeometry g = MakeFormationGeometry(sc);
+  const double stop = g.reference.StopTime();
+  SourceLocation where = f.speed_location;
+  where.key = "formation.speed";
+  if (g.reference.stop_distance <= 0.0) {
+    out.push_back({"path_end", where,
+                   fmt::format("the formation starts at or beyond the end of its open path (its front place at sigma = "
+                               "{:.4g} m of {:.4g} m): its reference does not move", g.front_sigma0, f.base->length()),
+                   g.front_sigma0, f.base->length()});
+  } else if (stop < sc.duration) {
+    out.push_back({"path_end", where,
+                   fmt::format("the reference reaches the end of the open path ({:.4g} m, with the formation's front place) "
+                               "at t = {:.4g} s, braking from t = {:.4g} s at {:.3g} m/s^2: the robots rest there for the "
+                               "last {:.4g} s of the run (duration {:.4g} s)",
+                               f.base->length(), stop, g.reference.BrakeTime(), g.reference.Braking(), sc.duration - stop, sc.duration),
+                   stop, sc.duration});
   }
 }
 
@@ -103,14 +173,46 @@ std::string FormatRho(double rho) {
   return fmt::format("{:.6g}", rho);
 }
 
+// The controller parameters linearized on a stretch of constant base curvature k at the cruise speed, as if
+// the whole path were like it (the check holds for constant curvature only).
+control::DmpcParams StretchParams(const scenario::Scenario& sc, double k) {
+  control::DmpcParams p = ControllerParams(sc);
+  const double v = sc.formation.speed;
+  for (std::size_t i = 0; i < sc.robots.size(); ++i) {
+    const double ratio = 1.0 - k * sc.robots[i].offset;
+    p.nominal[i] = {{v * ratio, k * v}, {1.0 / ratio, k != 0.0 ? 1.0 / k : 0.0}};
+  }
+  return p;
+}
+
 void CheckClosedLoop(const scenario::Scenario& sc, std::vector<CheckWarning>& out) {
   // The linearization is of the Nash DMPC's feedback (and the centralized MPC shares its cost); other
   // controller types have their own dynamics.
   if (sc.controller.type != "nash_dmpc" && sc.controller.type != "centralized_mpc") return;
-  control::DmpcParams p = ControllerParams(sc);
   const auto def = sc.formation.virtual_vehicle == "trajectory" ? control::ErrorDefinition::kTrajectory
                                                                  : control::ErrorDefinition::kPathFollowing;
-  const control::ClosedLoopReport r = control::CheckClosedLoop(p, def);
+  control::DmpcParams p = ControllerParams(sc);
+  std::string stretch;
+  control::ClosedLoopReport r;
+  if (sc.formation.paper_circle) {
+    r = control::CheckClosedLoop(p, def);
+  } else {
+    // Each distinct constant curvature of the base path (its lines and arcs), the worst one reported.
+    std::vector<std::pair<double, double>> ks;  // curvature, where
+    for (const path::Piece& pc : sc.formation.base->pieces())
+      if (pc.k0 == pc.k1 && std::none_of(ks.begin(), ks.end(), [&](const auto& q) { return q.first == pc.k0; }))
+        ks.push_back({pc.k0, pc.s0});
+    for (const auto& [k, at] : ks) {
+      if (p.arc_progress == control::ArcProgress::kOmega && k == 0.0) continue;
+      const control::ClosedLoopReport rk = control::CheckClosedLoop(StretchParams(sc, k), def);
+      if (rk.spectral_radius >= r.spectral_radius) {
+        r = rk;
+        stretch = fmt::format(" on the stretch of curvature {:.3g} 1/m at sigma = {:.4g} m (the check holds for constant "
+                              "curvature; it takes the whole path to be like that stretch)", k, at);
+      }
+    }
+    if (!ks.empty()) p = StretchParams(sc, ks.front().first);
+  }
   if (!r.barely_stable()) return;
   std::string advice;
   if (p.arc_progress == control::ArcProgress::kOmega) {
@@ -128,8 +230,8 @@ void CheckClosedLoop(const scenario::Scenario& sc, std::vector<CheckWarning>& ou
   SourceLocation where = sc.controller_location;
   where.key = "controller.arc_progress";
   out.push_back({"closed_loop", where,
-                 fmt::format("the DMPC closed loop linearized about the formation has spectral radius {} per "
-                             "control step (>= {}), {}{}", FormatRho(r.spectral_radius), control::kBarelyStableRho, what, advice),
+                 fmt::format("the DMPC closed loop linearized about the formation{} has spectral radius {} per "
+                             "control step (>= {}), {}{}", stretch, FormatRho(r.spectral_radius), control::kBarelyStableRho, what, advice),
                  r.spectral_radius, control::kBarelyStableRho});
 }
 
@@ -143,8 +245,9 @@ std::vector<CheckWarning> CheckWorld(const scenario::Scenario& sc, std::span<con
   if (!sc.formation.enabled) return out;
   const bool had_errors = diags.HasErrors();
   CheckCycles(sc, diags);
-  if (models.size() == sc.robots.size())
+  if (models.size() == sc.robots.size() && sc.formation.base)
     for (std::size_t i = 0; i < sc.robots.size(); ++i) CheckRobot(sc, i, models[i], out);
+  CheckPathEnd(sc, out);
   if (sc.controller.enabled && !had_errors && !diags.HasErrors()) CheckClosedLoop(sc, out);
   return out;
 }

@@ -3,6 +3,7 @@
 // the figure. Also the bounds that keep every time and rate convertible to whole physics ticks.
 #include "formsim/scenario/ranges.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -113,11 +114,17 @@ class RangeChecker {
 
   void Robots() {
     const auto& f = sc_.formation;
-    if (f.enabled && f.base_radius > 0 && f.base_radius < kMinLengthM)
+    if (f.enabled && f.paper_circle && f.base_radius > 0 && f.base_radius < kMinLengthM)
       Error("formation.base_radius", "'base_radius' = " + Fmt(f.base_radius) + " m is below " + Fmt(kMinLengthM) + " m");
-    if (f.enabled) {
+    if (f.enabled && f.paper_circle) {
       Position("formation.center[0]", f.center[0], "formation centre x");
       Position("formation.center[1]", f.center[1], "formation centre y");
+    }
+    if (f.enabled && !f.paper_circle && f.base) {
+      const auto [lo, hi] = f.base->Bounds(0.0);
+      Position("formation.path", std::max({std::abs(lo.x), std::abs(lo.y), std::abs(hi.x), std::abs(hi.y)}), "the base path reaches");
+      if (f.path.kind == path::Kind::kCircle && f.path.radius < kMinLengthM)
+        Error("formation.path.radius", "'radius' = " + Fmt(f.path.radius) + " m is below " + Fmt(kMinLengthM) + " m");
     }
     for (std::size_t i = 0; i < sc_.robots.size(); ++i) {
       const RobotSpec& r = sc_.robots[i];
@@ -127,8 +134,8 @@ class RangeChecker {
                                       " m: the controller divides by it (a denormal radius gave NaN from the fourth tick)");
       Position(k + ".start.x", r.start.x, "start x");
       Position(k + ".start.y", r.start.y, "start y");
-      if (f.enabled && std::abs(f.center[0]) <= kMaxCoordinateM && std::abs(f.center[1]) <= kMaxCoordinateM)
-        Position(k + ".path_radius", std::hypot(f.center[0], f.center[1]) + r.path_radius, "its path reaches");
+      if (f.enabled && r.path_radius > 0 && std::abs(f.path.center[0]) <= kMaxCoordinateM && std::abs(f.path.center[1]) <= kMaxCoordinateM)
+        Position(k + ".path_radius", std::hypot(f.path.center[0], f.path.center[1]) + r.path_radius, "its path reaches");
       for (const auto& [key, v] : {std::pair{"wheel_radius", r.wheel_radius}, std::pair{"track", r.track}})
         if (v && (*v < kMinLengthM || *v > kMaxLengthM))
           Error(k + "." + key, std::string("'") + key + "' = " + Fmt(*v) + " m is outside [" + Fmt(kMinLengthM) + ", " +

@@ -12,6 +12,7 @@
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/scenario/ranges.hpp"
 #include "formsim/scenario/yaml_reader.hpp"
+#include "formation.hpp"
 #include "overrides.hpp"
 #include "team.hpp"
 
@@ -245,32 +246,9 @@ RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string
     std::error_code ec;
     if (!fs::is_regular_file(r.urdf, ec)) m.Error("urdf", "URDF file '" + r.urdf + "' does not exist");
   }
-  {
-    YamlMap start(m.Child("start"), m.Path("start"), file, diags);
-    const bool polar = start.Has("angle") || start.Has("distance") || start.Has("heading_error");
-    if (polar) {
-      // Relative to the formation: polar angle and distance about its centre, heading = tangent - alpha_e.
-      if (start.Has("x") || start.Has("y") || start.Has("yaw"))
-        diags.Error(start.MapLocation(), "give the start either as {x, y, yaw} or as {angle, distance, heading_error}, not both");
-      if (!formation.enabled)
-        diags.Error(start.MapLocation(), "a start given as {angle, distance, heading_error} needs a 'formation' (its centre and direction)");
-      const double angle = start.Number("angle", 0.0, {}, "rad");
-      const double dist = start.RequiredNumber("distance", Range::NonNegative(), "m");
-      const double alpha_e = start.Number("heading_error", 0.0, {}, "rad");
-      const double dir = formation.omega_r >= 0 ? 1.0 : -1.0;
-      r.start.x = formation.center[0] + dist * std::cos(angle);
-      r.start.y = formation.center[1] + dist * std::sin(angle);
-      r.start.yaw = angle + dir * 0.5 * std::numbers::pi - alpha_e;
-    } else {
-      r.start.x = start.Number("x", 0.0, {}, "m");
-      r.start.y = start.Number("y", 0.0, {}, "m");
-      r.start.yaw = start.Number("yaw", 0.0, {}, "rad");
-    }
-    start.Finish();
-  }
+  if (formation.enabled) detail::ReadRobotPlace(m, r, formation);
+  detail::ReadStart(m, r, formation, diags);
   if (formation.enabled) {
-    r.path_radius = m.RequiredNumber("path_radius", Range::Positive(), "m");
-    r.phase = m.Number("phase", 0.0, {}, "rad");
     r.q = ReadMatrix(m, "Q", 3);
     r.s = ReadMatrix(m, "S", 2);
     if (m.Has("estimate_bias")) {
@@ -385,10 +363,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     FormationSpec& fs = sc.formation;
     fs.enabled = true;
     fs.location = f.MapLocation();
-    if (auto c = f.NumberList("center", 2, {}, "m")) fs.center = {(*c)[0], (*c)[1]};
-    fs.omega_r = f.RequiredNumber("omega_r", {}, "rad/s");
-    if (f.Has("omega_r") && fs.omega_r == 0.0) f.Error("omega_r", "'omega_r' must not be 0 (its sign is the direction of travel)");
-    fs.base_radius = f.RequiredNumber("base_radius", Range::Positive(), "m");
+    detail::ReadFormationPath(f, fs);  // formation.cpp: the base path and the reference speed
     fs.virtual_vehicle = f.String("virtual_vehicle", fs.virtual_vehicle, {"path_following", "trajectory"});
     edges_node = f.Child("edges");
     if (top.Has("team") && edges_node.IsDefined())  // team.cpp generates the edges
@@ -525,6 +500,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
       if (edge.i >= 0 && edge.j >= 0) sc.formation.edges.push_back(edge);
     }
   }
+  detail::CheckFormation(sc, diags);  // formation.cpp: cusps, starts far from their paths
   if (sc.plant == "unicycle" && sc.estimator == "ekf" && top.Has("estimator"))
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
   if (sc.plant == "unicycle") sc.estimator = "ground_truth";

@@ -139,6 +139,11 @@ void ReadTeam(YamlMap& top, Scenario& sc, const fs::path& base, Diagnostics& dia
     diags.Error(t.location, "a generated 'team' is placed on the formation's rings: it needs a 'formation'");
     return;
   }
+  if (!sc.formation.paper_circle) {
+    diags.Error(t.location, "a generated 'team' is placed on rings about the formation's centre: it needs the paper's "
+                            "circle form of the formation (center, base_radius, omega_r), not a 'path'");
+    return;
+  }
   if (t.count <= 0) return;
   const std::vector<Slot> slots = RingSlots(t);
   const double dir = sc.formation.omega_r >= 0 ? 1.0 : -1.0;

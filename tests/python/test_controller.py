@@ -102,7 +102,7 @@ def test_deterministic_and_equal_to_the_cpp_plugin(tmp_path, plugin_library):
 
 class Exploding(ArcFollower):
     def decide(self):
-        if self.task.id == 1 and self.polar > 0.5:
+        if self.task.id == 1 and self.sigma > 0.5:
             raise ZeroDivisionError("robot 2 gave up")
         return super().decide()
 
@@ -150,7 +150,7 @@ def test_instances_and_world_file_class(tmp_path):
             formsim.Controller.__init__(self)
 
         def begin(self, inp):
-            if not hasattr(self, "polar"):
+            if not hasattr(self, "hint"):
                 ArcFollower.__init__(self, self.task, self.params)
             return super().begin(inp)
 
@@ -181,7 +181,7 @@ def test_iterative_controller_rounds(short_paper):
 
         def round(self, r, heard):
             super().round(r, heard)
-            return formsim.RoundOutput(converged=r >= 3, change=1.0 / r, message=self.polar)
+            return formsim.RoundOutput(converged=r >= 3, change=1.0 / r, message=self.sigma)
 
     sim = formsim.Simulation(formsim.load_world(short_paper), Iterating)
     sim.step_until(1.0)

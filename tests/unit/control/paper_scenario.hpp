@@ -64,15 +64,19 @@ inline DmpcParams PaperParams(const ScenarioOptions& o) {
   return p;
 }
 
+// A start about the origin at polar angle `angle` [rad] and distance `dist` [m], heading = the tangent of travel
+// (counter-clockwise when omega_r > 0) - alpha_e.
+inline Pose2 PolarStart(double angle, double dist, double alpha_e, double omega_r) {
+  const double dir = omega_r >= 0.0 ? 1.0 : -1.0;
+  return {dist * std::cos(angle), dist * std::sin(angle), WrapAngle(angle + dir * 0.5 * std::numbers::pi - alpha_e)};
+}
+
 inline ScenarioResult RunPaperScenario(const ScenarioOptions& o) {
   ControllerConfig cfg;
   cfg.params = PaperParams(o);
   cfg.definition = o.definition;
   std::vector<Pose2> poses;
-  for (int i = 0; i < 3; ++i) {
-    const CirclePath path{0.0, 0.0, cfg.params.radii[static_cast<std::size_t>(i)], cfg.params.omega_r};
-    poses.push_back(PoseFromPolarStart(path, o.start[i][0], o.start[i][1], o.start[i][2]));
-  }
+  for (int i = 0; i < 3; ++i) poses.push_back(PolarStart(o.start[i][0], o.start[i][1], o.start[i][2], cfg.params.omega_r));
   // Trajectory mode: phases of the virtual vehicles that realize the formation around robot 1's start.
   cfg.phase0 = {o.start[1][0] + o.s_ref, o.start[1][0], o.start[1][0] - o.s_ref};
   DmpcController ctl(cfg, poses);
@@ -89,8 +93,8 @@ inline ScenarioResult RunPaperScenario(const ScenarioOptions& o) {
     r.max_nash_iterations = std::max(r.max_nash_iterations, nr.iterations);
     if (nr.status != NashStatus::kConverged) ++r.nash_not_converged;
     const auto& e = ctl.errors();
-    const double e01 = e[0].s * 1.0 / 2.0 - e[1].s - o.s_ref;
-    const double e12 = e[1].s - e[2].s * 1.0 / 2.0 - o.s_ref;
+    const double e01 = e[0].arc * 1.0 / 2.0 - e[1].arc - o.s_ref;
+    const double e12 = e[1].arc - e[2].arc * 1.0 / 2.0 - o.s_ref;
     double cross = 0.0, head = 0.0, along = 0.0;
     for (const auto& ei : e) {
       cross = std::max(cross, std::abs(ei.x(1)));

@@ -103,8 +103,7 @@ TEST(Allocation, ControllerStepDoesNotAllocate) {
   cfg.params = testing::PaperParams(o);
   std::vector<Pose2> poses;
   for (int i = 0; i < 3; ++i)
-    poses.push_back(PoseFromPolarStart({0, 0, cfg.params.radii[static_cast<std::size_t>(i)], 1.5}, o.start[i][0],
-                                       o.start[i][1], o.start[i][2]));
+    poses.push_back(testing::PolarStart(o.start[i][0], o.start[i][1], o.start[i][2], 1.5));
   DmpcController ctl(cfg, poses);
   sim::UnicyclePlant plant(poses, testing::kPlantSubsteps);
   std::vector<Twist2> cmd(3);
@@ -149,8 +148,7 @@ TEST_P(ConstrainedAllocation, ConstrainedSolvesDoNotAllocate) {
   cfg.params.constraints.assign(3, TightLimits());
   std::vector<Pose2> poses;
   for (int i = 0; i < 3; ++i)
-    poses.push_back(PoseFromPolarStart({0, 0, cfg.params.radii[static_cast<std::size_t>(i)], 1.5}, o.start[i][0],
-                                       o.start[i][1], o.start[i][2]));
+    poses.push_back(testing::PolarStart(o.start[i][0], o.start[i][1], o.start[i][2], 1.5));
   DmpcController ctl(cfg, poses);
   sim::UnicyclePlant plant(poses, testing::kPlantSubsteps);
   std::vector<Twist2> cmd(3);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <numbers>
 #include <vector>
 
@@ -22,13 +23,23 @@ namespace {
 constexpr double kExact = 1e-12;
 constexpr double kSeparation = 0.5;  // s^R of the test edges [m]
 
-CirclePath Circle(double radius, double omega_r = 1.5) { return {0.0, 0.0, radius, omega_r}; }
+// The circle of `radius` [m] about the origin, concentric with the 1 m base circle travelled at omega_r (its
+// sign the direction).
+path::ParallelPath Circle(double radius, double omega_r = 1.5) {
+  return path::ParallelPath::Concentric(std::make_shared<const path::Path>(path::Path::Circle({0, 0}, 1.0, omega_r < 0)), radius);
+}
+// The paper's reference on the 1 m base circle: |omega_r| R and omega_r.
+path::ReferenceMotion Reference(double omega_r) {
+  path::ReferenceMotion r;
+  r.speed = std::abs(omega_r) * 1.0;
+  r.yaw_rate = omega_r;
+  return r;
+}
 
 // On the circle at polar angle phi, heading along the direction of travel, `lateral_out` [m] outside.
-Pose2 OnCircle(const CirclePath& c, double phi, double lateral_out = 0.0, double heading_offset = 0.0) {
-  Pose2 p = PoseFromPolarStart(c, phi, c.radius + lateral_out, 0.0);
-  p.yaw = WrapAngle(p.yaw + heading_offset);
-  return p;
+Pose2 OnCircle(const path::ParallelPath& c, double phi, double lateral_out = 0.0, double heading_offset = 0.0) {
+  const double dir = c.base().clockwise() ? -1.0 : 1.0, d = c.circle_radius() + lateral_out;
+  return {d * std::cos(phi), d * std::sin(phi), WrapAngle(phi + dir * 0.5 * std::numbers::pi + heading_offset)};
 }
 
 RobotTask Task(RobotId id, double radius, std::vector<EdgeTask> edges, double omega_r = 1.5) {
@@ -36,8 +47,9 @@ RobotTask Task(RobotId id, double radius, std::vector<EdgeTask> edges, double om
   t.id = id;
   t.team_size = 3;
   t.path = Circle(radius, omega_r);
-  t.base_radius = 1.0;
+  t.reference = Reference(omega_r);
   t.edges = std::move(edges);
+  for (EdgeTask& e : t.edges) e.path_j = Circle(e.path_j.circle_radius(), omega_r);
   t.period = 0.15;
   t.initial_belief = OnCircle(t.path, 0.0);
   return t;
@@ -68,36 +80,36 @@ Command Step(RobotController& c, double t, const Pose2& pose, std::vector<Heard>
 
 TEST(PathFollowing, OnTheCircleGivesTheReferenceTwistBothWays) {
   for (double omega_r : {1.5, -1.5}) {
-    const CirclePath c = Circle(2.0, omega_r);
+    const path::ParallelPath c = Circle(2.0, omega_r);
     const PathCoordinates pc = ToPathCoordinates(OnCircle(c, 0.7), c, 0.7);
     EXPECT_NEAR(pc.lateral, 0.0, kExact);
     EXPECT_NEAR(pc.heading_error, 0.0, kExact);
-    const double v_r = ReferenceSpeed(c.radius, omega_r);
-    EXPECT_NEAR(PathFollowingYawRate(pc, c, v_r, GainsFromBandwidth(1.5, 1.0, v_r), 0.1), omega_r, kExact);
+    const double v_r = ReferenceSpeed(c.circle_radius(), omega_r);
+    EXPECT_NEAR(PathFollowingYawRate(pc, v_r, GainsFromBandwidth(1.5, 1.0, v_r), 0.1), omega_r, kExact);
   }
 }
 
 TEST(PathFollowing, LateralOffsetIsPositiveLeftOfTravelAndTheLawTurnsBack) {
-  const CirclePath ccw = Circle(2.0, 1.5), cw = Circle(2.0, -1.5);
+  const path::ParallelPath ccw = Circle(2.0, 1.5), cw = Circle(2.0, -1.5);
   // 0.2 m outside: right of travel for ccw (d < 0), left of travel for cw (d > 0).
   EXPECT_NEAR(ToPathCoordinates(OnCircle(ccw, 0.0, 0.2), ccw, 0.0).lateral, -0.2, kExact);
   EXPECT_NEAR(ToPathCoordinates(OnCircle(cw, 0.0, 0.2), cw, 0.0).lateral, 0.2, kExact);
   const PathFollowingGains g = GainsFromBandwidth(1.5, 1.0, 3.0);
   // Outside a ccw circle the robot turns left harder than the circle's rate at its radius; outside a cw circle,
   // right harder.
-  const double out_ccw = PathFollowingYawRate(ToPathCoordinates(OnCircle(ccw, 0.0, 0.2), ccw, 0.0), ccw, 3.0, g, 0.1);
+  const double out_ccw = PathFollowingYawRate(ToPathCoordinates(OnCircle(ccw, 0.0, 0.2), ccw, 0.0), 3.0, g, 0.1);
   EXPECT_GT(out_ccw, 3.0 / 2.2);
-  const double out_cw = PathFollowingYawRate(ToPathCoordinates(OnCircle(cw, 0.0, 0.2), cw, 0.0), cw, 3.0, g, 0.1);
+  const double out_cw = PathFollowingYawRate(ToPathCoordinates(OnCircle(cw, 0.0, 0.2), cw, 0.0), 3.0, g, 0.1);
   EXPECT_LT(out_cw, -3.0 / 2.2);
   // Heading to the left of the tangent on the circle (ccw): turn right relative to the circle's rate.
-  const double left = PathFollowingYawRate(ToPathCoordinates(OnCircle(ccw, 0.0, 0.0, 0.3), ccw, 0.0), ccw, 3.0, g, 0.1);
+  const double left = PathFollowingYawRate(ToPathCoordinates(OnCircle(ccw, 0.0, 0.0, 0.3), ccw, 0.0), 3.0, g, 0.1);
   EXPECT_LT(left, 1.5);
 }
 
 TEST(PathFollowing, LyapunovFunctionNeverGrowsOnTheUnicycle) {
   // V = k_d d^2 / 2 + theta~^2 / 2 along eq. 1 integrated finely (1 ms Euler steps) under the law from a start
   // 0.4 m outside and 0.35 rad off: V decreases by four orders of magnitude in 10 s, never growing by more than the Euler error.
-  const CirclePath c = Circle(2.0);
+  const path::ParallelPath c = Circle(2.0);
   const double v = 3.0;
   const PathFollowingGains g = GainsFromBandwidth(1.5, 1.0, v);
   constexpr double kDt = 1e-3;            // [s]
@@ -107,11 +119,11 @@ TEST(PathFollowing, LyapunovFunctionNeverGrowsOnTheUnicycle) {
   double phi = 0.0, v_prev = INFINITY;
   for (int k = 0; k < 10000; ++k) {
     const PathCoordinates pc = ToPathCoordinates(p, c, phi);
-    phi = pc.polar_angle;
+    phi = pc.hint;
     const double V = 0.5 * g.k_lateral * pc.lateral * pc.lateral + 0.5 * pc.heading_error * pc.heading_error;
     ASSERT_LE(V, v_prev + kEulerSlack) << "at step " << k;
     v_prev = V;
-    const double w = PathFollowingYawRate(pc, c, v, g, 0.1);
+    const double w = PathFollowingYawRate(pc, v, g, 0.1);
     p.x += v * std::cos(p.yaw) * kDt;
     p.y += v * std::sin(p.yaw) * kDt;
     p.yaw = WrapAngle(p.yaw + w * kDt);
@@ -119,17 +131,17 @@ TEST(PathFollowing, LyapunovFunctionNeverGrowsOnTheUnicycle) {
   EXPECT_LT(v_prev, kFinalVMax);
 }
 
-TEST(SpeedCorrection, SignFollowsTheDirectionOfTravelAndClamps) {
+TEST(SpeedCorrection, BehindIsFasterAndItClamps) {
   bool sat = true;
-  EXPECT_NEAR(SpeedCorrection(-0.1, 1.0, 0.3, 1.5, &sat), 0.1, kExact);  // behind (ccw): faster
+  EXPECT_NEAR(SpeedCorrection(-0.1, 1.0, 0.3, &sat), 0.1, kExact);  // behind (progress in the direction of travel): faster
   EXPECT_FALSE(sat);
-  EXPECT_NEAR(SpeedCorrection(-0.1, 1.0, 0.3, -1.5, &sat), -0.1, kExact);  // xi lower is ahead when cw
-  EXPECT_NEAR(SpeedCorrection(2.0, 1.0, 0.3, 1.5, &sat), -0.3, kExact);
+  EXPECT_NEAR(SpeedCorrection(0.1, 1.0, 0.3, &sat), -0.1, kExact);  // ahead: slower
+  EXPECT_NEAR(SpeedCorrection(2.0, 1.0, 0.3, &sat), -0.3, kExact);
   EXPECT_TRUE(sat);
 }
 
 // Robot 1 of a chain 0 - 1 - 2 on the 1 m base circle; its neighbours on 2 m circles.
-std::vector<EdgeTask> MiddleEdges() { return {{0, -kSeparation, 1.0, 2.0}, {2, kSeparation, 1.0, 2.0}}; }
+std::vector<EdgeTask> MiddleEdges() { return {{0, -kSeparation, 1.0, Circle(2.0)}, {2, kSeparation, 1.0, Circle(2.0)}}; }
 
 TEST(Consensus, OnPathWithSatisfiedSeparationsDrivesTheReference) {
   ConsensusRobotController c(ConsensusParams{}, Task(1, 1.0, MiddleEdges()));
@@ -161,8 +173,9 @@ TEST(Consensus, ClockwiseBehindAlsoSpeedsUp) {
   RobotTask t = Task(1, 1.0, MiddleEdges(), -1.5);
   t.initial_belief = OnCircle(t.path, 0.0);
   ConsensusRobotController c(p, t);
-  // Travelling clockwise, xi decreases; neighbours further along (lower xi) than wanted: robot 1 is behind.
-  const Message m0 = Arc(kSeparation - 0.1, 0.0), m2 = Arc(-kSeparation - 0.1, 0.0);
+  // Travelling clockwise, progress xi grows clockwise; neighbours further along (higher xi) than wanted: robot 1
+  // is behind.
+  const Message m0 = Arc(kSeparation + 0.1, 0.0), m2 = Arc(-kSeparation + 0.1, 0.0);
   const Command cmd = Step(c, 0.0, t.initial_belief, {FreshFrom(0, m0), FreshFrom(2, m2)});
   EXPECT_GT(cmd.twist.v, 1.5);
   EXPECT_LT(cmd.twist.omega, 0.0);
@@ -213,8 +226,8 @@ TEST(Consensus, NeverHeardNeighbourExertsNoPullAndIsCounted) {
 
 // Chain 0 - 1 - 2 with s^R_01 = s^R_12 = kSeparation, as RobotTasks builds it (both directions).
 std::vector<RobotTask> Chain() {
-  return {Task(0, 2.0, {{1, kSeparation, 100.0, 1.0}}), Task(1, 1.0, MiddleEdges()),
-          Task(2, 2.0, {{1, -kSeparation, 100.0, 1.0}})};
+  return {Task(0, 2.0, {{1, kSeparation, 100.0, Circle(1.0)}}), Task(1, 1.0, MiddleEdges()),
+          Task(2, 2.0, {{1, -kSeparation, 100.0, Circle(1.0)}})};
 }
 
 TEST(LeaderStar, OffsetsAreSummedAlongTheFormationGraph) {
@@ -226,7 +239,7 @@ TEST(LeaderStar, OffsetsAreSummedAlongTheFormationGraph) {
   ASSERT_EQ(star[2].edges.size(), 1u);
   EXPECT_EQ(star[2].edges[0].j, 0);
   EXPECT_NEAR(star[2].edges[0].separation, -2 * kSeparation, kExact);
-  EXPECT_NEAR(star[2].edges[0].radius_j, 2.0, kExact);
+  EXPECT_NEAR(star[2].edges[0].path_j.circle_radius(), 2.0, kExact);
   // The middle robot as leader: both others one edge away.
   ASSERT_EQ(LeaderStarTasks(Chain(), 1, star), "");
   EXPECT_NEAR(star[0].edges[0].separation, kSeparation, kExact);
@@ -240,8 +253,8 @@ TEST(LeaderStar, DisconnectedOrInconsistentGraphsAreRefused) {
   EXPECT_NE(LeaderStarTasks(tasks, 0, star, std::vector<std::string>{"a", "b", "c"}).find("robot c is not connected"),
             std::string::npos);
   tasks = Chain();
-  tasks[0].edges.push_back({2, 0.1, 1.0, 2.0});  // a ring whose separations do not add up (0.1 != 2 s^R)
-  tasks[2].edges.push_back({0, -0.1, 1.0, 2.0});
+  tasks[0].edges.push_back({2, 0.1, 1.0, Circle(2.0)});  // a ring whose separations do not add up (0.1 != 2 s^R)
+  tasks[2].edges.push_back({0, -0.1, 1.0, Circle(2.0)});
   EXPECT_NE(LeaderStarTasks(tasks, 0, star).find("do not add up"), std::string::npos);
 }
 

@@ -76,7 +76,7 @@ TEST(DmpcSolveCli, PaperStepZero) {
   std::vector<Eigen::Vector3d> x;
   std::vector<double> s = in["inputs"]["s"].get<std::vector<double>>();
   for (const auto& row : in["inputs"]["x"]) x.emplace_back(row[0].get<double>(), row[1].get<double>(), row[2].get<double>());
-  const Eigen::VectorXd Ufp = FixedPointSolver(pb).Solve(x, s);
+  const Eigen::VectorXd Ufp = FixedPointSolver(pb).Solve(x, pb.ProgressFromArcs(s));  // the file gives arcs
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 2; ++k) {
       EXPECT_NEAR(out["u_fixed_point"][i][k].get<double>(), Ufp(2 * i + k), kRoundTripTol);

@@ -272,8 +272,7 @@ LoopStats RunPaperLoop(bool limited, bool check) {
   if (limited) cfg.params = WithLimits(cfg.params, PaperLimits());
   std::vector<Pose2> poses;
   for (int i = 0; i < 3; ++i)
-    poses.push_back(PoseFromPolarStart({0, 0, cfg.params.radii[static_cast<std::size_t>(i)], 1.5}, o.start[i][0],
-                                       o.start[i][1], o.start[i][2]));
+    poses.push_back(testing::PolarStart(o.start[i][0], o.start[i][1], o.start[i][2], 1.5));
   DmpcController ctl(cfg, poses);
   sim::UnicyclePlant plant(poses, testing::kPlantSubsteps);
   std::vector<Twist2> cmd(3), last(3);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <numbers>
 
@@ -82,16 +83,17 @@ TEST(FormationCycles, EveryIndependentCycleIsReported) {
 
 // One control period of the nonlinear unicycle from a perturbed start on robot i's circle, in the plant
 // coordinates of the check z = (y_e, alpha_e, s - R omega_r t) relative to the unperturbed run.
+// s is the arc along the circle in the direction of travel.
 Eigen::Vector3d NonlinearStep(double radius, double omega_r, double T, const Eigen::Vector3d& z, const Eigen::Vector2d& u) {
-  const CirclePath path{0.0, 0.0, radius, omega_r};
+  const auto path = path::ParallelPath(std::make_shared<const path::Path>(path::Path::Circle({0, 0}, radius, omega_r < 0)), 0.0);
   const double sigma = omega_r >= 0.0 ? 1.0 : -1.0;
-  const double phi0 = 0.3 + z(2) / radius;
-  const Pose2 start = PoseFromPolarStart(path, phi0, radius + sigma * z(0) / std::cos(z(1)), z(1));
+  const double phi0 = 0.3 + sigma * z(2) / radius;
+  const Pose2 start = testing::PolarStart(phi0, radius + sigma * z(0) / std::cos(z(1)), z(1), omega_r);
   sim::UnicyclePlant plant({start}, 400);
-  const Twist2 cmd = CommandFromInput(u, z(1), path);
+  const Twist2 cmd = CommandFromInput(u, z(1), StepReference{ReferenceSpeed(radius, omega_r), omega_r});
   plant.Step(std::span<const Twist2>(&cmd, 1), T);
   const ErrorState e = PathFollowingError(plant.poses()[0], path, phi0);
-  return {e.x(1), e.x(2), e.s - radius * (0.3 + omega_r * T)};
+  return {e.x(1), e.x(2), e.arc - sigma * radius * (0.3 + omega_r * T)};
 }
 
 TEST(ClosedLoopCheck, PlantModelIsTheUnicycleLinearized) {
@@ -153,8 +155,7 @@ double FormationErrorAfter(const DmpcParams& p, double duration) {
   std::vector<Pose2> poses;
   for (int i = 0; i < p.N; ++i) {
     const double r = p.radii[static_cast<std::size_t>(i)];
-    const CirclePath path{0.0, 0.0, r, p.omega_r};
-    poses.push_back(PoseFromPolarStart(path, (1 - i) * kPi / 6.0 + 0.05 * i, r + 0.1, 0.05));
+    poses.push_back(testing::PolarStart((1 - i) * kPi / 6.0 + 0.05 * i, r + 0.1, 0.05, p.omega_r));
   }
   DmpcController ctl(cfg, poses);
   sim::UnicyclePlant plant(poses, testing::kPlantSubsteps);
@@ -166,7 +167,7 @@ double FormationErrorAfter(const DmpcParams& p, double duration) {
     const auto& e = ctl.errors();
     err = 0.0;
     for (const Coupling& c : p.couplings)
-      err = std::max(err, std::abs(p.R_base * (e[c.i].s / p.radii[c.i] - e[c.j].s / p.radii[c.j]) - c.s_ref));
+      err = std::max(err, std::abs(p.R_base * (e[c.i].arc / p.radii[c.i] - e[c.j].arc / p.radii[c.j]) - c.s_ref));
     plant.Step(cmd, p.T);
   }
   return err;

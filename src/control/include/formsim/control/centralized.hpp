@@ -5,8 +5,9 @@
 // With input limits (controller.constraints, issue 11) the joint problem takes every robot's own rows
 // (LocalProblem::constraint_matrix, the same rows its Nash local problem has) and becomes one dense QP over
 // all N 2M inputs (ConstrainedCentralizedSolver, DenseQp), so the Nash gap is measured under the limits too.
-// Inputs: beliefs (N) -> error states (eq. 3) and arc positions. Outputs: commands (N) from each plan's
-// first input, as the Nash DMPC's.
+// Inputs: beliefs (N) -> error states (eq. 3) and progress on the base path. Outputs: commands (N) from each
+// plan's first input, as the Nash DMPC's. On a path whose curvature changes the robots' local problems are
+// relinearized each step and the joint Hessian rebuilt (docs/controller.md, "Paths").
 #pragma once
 #include <Eigen/Core>
 
@@ -41,8 +42,11 @@ struct CentralSolveInfo {
 class ConstrainedCentralizedSolver {
  public:
   explicit ConstrainedCentralizedSolver(const DmpcProblem& problem);
-  // U: out (N 2M). Allocation-free after the first constrained solve.
-  CentralSolveInfo Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s, Eigen::Ref<Eigen::VectorXd> U);
+  // U: out (N 2M). Allocation-free after the first constrained solve (unless the local problems were
+  // relinearized, which rebuilds the joint Hessian: Refresh).
+  CentralSolveInfo Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma, Eigen::Ref<Eigen::VectorXd> U);
+  // Rebuilds the joint Hessian (and refactors the joint QP) when a local problem changed. True if it did.
+  bool Refresh();
   bool constrained() const { return rows_ > 0; }
   const CentralizedSolver& central() const { return central_; }  // the unconstrained joint solve
   int rows() const { return rows_; }
@@ -81,6 +85,7 @@ class CentralizedMpcController final : public TeamController {
   std::vector<RobotTask> tasks_;
   ConstrainedCentralizedSolver limited_;
   std::vector<ErrorState> err_;
+  std::vector<StepReference> steps_ref_;  // one robot's reference over the horizon (scratch)
   std::vector<Eigen::Vector3d> x_;
   std::vector<double> s_;
   Eigen::VectorXd U_;

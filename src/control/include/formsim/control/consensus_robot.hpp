@@ -1,8 +1,9 @@
 // Consensus-based coordinated path following (controller.type `consensus`), one RobotController per
-// robot: each robot follows its circle with the Micaelli-Samson path-following law (path_following.hpp) and
-// sets its forward speed about its reference v_r,i = |omega_r| R_i by consensus on the arc errors with its
-// neighbours (Ghabcheloo et al., SIAM J. Control Optim. 2009), in base-path arc units:
-//   e_i = sum_j (xi_i - xi_j - s^R_ij),  v_i = v_r,i (1 + clamp(-k_c sigma e_i, -c_max, c_max)).
+// robot: each robot follows its path with the Micaelli-Samson path-following law (path_following.hpp) and
+// sets its forward speed about its reference v_r,i (|omega_r| R_i on the paper's circles, v_r (1 - k d_i) on a
+// path of curvature k at offset d_i) by consensus on the progress errors with its neighbours (Ghabcheloo et
+// al., SIAM J. Control Optim. 2009), in base-path arc units:
+//   e_i = sum_j (xi_i - xi_j - s^R_ij),  v_i = v_r,i (1 + clamp(-k_c e_i, -c_max, c_max)).
 // Inputs per step: its belief (never the ground truth) and the newest arc heard from each neighbour.
 // Round 0 sends (xi_i, t); round 1 decides (one round per step). A neighbour whose message of this step
 // was lost is used with its last heard arc, dead-reckoned at the reference rate (or held, `extrapolate: 0`);
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "formsim/control/path_following.hpp"
+#include "formsim/control/reference.hpp"
 #include "formsim/control/robot_controller.hpp"
 
 namespace formsim::control {
@@ -43,6 +45,7 @@ class ConsensusRobotController final : public RobotController {
  private:
   ConsensusParams params_;
   RobotTask task_;
+  StepReference ReferenceNow(double sigma, double t) const;  // the reference over the next control period
   PathFollowingGains gains_;
   double v_ref_ = 0.0;
   double t_ = 0.0;

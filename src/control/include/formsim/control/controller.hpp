@@ -18,7 +18,7 @@ struct ControllerConfig {
   double cx = 0.0;  // common centre of the concentric circles [m]
   double cy = 0.0;
   ErrorDefinition definition = ErrorDefinition::kPathFollowing;
-  std::vector<double> phase0;  // kTrajectory: each virtual vehicle's polar angle at t = 0 [rad] (N)
+  std::vector<double> phase0;  // kTrajectory: each virtual vehicle's polar angle at t = 0 [rad] (N), ahead in the direction of travel
 };
 
 class DmpcController {
@@ -34,13 +34,14 @@ class DmpcController {
   const DmpcProblem& problem() const { return problem_; }
   const std::vector<ErrorState>& errors() const { return errors_; }  // of the last Step
   const Eigen::VectorXd& plans() const { return U_; }                // U of the last Step (N 2M)
-  const std::vector<CirclePath>& paths() const { return paths_; }
+  const std::vector<path::ParallelPath>& paths() const { return paths_; }  // the concentric circles
 
  private:
   ControllerConfig config_;
   DmpcProblem problem_;
   NashSolver nash_;
-  std::vector<CirclePath> paths_;
+  std::vector<path::ParallelPath> paths_;
+  path::ReferenceMotion reference_;
   std::vector<ErrorState> errors_;
   std::vector<Eigen::Vector3d> x_;
   std::vector<double> s_;

@@ -1,56 +1,46 @@
-// Error state of a robot with respect to its virtual vehicle on a circle (eq. 3) and the command mapping
-// (definition of u under eq. 8). Inputs: a world pose, the circle, and the previous unwrapped polar angle
-// (the unwrapping state is the caller's, explicitly). Outputs: x = (x_e, y_e, alpha_e), the arc position
-// s_i and the new unwrapped polar angle.
+// Error state of a robot with respect to its virtual vehicle on its path (eq. 3) and the command mapping
+// (definition of u under eq. 8). Inputs: a world pose, the robot's path (path::ParallelPath: the parallel of
+// the base path at its offset; the paper's concentric circles are one case), and the previous projection's
+// hint (the unwrapping state is the caller's, explicitly). Outputs: x = (x_e, y_e, alpha_e), the robot's
+// progress sigma on the base path, its arc on its own path, and the hint for the next projection.
 #pragma once
 #include <Eigen/Core>
 
+#include <limits>
+
+#include "formsim/control/reference.hpp"
 #include "formsim/core/types.hpp"
+#include "formsim/path/path.hpp"
 
 namespace formsim::control {
-
-// Robot i's reference circle Gamma_i: centre [m], radius R_i [m]; travelled at omega_r [rad/s]
-// (counter-clockwise when omega_r > 0, clockwise when omega_r < 0).
-struct CirclePath {
-  double cx = 0.0;
-  double cy = 0.0;
-  double radius = 1.0;
-  double omega_r = 1.5;
-};
 
 // Result of the error-state computation.
 struct ErrorState {
   Eigen::Vector3d x = Eigen::Vector3d::Zero();  // (x_e [m], y_e [m], alpha_e [rad]); alpha_e in (-pi, pi]
-  double s = 0.0;                                // arc position s_i = R_i * unwrapped polar angle [m]
-  double polar_angle = 0.0;                      // unwrapped polar angle of the robot about the centre [rad]
+  double sigma = 0.0;  // progress: the base-path arc coordinate of the robot's projection [m] (unwrapped)
+  double arc = 0.0;    // the arc coordinate of its projection along its own path [m] (the paper's s_i)
+  // The projection's hint for the next step (path::Foot::param: on a circle the unwrapped polar angle [rad]);
+  // NaN: none yet, the projection searches the whole path.
+  double hint = std::numeric_limits<double>::quiet_NaN();
 };
-
-// Polar angle [rad] of `pose` about the circle's centre in (-pi, pi] (the first unwrapping reference).
-double PolarAngle(const Pose2& pose, const CirclePath& path);
-
-// Pose of the virtual vehicle at polar angle `angle` [rad] on the circle: position on the circle, heading
-// the tangent in the direction of travel (angle + pi/2 for omega_r > 0, angle - pi/2 for omega_r < 0).
-Pose2 PointOnCircle(const CirclePath& path, double angle);
 
 // Eq. 3 with the rotation by the robot's yaw: (x_e, y_e) = R(-yaw) (p - q), alpha_e = wrap(yaw_p - yaw_q).
 Eigen::Vector3d ErrorFromPoses(const Pose2& robot, const Pose2& virtual_vehicle);
 
-// `path_following`: the virtual vehicle is the orthogonal projection of the robot on the circle with the
-// tangent heading; s_i = R_i * the robot's polar angle unwrapped next to `prev_polar_angle` [rad].
-// At the centre itself the projection is undefined; the previous polar angle is used there.
-ErrorState PathFollowingError(const Pose2& robot, const CirclePath& path, double prev_polar_angle);
+// `path_following`: the virtual vehicle is the orthogonal projection of the robot on its path with the tangent
+// heading; sigma and arc are those of the projection, found next to `hint` (the previous ErrorState's).
+ErrorState PathFollowingError(const Pose2& robot, const path::ParallelPath& path, double hint);
 
-// `trajectory`: the virtual vehicle is at polar angle phase0 + omega_r t [rad] at time t [s]; s_i is the
-// robot's arc position as in PathFollowingError (the formation can be built into the phases).
-ErrorState TrajectoryError(const Pose2& robot, const CirclePath& path, double t, double phase0,
-                           double prev_polar_angle);
+// `trajectory`: the virtual vehicle is the point of the robot's path abeam base progress `sigma_ref` [m] (its
+// reference point at this time); sigma, arc and hint are the robot's own projection's, as above.
+ErrorState TrajectoryError(const Pose2& robot, const path::ParallelPath& path, double sigma_ref, double hint);
 
-// Command from the first input of the plan: v = v_r cos(alpha_e) - u1 [m/s], omega = omega_r - u2 [rad/s],
-// v_r = |omega_r| R_i.
-Twist2 CommandFromInput(const Eigen::Vector2d& u, double alpha_e, const CirclePath& path);
+// Command from the first input of the plan: v = v_r cos(alpha_e) - u1 [m/s], omega = omega_r - u2 [rad/s], with
+// (v_r, omega_r) the reference of the current step.
+Twist2 CommandFromInput(const Eigen::Vector2d& u, double alpha_e, const StepReference& ref);
 
-// Pose from a start given as (polar angle [rad], distance from the centre [m], alpha_e [rad]), heading =
-// tangent direction - alpha_e (the start-pose convention).
-Pose2 PoseFromPolarStart(const CirclePath& path, double polar_angle, double distance, double alpha_e);
+// The progress of the virtual vehicle of virtual_vehicle: trajectory at time t [s]: its progress at t = 0 [m]
+// plus the distance the reference has travelled.
+double TrajectoryProgress(const path::ReferenceMotion& ref, double sigma0, double t);
 
 }  // namespace formsim::control

@@ -1,9 +1,9 @@
 // Leader-follower formation in path coordinates (controller.type `leader_follower`), one RobotController
-// per robot. The leader (robot `leader`) follows its circle with the Micaelli-Samson law at its reference
-// speed v_r,L and broadcasts its arc xi_L; it listens to nobody. Each follower follows its own circle with
-// the same law and keeps its arc offset to the leader, xi_i - xi_L -> s^R_iL (the formation graph's
+// per robot. The leader (robot `leader`) follows its path with the Micaelli-Samson law at its reference
+// speed v_r,L and broadcasts its progress xi_L; it listens to nobody. Each follower follows its own path with
+// the same law and keeps its progress offset to the leader, xi_i - xi_L -> s^R_iL (the formation graph's
 // separations summed along a path to the leader):
-//   v_i = v_r,i (1 + clamp(-k_f sigma (xi_i - xi_L - s^R_iL), -c_max, c_max)).
+//   v_i = v_r,i (1 + clamp(-k_f (xi_i - xi_L - s^R_iL), -c_max, c_max)).
 // Communication is a star around the leader (LeaderStarTasks): messages from the leader only. When the
 // leader's message of a step is lost the follower dead-reckons xi_L from the last one heard at the
 // reference rate (`extrapolate: 0` holds it), and counts the step (Report: steps without a fresh leader
@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "formsim/control/path_following.hpp"
+#include "formsim/control/reference.hpp"
 #include "formsim/control/robot_controller.hpp"
 
 namespace formsim::control {
@@ -27,7 +28,7 @@ struct LeaderFollowerParams {
   double max_correction = 0.3;   // c_max: |v / v_r - 1| at most this [-]
   double bandwidth = 1.5;        // omega_n of the path-following loop at v_r [rad/s]
   double damping = 1.0;          // zeta of the path-following loop [-]
-  bool extrapolate = true;       // dead-reckon the leader's arc at omega_r R while its messages are lost
+  bool extrapolate = true;       // dead-reckon the leader's progress at the reference's rate while its messages are lost
 };
 
 // The star communication graph of a leader-follower team from the formation's tasks (each task's edges
@@ -54,6 +55,7 @@ class LeaderFollowerRobotController final : public RobotController {
 
  private:
   void FollowerSpeed(std::span<const Heard> heard);
+  StepReference ReferenceNow(double sigma, double t) const;  // the reference over the next control period
 
   LeaderFollowerParams params_;
   RobotTask task_;

@@ -1,7 +1,11 @@
 // One robot's local MPC problem (eq. 11, 14-16): built once (G_i, H_i and the Cholesky factor of G_i at
 // setup), then solved allocation-free against whatever neighbour plans the robot has heard.
-// Inputs to Solve: own error state x_i (3), own arc position s_i [m], each neighbour's {s_j [m], u-tilde_j (2M)}.
-// Output: u-tilde_i (2M) = [u_i(k); ...; u_i(k+M-1)], each u = (u1 [m/s], u2 [rad/s]).
+// Inputs to Solve: own error state x_i (3), own progress sigma_i on the base path [m], each neighbour's
+// {sigma_j [m], u-tilde_j (2M)}. Output: u-tilde_i (2M) = [u_i(k); ...; u_i(k+M-1)], each u = (u1 [m/s], u2 [rad/s]).
+// On a path whose curvature changes (docs/controller.md, "Paths") the robot's controller relinearizes the
+// problem each control step about the reference over the horizon (Relinearize): the model becomes time-varying
+// and G_i, H_i and the factorization are rebuilt in place. On the paper's circles the reference never changes
+// and nothing is rebuilt.
 // With input limits (DmpcParams::constraints, issue 11) the same cost is minimized as a small dense QP
 // (DenseQp) under linear rows on u-tilde built at setup; only their right-hand side changes per solve.
 #pragma once
@@ -22,13 +26,16 @@ namespace formsim::control {
 // What robot i knows of neighbour j at this Nash round (the content of j's message).
 struct NeighbourPlan {
   RobotId id = -1;              // j
-  double s = 0.0;               // s_j(k) [m], j's arc position on its own circle
+  double sigma = 0.0;           // sigma_j(k) [m], j's progress on the base path
   std::span<const double> u;    // u-tilde_j (2M values), j's latest plan
 };
 
 // Psi_i^T (2M) of eq. 14: the coupling row -R T F-tilde_i, where F-tilde_i = [F_i, 0, ..., 0] with
-// F_i = [0, 1] (ArcProgress::kOmega, the paper) or [sign(omega_r)/R_i, 0] (ArcProgress::kSpeed).
+// F_i = [0, sign(omega_r)] (ArcProgress::kOmega, the paper) or [1/R_i, 0] (ArcProgress::kSpeed), on the paper's
+// circles; -T [g_speed, 0, ...] or -T [0, g_yaw, ...] with the robot's progress gains otherwise.
 Eigen::VectorXd CouplingRow(const DmpcParams& p, RobotId i);
+// The same from progress gains (paths other than circles): into `psi` (2M), allocation-free.
+void CouplingRowFromGains(ArcProgress progress, double T, const ProgressGains& g, Eigen::Ref<Eigen::VectorXd> psi);
 
 // What one local solve did. Unconstrained problems (eq. 16 in closed form): constrained = false.
 struct LocalSolveInfo {
@@ -88,10 +95,24 @@ class LocalProblem {
   int num_inputs() const { return nu_; }                           // 2M
   std::span<const RobotId> neighbours() const { return nbr_ids_; }  // eta_i, in the order Solve expects
 
+  // The reference over the horizon (P steps) and this robot's progress gains at its place: the model, the
+  // prediction, G_i, H_i and their factorization (and the constraint rows' right-hand sides) are rebuilt when
+  // they differ from the current ones; nothing happens when they are equal. Allocation-free after the first
+  // call (its constrained QP is refactored in place). Returns true if anything was rebuilt.
+  bool Relinearize(std::span<const StepReference> steps, const ProgressGains& gains);
+  // Neighbour number k's progress gains at its place (its coupling row Psi_j in Phi_ij). Allocation-free.
+  void SetNeighbourGains(int k, const ProgressGains& gains);
+  // The reference of step k (k < P) the problem is linearized about, and the robot's own progress gains.
+  const StepReference& step_reference(int k) const { return steps_[static_cast<std::size_t>(k)]; }
+  const ProgressGains& gains() const { return gains_; }
+  // Counts the rebuilds (0 until the first Relinearize that changes something): a joint solver built on
+  // the local problems rebuilds itself when it changes.
+  long long revision() const { return revision_; }
+
   // Eq. 16: u_out (2M) = -G_i^{-1} (H_i x + Psi_i^T sum_j w_ij Phi_ij). `nbrs` in the order of neighbours(),
   // each u of size 2M (checked: a mismatch is a caller bug and aborts). With limits: the minimizer of the
   // same J_i subject to them (warm-started from the previous solve's active set). Allocation-free.
-  LocalSolveInfo Solve(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
+  LocalSolveInfo Solve(const Eigen::Vector3d& x, double sigma, std::span<const NeighbourPlan> nbrs,
                        Eigen::Ref<Eigen::VectorXd> u_out) const;
 
   // Input limits. constrained(): this robot has any. The command applied at the previous control step
@@ -108,11 +129,11 @@ class LocalProblem {
 
   // J_i of eq. 14 at plan `u` (2M) given the same inputs as Solve [dimensionless cost]. Allocation-free
   // after the first call on a thread (its products go to thread-local scratch vectors).
-  double Cost(const Eigen::Vector3d& x, double s, std::span<const NeighbourPlan> nbrs,
+  double Cost(const Eigen::Vector3d& x, double sigma, std::span<const NeighbourPlan> nbrs,
               const Eigen::Ref<const Eigen::VectorXd>& u) const;
 
   // Coupling residual Psi_i u + Phi_ij [m] for neighbour number k (in neighbours() order).
-  double CouplingResidual(int k, double s, const NeighbourPlan& nbr, const Eigen::Ref<const Eigen::VectorXd>& u) const;
+  double CouplingResidual(int k, double sigma, const NeighbourPlan& nbr, const Eigen::Ref<const Eigen::VectorXd>& u) const;
 
   const DiscreteModel& model() const { return model_; }
   const Prediction& prediction() const { return pred_; }
@@ -120,22 +141,33 @@ class LocalProblem {
   const Eigen::MatrixXd& G0() const { return G0_; }    // (2M x 2M) B~^T Q~ B~ + S~ (G_i without coupling)
   const Eigen::MatrixXd& H() const { return H_; }      // (2M x 3)  B~^T Q~ A~
   const Eigen::VectorXd& psi() const { return psi_; }  // (2M) Psi_i^T
-  // Data of neighbour number k: weight w_ij, s^R_ij [m], R/R_j and Psi_j^T (2M).
+  // Data of neighbour number k: weight w_ij, s^R_ij [m], its progress gains and Psi_j^T (2M).
   struct Term {
     RobotId j;
     double w;
     double s_ref;
-    double scale_j;
+    ProgressGains gains_j;
     Eigen::VectorXd psi_j;
   };
   const std::vector<Term>& terms() const { return terms_; }
-  double scale() const { return scale_; }  // R/R_i
 
  private:
   RobotId id_;
   int nu_;
+  int P_;
+  double T_;
+  Tail tail_;
+  ArcProgress progress_;
   DiscreteModel model_;
   Prediction pred_;
+  std::vector<StepReference> steps_;  // P: the reference each step is linearized about
+  ProgressGains gains_;
+  long long revision_ = 0;
+  // Relinearize's workspace.
+  std::vector<DiscreteModel> models_;
+  std::vector<Eigen::Matrix3d> phi_;
+  Eigen::MatrixXd bq_;  // (2M x 3P) B~^T Q~
+  double wsum_ = 0.0;
   Eigen::MatrixXd Qt_;  // (3P x 3P) Q-tilde
   Eigen::MatrixXd St_;  // (2M x 2M) S-tilde
   Eigen::MatrixXd G0_;
@@ -144,18 +176,18 @@ class LocalProblem {
   Eigen::LLT<Eigen::MatrixXd> llt_;
   double hessian_rcond_ = 0.0;
   Eigen::VectorXd psi_;
-  double scale_;
   std::vector<Term> terms_;
   std::vector<RobotId> nbr_ids_;
 
-  void BuildConstraints(const InputConstraints& c, double T, double omega_r);
-  // Rows: A_ u <= k0 + kc v_r cos(alpha_e) + kv v_prev + kw omega_prev (rows with kv or kw: +inf without a
-  // previous command).
+  void BuildConstraints(const InputConstraints& c, double T);
+  void UpdateRowConstants();  // k0 of every row from its step's reference yaw rate
+  // Rows: A_ u <= k0 + kc v_r,k cos(alpha_e) + kv v_prev + kw omega_prev (rows with kv or kw: +inf without a
+  // previous command), k0 = c0 + cw omega_r,k with (v_r,k, omega_r,k) the reference of the row's step.
   bool constrained_ = false;
-  double v_ref_ = 0.0;    // v_r [m/s]
   Eigen::MatrixXd A_;
   std::vector<ConstraintRow> rows_;
   std::vector<std::array<double, 4>> rhs_;  // k0, kc, kv, kw per row
+  std::vector<std::array<double, 2>> k0_;   // c0, cw per row
   struct SparseRow {  // the (at most two) entries of a row of A_
     int c0, c1;       // columns (c1 = -1: one entry)
     double a0, a1;

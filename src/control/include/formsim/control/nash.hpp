@@ -49,18 +49,31 @@ class DmpcProblem {
   const ConvergenceReport& convergence() const { return convergence_; }
   // Input limits: the command robot i applied at the previous control step (for its acceleration rows).
   void SetPreviousCommand(RobotId i, const Twist2& cmd) { locals_[static_cast<std::size_t>(i)].SetPreviousCommand(cmd); }
+  // Paths: robot i's local problem relinearized about its reference over the horizon (LocalProblem::Relinearize),
+  // and its neighbour k's progress gains. Each robot's controller steps only its own.
+  bool Relinearize(RobotId i, std::span<const StepReference> steps, const ProgressGains& gains) {
+    return locals_[static_cast<std::size_t>(i)].Relinearize(steps, gains);
+  }
+  void SetNeighbourGains(RobotId i, int k, const ProgressGains& gains) {
+    locals_[static_cast<std::size_t>(i)].SetNeighbourGains(k, gains);
+  }
+  // The sum of the local problems' revisions: changes whenever any of them is rebuilt.
+  long long revision() const;
   bool constrained() const;  // any robot has limits
 
   // Dense G = diag(G_i) and T (T(i,j) = T_ij = w_ij Psi_i^T R T F-tilde_j), both (N 2M x N 2M), for checks.
   Eigen::MatrixXd DenseG() const;
   Eigen::MatrixXd DenseT() const;
-  // H x + Pi (N 2M) of eq. 19 for error states x (N) and arc positions s (N) [m].
-  Eigen::VectorXd ConstantTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
+  // H x + Pi (N 2M) of eq. 19 for error states x (N) and progress sigma (N) on the base path [m].
+  Eigen::VectorXd ConstantTerm(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const;
   // J_i at stacked plans U (each robot's neighbours' plans taken from U).
-  double LocalCost(RobotId i, std::span<const Eigen::Vector3d> x, std::span<const double> s,
+  double LocalCost(RobotId i, std::span<const Eigen::Vector3d> x, std::span<const double> sigma,
                    const Eigen::VectorXd& U) const;
   // sum_i J_i at U.
-  double TotalCost(std::span<const Eigen::Vector3d> x, std::span<const double> s, const Eigen::VectorXd& U) const;
+  double TotalCost(std::span<const Eigen::Vector3d> x, std::span<const double> sigma, const Eigen::VectorXd& U) const;
+  // Progress on the base path of robots on the paper's circles from their arcs s_i on their own circles:
+  // sigma_i = (R / R_i) s_i (N), as eq. 10 has it.
+  std::vector<double> ProgressFromArcs(std::span<const double> s) const;
 
  private:
   DmpcParams params_;
@@ -97,7 +110,7 @@ class NashSolver {
   // Algorithm 1 as block Jacobi: in round p+1 every robot solves eq. 16 against its neighbours' round-p
   // plans; stops when max_i ||u_i^{p+1} - u_i^p||_2 <= eps (converged) or after max_iter rounds.
   // U: in, the warm start U^0 (N 2M); out, U^{p+1} of the last round.
-  NashResult Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s, Eigen::Ref<Eigen::VectorXd> U);
+  NashResult Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma, Eigen::Ref<Eigen::VectorXd> U);
   // Each robot's local solve in the last round of the last Solve (N); its active rows are
   // problem.local(i).active_set().
   std::span<const LocalSolveInfo> last_round() const { return last_round_; }
@@ -115,7 +128,7 @@ class NashSolver {
 class FixedPointSolver {
  public:
   explicit FixedPointSolver(const DmpcProblem& problem);
-  Eigen::VectorXd Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
+  Eigen::VectorXd Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const;
 
  private:
   const DmpcProblem* problem_;
@@ -123,18 +136,22 @@ class FixedPointSolver {
 };
 
 // Centralized MPC: one joint minimization of sum_i J_i over U (sparse LDL^T of the joint Hessian, factored
-// at construction). The problem must outlive it.
+// at construction, and again by Refresh when the local problems were relinearized). The problem must outlive it.
 class CentralizedSolver {
  public:
   explicit CentralizedSolver(const DmpcProblem& problem);
-  Eigen::VectorXd Solve(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
+  Eigen::VectorXd Solve(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const;
   const Eigen::SparseMatrix<double>& hessian() const { return hessian_; }  // (N 2M x N 2M), half of d2(sum J)/dU2
-  // g (N 2M) with sum_i J_i = U^T hessian U + 2 g^T U + const at error states x and arc positions s; Solve
+  // g (N 2M) with sum_i J_i = U^T hessian U + 2 g^T U + const at error states x and progress sigma; Solve
   // returns -hessian^{-1} g.
-  Eigen::VectorXd LinearTerm(std::span<const Eigen::Vector3d> x, std::span<const double> s) const;
+  Eigen::VectorXd LinearTerm(std::span<const Eigen::Vector3d> x, std::span<const double> sigma) const;
+  // Rebuilds and refactors the joint Hessian if a local problem changed since (DmpcProblem::revision). True if it did.
+  bool Refresh();
 
  private:
+  void Build();
   const DmpcProblem* problem_;
+  long long revision_ = 0;
   Eigen::SparseMatrix<double> hessian_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
 };

@@ -1,6 +1,7 @@
 // The paper's Nash-optimization DMPC (Liu et al. 2016, Algorithm 1) as one RobotController per robot.
-// Inputs per step: the robot's belief -> its error state x_i (eq. 3) and arc position s_i; per round the
-// newest (s_j, u~_j) heard from each neighbour. Output: its plan u~_i (eq. 16, solved against the heard
+// Inputs per step: the robot's belief -> its error state x_i (eq. 3) and progress sigma_i on the base path; per
+// round the newest (sigma_j, u~_j) heard from each neighbour. On a path whose curvature changes, its local
+// problem is relinearized each step about the reference over the horizon (docs/controller.md, "Paths"). Output: its plan u~_i (eq. 16, solved against the heard
 // plans) sent every round; the command v = v_r cos(alpha_e) - u1, omega = omega_r - u2 from the first input.
 // Round 0 sends (s_i, the warm start u~_i^0(k) = u~_i*(k-1)); round p+1 solves against round p's plans;
 // a robot is converged when ||u~_i^{p+1} - u~_i^p|| <= eps (S4: the step ends when every robot is). A
@@ -47,6 +48,8 @@ class NashRobotController final : public RobotController {
   RobotTask task_;
   ErrorState err_;
   Eigen::VectorXd plan_, next_;
+  double t_ = 0.0;                   // of the current step [s]
+  std::vector<StepReference> steps_; // the reference over the horizon (P)
   std::vector<NeighbourPlan> nbr_;   // in local_.neighbours() order
   std::vector<int> heard_index_;     // local neighbour k -> its entry in the task's edge order
   std::vector<double> neutral_u_;

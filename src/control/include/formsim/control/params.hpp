@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "formsim/control/reference.hpp"
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/types.hpp"
 
@@ -17,9 +18,10 @@ namespace formsim::control {
 // B-tilde taken literally (zero input after M steps).
 enum class Tail { kHold, kZero };
 
-// Arc-progress model of the coupling term: `kOmega` is the paper's eq. 12-13 (s advances with the yaw
-// rate, s(k+1) = s + T R_i (omega_r - u2)); `kSpeed` is first order in the forward speed of a robot on its
-// circle (s(k+1) = s + T R_i omega_r - T sign(omega_r) u1), derived in docs/controller.md.
+// Arc-progress model of the coupling term, in progress sigma on the base path measured in the direction of
+// travel: `kOmega` is the paper's eq. 12-13 (it advances with the yaw rate, sigma(k+1) = sigma + T R (omega_r -
+// u2) sign(omega_r) on circles; constant nonzero curvature only); `kSpeed` is first order in the forward speed,
+// sigma(k+1) = sigma + T v_r - T (R/R_i) u1 on circles and T u1 / (1 - k d_i) on any path (docs/controller.md).
 enum class ArcProgress { kOmega, kSpeed };
 
 // Largest prediction (and so control) horizon accepted [steps]: the world file's range for
@@ -55,12 +57,25 @@ struct InputConstraints {
   bool Any() const;                // any finite limit
 };
 
-// Everything the controller needs; arrays are indexed by robot (0-based), sizes must equal N.
+// A robot's reference on a path other than the paper's circles: its virtual vehicle's speed and yaw rate, and
+// its progress gains (reference.hpp), where its controller starts.
+struct NominalReference {
+  StepReference step;
+  ProgressGains gains;
+};
+
+// Everything the controller needs; arrays are indexed by robot (0-based), sizes must equal N. The robots'
+// inputs are their error states x_i (eq. 3) and their progress sigma_i on the base path [m] (on the paper's
+// circles (R / R_i) s_i, s_i = R_i phi_i the arc on its own circle).
 struct DmpcParams {
   int N = 0;                           // number of robots
   std::vector<double> radii;           // R_i [m], radius of robot i's circle (N)
   double R_base = 1.0;                 // R [m], radius of the base reference path
   double omega_r = 1.5;                // omega_r [rad/s], common reference yaw rate; sign = direction (+ ccw)
+  // Paths other than circles (N entries, or empty: the circles of radii, R_base and omega_r): each robot's
+  // reference at the start. radii, R_base and omega_r are then unused; the robots' controllers relinearize
+  // their local problems along the path every control step (LocalProblem::Relinearize).
+  std::vector<NominalReference> nominal;
   double T = 0.15;                     // sampling period [s]
   int P = 3;                           // prediction horizon [steps]
   int M = 1;                           // control horizon [steps], 1 <= M <= P
@@ -74,6 +89,11 @@ struct DmpcParams {
   // Per-robot input limits (N entries), or empty: no limits anywhere (eq. 16 in closed form, as the paper).
   std::vector<InputConstraints> constraints;
 };
+
+// Robot i's reference at the start and its progress gains: `nominal[i]`, or on the paper's circles
+// (|omega_r| R_i, omega_r) and (R / R_i, R sign(omega_r)).
+StepReference NominalStep(const DmpcParams& p, RobotId i);
+ProgressGains NominalGains(const DmpcParams& p, RobotId i);
 
 // Builds the coupling list from dense N x N matrices: W(i,j) > 0 makes j a neighbour of i with weight
 // W(i,j) and separation sR(i,j). Entries with W(i,j) <= 0 are kept only when negative (so that

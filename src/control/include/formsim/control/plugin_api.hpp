@@ -15,7 +15,7 @@
 #include "formsim/control/robot_controller.hpp"
 
 // Bumped whenever RobotController, RobotTask, ControlInput, Message, Heard or Command change layout.
-#define FORMSIM_PLUGIN_ABI_VERSION 1
+#define FORMSIM_PLUGIN_ABI_VERSION 2
 
 namespace formsim::control {
 using PluginParams = std::map<std::string, double>;

@@ -36,6 +36,10 @@ class DenseQp {
   // is unusable) when G is not positive definite.
   bool Setup(const Eigen::MatrixXd& G, int max_ineq, int max_eq = 0, int max_iterations = 0);
 
+  // A new G of the same size (the row counts of Setup kept): refactored in place, the warm start forgotten.
+  // Allocation-free. Returns false (and the solver is unusable) when G is not positive definite.
+  bool Refactor(const Eigen::MatrixXd& G);
+
   int num_variables() const { return n_; }
 
   // Solves with inequalities A u <= b (A: m x n, b: m, m <= max_ineq; rows with b = +inf are never active).

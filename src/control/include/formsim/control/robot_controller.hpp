@@ -6,8 +6,9 @@
 //     - ControlInput: time, step index, the robot's *belief* (pose and covariance from its estimator) -
 //       never the ground truth;
 //     - what it heard from its neighbours: the newest message from each (Heard), per exchange round.
-//   Fixed for the run (RobotTask): its id, its reference circle, its formation edges (neighbour, desired
-//   separation, weight), the control period, and its drive limits.
+//   Fixed for the run (RobotTask): its id, its path (the parallel of the team's base path at its offset), the
+//   formation's reference motion along the base path, its formation edges (neighbour, desired separation on the
+//   base path, weight, the neighbour's path), the control period, and its drive limits.
 //   Outputs: a command (a body twist, or left/right wheel speeds) and the messages it sends.
 //
 // One control step is an exchange: Begin() writes the message every neighbour hears first (round 0); then
@@ -33,6 +34,8 @@
 #include <vector>
 
 #include "formsim/control/error_state.hpp"
+#include "formsim/path/path.hpp"
+#include "formsim/path/reference.hpp"
 
 namespace formsim::control {
 
@@ -57,12 +60,13 @@ struct Heard {
   const Message* msg = nullptr;  // valid during the call; nullptr when !heard
 };
 
-// Which way the formation edge points and what it asks: s^R_ij = R (s_i/R_i - s_j/R_j) on the base path.
+// Which way the formation edge points and what it asks: sigma_i - sigma_j = s^R_ij, the robots' progress on
+// the base path (on the paper's circles R (s_i/R_i - s_j/R_j), eq. 10).
 struct EdgeTask {
-  RobotId j = -1;           // the neighbour
-  double separation = 0.0;  // s^R_ij [m] (for an edge given as (j, i) in the world, the negative)
-  double weight = 1.0;      // w_ij of the coupling [1/m^2]
-  double radius_j = 1.0;    // R_j [m], the neighbour's circle
+  RobotId j = -1;             // the neighbour
+  double separation = 0.0;    // s^R_ij [m] (for an edge given as (j, i) in the world, the negative)
+  double weight = 1.0;        // w_ij of the coupling [1/m^2]
+  path::ParallelPath path_j;  // the neighbour's path (its offset from the base path)
 };
 
 // A differential drive's limits as a controller may plan with them.
@@ -73,15 +77,17 @@ struct DriveLimits {
   double max_wheel_acceleration = 0.0;  // [rad/s^2], 0 = none
 };
 
-// What robot `id` is asked to do, fixed for the run.
+// What robot `id` is asked to do, fixed for the run. Its path Gamma_i is the parallel of the team's base path
+// Gamma at its offset (path.base() is Gamma; the paper's circles are concentric circles of radius R_i); the
+// formation's reference advances along Gamma by `reference` (speed, and where it stops on an open path).
 struct RobotTask {
   RobotId id = 0;
   int team_size = 1;
-  CirclePath path;            // its reference circle Gamma_i (centre, R_i, omega_r)
-  double base_radius = 1.0;   // R of the base path Gamma [m]
-  double phase0 = 0.0;        // virtual_vehicle: trajectory - its virtual vehicle's polar angle at t = 0 [rad]
-  bool trajectory = false;    // the virtual vehicle moves on time (true) or is the robot's projection
-  std::vector<EdgeTask> edges;  // its neighbours in the formation graph, in increasing id order
+  path::ParallelPath path;          // its path Gamma_i
+  path::ReferenceMotion reference;  // the formation's reference along the base path
+  double reference_sigma0 = 0.0;    // virtual_vehicle: trajectory - its virtual vehicle's progress at t = 0 [m]
+  bool trajectory = false;          // the virtual vehicle moves on time (true) or is the robot's projection
+  std::vector<EdgeTask> edges;      // its neighbours in the formation graph, in increasing id order
   double period = 0.15;       // control period T [s]
   DriveLimits drive;
   Pose2 initial_belief;       // its belief at t = 0 (e.g. to start unwrapping angles)

@@ -53,15 +53,22 @@ struct ClosedLoopReport {
 
 // The plant the closed-loop check linearizes, per robot, continuous time (docs/controller.md):
 //   path_following: z = (y_e, alpha_e, s~) with s~ = s_i - R_i omega_r t,
-//     y_e' = v_r alpha_e,  alpha_e' = -(|omega_r|/R_i) y_e - (sigma/R_i) u1 + u2,  s~' = -|omega_r| y_e - sigma u1,
+//     y_e' = v_r alpha_e,  alpha_e' = -(|omega_r|/R_i) y_e - (sigma/R_i) u1 + u2,  s~' = -omega_r y_e - u1
+//     (sigma = sign(omega_r); s~ the arc along the circle in the direction of travel),
 //     and the controller sees x = (0, y_e, alpha_e) (x_e is second order under the projection);
-//   trajectory: z = x = (x_e, y_e, alpha_e) with eq. 7 (exact to first order there) and s~ = -sigma x_e.
+//   trajectory: z = x = (x_e, y_e, alpha_e) with eq. 7 (exact to first order there) and s~ = -x_e.
+// It holds for the paper's circles (constant curvature and speed); on other paths the pre-run check applies it to
+// each stretch of constant curvature as if the whole path were like it (runner/world_checks.cpp).
 // Returns the discrete (ZOH over T) state matrix A and input matrix B of one robot's plant (3 x 3, 3 x 2).
 struct PlantLinearization {
   Eigen::Matrix3d A;
   Matrix32 B;
 };
 PlantLinearization TruePlantModel(double radius, double omega_r, double T, ErrorDefinition definition);
+// The same about a reference moving at v_r [m/s] on a path of constant `curvature` [1/m] (signed; on a circle
+// travelled at omega_r, curvature = omega_r / v_r): y_e' = v_r alpha_e, alpha_e' = -k^2 v_r y_e - k u1 + u2,
+// s~' = -k v_r y_e - u1.
+PlantLinearization TruePlantModelAt(double v_r, double curvature, double T, ErrorDefinition definition);
 
 // The closed-loop matrix (3N x 3N) of the stacked robot plants under the Nash fixed point of valid `p`
 // (U = -(G + T)^{-1} (H x + Pi), first input of each plan), before the neutral modes are removed.

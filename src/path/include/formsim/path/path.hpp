@@ -119,6 +119,9 @@ class Path {
   // Constant curvature along the whole path (a circle, an arc, a line): its curvature. Beyond the ends of an
   // open path the extension is straight, which this does not count.
   bool ConstantCurvature() const;
+  // Whether the curvature is one constant over [a, b] (a <= b, any sigma: laps, extensions) and, if so, that
+  // constant [1/m] in `k`: a stretch of lines, of one arc, of a circle.
+  bool ConstantCurvatureOver(double a, double b, double* k) const;
   // The largest and the smallest signed curvature on the path (beyond its ends it is 0 and not counted).
   ValueAt MaxCurvature() const;
   ValueAt MinCurvature() const;
@@ -222,5 +225,12 @@ class ParallelPath {
   double circle_radius_ = 0.0;  // circles: R_i [m]
   double circle_scale_ = 1.0;   // circles: R / R_i
 };
+
+// sigma_a - sigma_b for two points on parallels `a`, `b` of one base path, given their projections' arcs and
+// progress (Foot::arc, Foot::sigma) [m]: the formation's separation measured along the base path. On concentric
+// circles it is computed as the paper's eq. 10 reads, R (s_a / R_a - s_b / R_b), which is sigma_a - sigma_b to
+// rounding (and how formsim has always measured the paper's worlds, so their results do not move by a bit).
+double ProgressDifference(const ParallelPath& a, double arc_a, double sigma_a, const ParallelPath& b, double arc_b,
+                          double sigma_b);
 
 }  // namespace formsim::path

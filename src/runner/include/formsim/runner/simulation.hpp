@@ -48,7 +48,7 @@ struct RobotSimState {
   TruthState truth;                   // ground truth at the current tick
   Pose2 belief;                       // what its controller sees (estimate + any configured bias)
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of the estimate (x, y, yaw)
-  control::ErrorState truth_error;    // ground-truth path errors (eq. 3) and arc position
+  control::ErrorState truth_error;    // ground-truth path errors (eq. 3), progress and arc position
   control::Command command;           // the controller's or script's command in force
   Twist2 drive_command;               // what the drive executes: the command after saturation
   sim::WheelTargets targets;          // wheel targets in force (physics plant)
@@ -196,7 +196,9 @@ class Simulation {
   SimState state_;
   std::unique_ptr<Parallel> parallel_;  // per-robot stages; before plant_ (which may run in its arena)
   std::unique_ptr<Plant> plant_;
-  std::vector<control::CirclePath> paths_;
+  std::vector<path::ParallelPath> paths_;   // formation worlds: each robot's path
+  path::ReferenceMotion reference_;          // and the formation's reference along the base path
+  std::vector<double> reference_sigma0_;     // virtual_vehicle: trajectory - each virtual vehicle's progress at t = 0
   std::vector<std::unique_ptr<sim::RobotSensors>> sensors_;
   std::vector<std::unique_ptr<estimation::Estimator>> estimators_;
   ControllerSet ctl_;

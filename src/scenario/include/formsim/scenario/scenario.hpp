@@ -5,12 +5,14 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/types.hpp"
+#include "formsim/path/path.hpp"
 
 namespace formsim::scenario {
 
@@ -76,22 +78,44 @@ struct MatrixSpec {
   double operator()(int r, int c) const { return values[static_cast<std::size_t>(r * n + c)]; }
 };
 
-// The formation: concentric reference circles, one per robot, and the graph of desired separations.
+// The formation: the team's base path, each robot's path a parallel of it at an offset, the reference speed
+// along it, and the graph of desired separations (docs/paths.md, worlds/README.md "formation").
 struct FormationEdge {
   int i = 0, j = 0;             // robot ids
-  double separation = 0.0;      // s^R_ij: desired arc length R (s_i/R_i - s_j/R_j) on the base path [m]
+  double separation = 0.0;      // s^R_ij: desired sigma_i - sigma_j, progress on the base path in the direction of travel [m]
   double weight = 1.0;          // w_ij of the coupling cost (also used for w_ji)
   SourceLocation location;      // the edge's entry in the world file
 };
 
+// The base path as the world file gives it (`formation.path`, or the paper's circle of `center` and
+// `base_radius`). `base` is the path built from it.
+struct PathSpec {
+  path::Kind kind = path::Kind::kCircle;
+  std::array<double, 2> center{0.0, 0.0};  // circle, arc [m]
+  double radius = 1.0;                     // circle, arc [m]
+  bool clockwise = false;                  // circle
+  std::array<double, 2> start{0.0, 0.0};   // line [m]
+  double heading = 0.0;                    // line [rad]
+  double length = 0.0;                     // line [m]
+  double start_angle = 0.0, sweep = 0.0;   // arc [rad]
+  path::WaypointsSpec waypoints;           // waypoints
+  SourceLocation location;                 // the 'path' map (or the formation's)
+};
+
 struct FormationSpec {
   bool enabled = false;
-  std::array<double, 2> center{0.0, 0.0};  // [m]
-  double omega_r = 0.0;                    // reference angular speed [rad/s]; its sign is the direction of travel
-  double base_radius = 1.0;                // R of the base path [m]
+  PathSpec path;                              // the base path Gamma
+  std::shared_ptr<const path::Path> base;     // built from `path`
+  bool paper_circle = false;                  // given as the paper's circle: center, base_radius, omega_r
+  std::array<double, 2> center{0.0, 0.0};     // the paper's circle: its centre [m]
+  double omega_r = 0.0;                       // the paper's circle: reference yaw rate [rad/s], sign = direction; else 0
+  double base_radius = 1.0;                   // the paper's circle: R [m]
+  double speed = 0.0;                         // v_r along the base path [m/s] (|omega_r| R on the paper's circle)
+  double deceleration = 0.5;                  // open paths: how the reference comes to rest at the end [m/s^2]
   std::string virtual_vehicle = "path_following";  // "path_following" | "trajectory"
   std::vector<FormationEdge> edges;
   SourceLocation location;                 // the 'formation' section
+  SourceLocation speed_location;           // its 'speed' (or 'omega_r') key
 };
 
 // Input limits inside every robot's local MPC problem (issue 11; worlds/README.md, controller.constraints).
@@ -175,8 +199,11 @@ struct RobotSpec {
   SurfaceSpec body_surface{0.5, 0.0, 0.0, 0.0};
   std::map<std::string, SurfaceOverrideSpec> link_surfaces;
   Script script;
-  double path_radius = 0.0;          // R_i of its reference circle [m] (formation worlds)
-  double phase = 0.0;                // initial phase of its virtual vehicle [rad] (virtual_vehicle: trajectory)
+  double offset = 0.0;               // d_i: its path is the base path's parallel this far to the left [m] (formation worlds)
+  double path_radius = 0.0;          // the paper's circles: R_i of its circle [m] (0: given by its offset)
+  double phase = 0.0;                // the paper's circles: initial phase of its virtual vehicle [rad] (trajectory)
+  std::optional<double> reference_along;  // trajectory: its virtual vehicle's progress at t = 0 [m] (else its formation place)
+  SourceLocation offset_location;    // its `offset` (or `path_radius`) key
   std::optional<MatrixSpec> q, s;    // per-robot Q_i, S_i overrides
   Pose2 estimate_bias;               // constant offset added to the estimate the controller sees (ablations)
   SourceLocation location;          // the robot's entry in the world file
