@@ -22,8 +22,10 @@ class Controller:
       decide()          the command: Command.twist(v, omega), Command.wheel_speeds(left, right) or a
                         (v [m/s], omega [rad/s]) pair. It is saturated at the drive's limits and held
                         until the next step ends.
-      report()          optional: a dict of figures for summary.json's controller section (summed over
-                        robots), asked for at the end of the run.
+      report()          optional: a dict of figures for summary.json's controller section, asked for
+                        at the end of the run. A value is a number (summed over the robots) or a
+                        (number, "sum" | "mean" | "max" | "min") pair: how the team's figure is made
+                        from the robots' (a count of one robot's control steps: "max").
 
     The simulation constructs it as cls(task, params): task is this robot's RobotTask (id, path, edges,
     period, drive limits, initial belief), params the world's controller.params (a dict of numbers).
@@ -52,5 +54,6 @@ class Controller:
         raise NotImplementedError(f"{type(self).__name__}.decide() must return the robot's command")
 
     def report(self):
-        """Figures for summary.json at the end of the run (a dict of numbers)."""
+        """Figures for summary.json at the end of the run: a dict of numbers (summed over the robots) or
+        of (number, "sum" | "mean" | "max" | "min") pairs."""
         return {}

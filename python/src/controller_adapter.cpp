@@ -31,6 +31,29 @@ bool ToMessage(const py::handle& r, control::Message& out) {
 
 std::string Who(RobotId id, const char* method) { return "robot " + std::to_string(id) + ": " + method + "()"; }
 
+// One entry of report(): a number (summed over the team) or a (number, "sum" | "mean" | "max" | "min") pair.
+control::Figure ToFigure(const std::string& name, const py::handle& v, RobotId id) {
+  const std::string who = Who(id, "report") + ": figure '" + name + "'";
+  const auto number = [&](const py::handle& x) {
+    if (py::isinstance<py::str>(x)) throw py::type_error(who + " must be a number, not a string");
+    try {
+      return x.cast<double>();
+    } catch (const py::cast_error&) {
+      throw py::type_error(who + " must be a number, not " + py::repr(py::type::of(x)).cast<std::string>());
+    }
+  };
+  if (py::isinstance<py::tuple>(v) || py::isinstance<py::list>(v)) {
+    const auto pair = v.cast<py::sequence>();
+    if (py::len(pair) != 2 || !py::isinstance<py::str>(pair[1]))
+      throw py::value_error(who + " must be a number or a (number, aggregate) pair, aggregate one of sum, mean, max, min");
+    const std::string kind = pair[1].cast<std::string>();
+    const auto aggregate = control::ParseAggregate(kind);
+    if (!aggregate) throw py::value_error(who + ": aggregate must be one of sum, mean, max, min, not '" + kind + "'");
+    return {name, number(pair[0]), *aggregate};
+  }
+  return {name, number(v)};
+}
+
 }  // namespace
 
 control::Message MakeMessage(double scalar, py::iterable values) {
@@ -113,7 +136,9 @@ control::Figures PyController::Report() const {
   const py::object res = obj_.attr("report")();
   control::Figures f;
   if (res.is_none()) return f;
-  for (auto kv : res.cast<py::dict>()) f.emplace_back(kv.first.cast<std::string>(), kv.second.cast<double>());
+  if (!py::isinstance<py::dict>(res))
+    throw py::type_error(Who(id_, "report") + " must return a dict of figures or None, not " + py::repr(py::type::of(res)).cast<std::string>());
+  for (auto kv : res.cast<py::dict>()) f.push_back(ToFigure(kv.first.cast<std::string>(), kv.second, id_));
   return f;
 }
 

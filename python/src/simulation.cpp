@@ -29,7 +29,7 @@ using Array = py::array_t<double>;
 
 py::dict ToDict(const control::Figures& f) {
   py::dict d;
-  for (const auto& [k, v] : f) d[py::str(k)] = v;
+  for (const control::Figure& x : f) d[py::str(x.name)] = x.value;
   return d;
 }
 

@@ -347,7 +347,7 @@ RunJudgement RunWriter::WriteSummary(const Simulation& sim, const std::string& s
       cj["time_per_step_mean_us"] = meter->MeanMicroseconds();
     }
     Json own = Json::object();
-    for (const auto& [name, v] : sim.ControllerFigures()) own[name] = v;
+    for (const control::Figure& f : sim.ControllerFigures()) own[f.name] = f.value;
     cj[sim.controller_type()] = own;
     summary["controller"] = cj;
     summary["estimator"] = sc.estimator;

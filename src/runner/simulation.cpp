@@ -362,14 +362,9 @@ control::Figures Simulation::ControllerFigures() const {
     for (auto& x : ctl_.team_controller->Report()) f.push_back(x);
     return f;
   }
-  std::map<std::string, double> sums;  // robot controllers' figures, summed over the team
-  std::vector<std::string> order;
-  for (const auto& c : ctl_.team)
-    for (const auto& [name, v] : c->Report()) {
-      if (!sums.count(name)) order.push_back(name);
-      sums[name] += v;
-    }
-  for (const auto& name : order) f.push_back({name, sums[name]});
+  std::vector<control::Figures> reports;  // the robot controllers' figures, made into the team's (figures.hpp)
+  for (const auto& c : ctl_.team) reports.push_back(c->Report());
+  for (auto& x : control::AggregateOverTeam(reports)) f.push_back(std::move(x));
   return f;
 }
 

@@ -10,7 +10,7 @@ import pytest
 
 import formsim
 from arc_follower import ArcFollower
-from conftest import PAPER, write_world
+from conftest import KINEMATIC, PAPER, write_world
 
 
 class Recorder(ArcFollower):
@@ -139,6 +139,47 @@ def test_bad_return_values_raise(short_paper, bad, error):
     sim = formsim.Simulation(formsim.load_world(short_paper), ns["Bad"])
     with pytest.raises(error):
         sim.step()
+
+
+class Reporting(ArcFollower):
+    """ArcFollower reporting one figure of each kind, valued robot id + 1."""
+
+    def report(self):
+        v = self.task.id + 1
+        return {"summed": v, "sum": (v, "sum"), "mean": (v, "mean"), "max": (v, "max"), "min": [v, "min"]}
+
+
+def test_report_figures_are_made_over_the_team(tmp_path):
+    """Robots 0, 1, 2 report 1, 2, 3: the team's figures are 6 (summed, the default), 2 (mean), 3 (max) and
+    1 (min), in summary.json and in sim.controller_figures."""
+    short = write_world(tmp_path, KINEMATIC, "short.yaml", [("duration: 45.0", "duration: 1.0")])
+    want = {"summed": 6.0, "sum": 6.0, "mean": 2.0, "max": 3.0, "min": 1.0}
+    run = formsim.run(short, out=tmp_path / "run", controller=Reporting, name="reporting")
+    assert run.summary["controller"]["reporting"] == want
+    sim = formsim.Simulation(formsim.load_world(short), Reporting)
+    sim.run()
+    assert sim.controller_figures == want
+
+
+@pytest.mark.parametrize("figure, error, match", [
+    ((1.0, "average"), ValueError, "aggregate must be one of sum, mean, max, min, not 'average'"),
+    ((1.0, "max", 2), ValueError, "a number or a .number, aggregate. pair"),
+    ("many", TypeError, "figure 'x' must be a number"),
+])
+def test_bad_report_figures_raise(tmp_path, figure, error, match):
+    short = write_world(tmp_path, KINEMATIC, "short.yaml", [("duration: 45.0", "duration: 0.5")])
+
+    class Bad(ArcFollower):
+        def report(self):
+            return {"x": figure}
+
+    sim = formsim.Simulation(formsim.load_world(short), Bad)
+    sim.run()
+    with pytest.raises(error, match=match):
+        sim.controller_figures
+    with pytest.raises(error, match=match):  # formsim.run: raised at the end, run.json says failed
+        formsim.run(short, out=tmp_path / "bad", controller=Bad)
+    assert json.loads((tmp_path / "bad" / "run.json").read_text())["status"] == "failed"
 
 
 def test_instances_and_world_file_class(tmp_path):

@@ -175,7 +175,7 @@ TEST(Consensus, SpeedCorrectionSaturatesAndIsCounted) {
   const Message m0 = Arc(kSeparation + 3.0, 0.0), m2 = Arc(-kSeparation + 3.0, 0.0);
   const Command cmd = Step(c, 0.0, OnCircle(Circle(1.0), 0.0), {FreshFrom(0, m0), FreshFrom(2, m2)});
   EXPECT_NEAR(cmd.twist.v, 1.5 * 1.2, kExact);
-  EXPECT_EQ(c.Report().back(), (std::pair<std::string, double>{"speed_correction_saturated_steps", 1.0}));
+  EXPECT_EQ(c.Report().back(), (Figure{"speed_correction_saturated_steps", 1.0}));
 }
 
 TEST(Consensus, StaleNeighbourIsDeadReckonedAndCounted) {
@@ -189,9 +189,9 @@ TEST(Consensus, StaleNeighbourIsDeadReckonedAndCounted) {
   const Command cmd = Step(c, kT, later, {StaleFrom(0, m0, 0), FreshFrom(2, m2b, 1)});
   EXPECT_NEAR(cmd.twist.v, 1.5, kExact);  // extrapolated to where it is: no correction
   const Figures f = c.Report();
-  EXPECT_EQ(f[0], (std::pair<std::string, double>{"steps_with_stale_neighbour", 1.0}));
-  EXPECT_EQ(f[1], (std::pair<std::string, double>{"stale_neighbour_messages", 1.0}));
-  EXPECT_EQ(f[2], (std::pair<std::string, double>{"steps_with_unheard_neighbour", 0.0}));
+  EXPECT_EQ(f[0], (Figure{"steps_with_stale_neighbour", 1.0}));
+  EXPECT_EQ(f[1], (Figure{"stale_neighbour_messages", 1.0}));
+  EXPECT_EQ(f[2], (Figure{"steps_with_unheard_neighbour", 0.0}));
   ConsensusParams hold;
   hold.extrapolate = false;
   ConsensusRobotController h(hold, Task(1, 1.0, MiddleEdges()));
@@ -208,7 +208,7 @@ TEST(Consensus, NeverHeardNeighbourExertsNoPullAndIsCounted) {
   const Command cmd = Step(c, 0.0, OnCircle(Circle(1.0), 0.0), {none, FreshFrom(2, m2)});
   EXPECT_NEAR(c.arc_error(), -0.2, kExact);
   EXPECT_GT(cmd.twist.v, 1.5);
-  EXPECT_EQ(c.Report()[2], (std::pair<std::string, double>{"steps_with_unheard_neighbour", 1.0}));
+  EXPECT_EQ(c.Report()[2], (Figure{"steps_with_unheard_neighbour", 1.0}));
 }
 
 // Chain 0 - 1 - 2 with s^R_01 = s^R_12 = kSeparation, as RobotTasks builds it (both directions).
@@ -281,8 +281,8 @@ TEST(LeaderFollower, FollowerKeepsItsOffsetAndCountsLostLeaderMessages) {
   const Heard none{0, false, false, -1, 0, nullptr};
   EXPECT_NEAR(Step(f, 0.3, later, {none}).twist.v, 3.0, kExact);  // never heard: reference speed
   const Figures r = f.Report();
-  EXPECT_EQ(r[0], (std::pair<std::string, double>{"steps_without_fresh_leader_message", 2.0}));
-  EXPECT_EQ(r[1], (std::pair<std::string, double>{"steps_leader_never_heard", 1.0}));
+  EXPECT_EQ(r[0], (Figure{"steps_without_fresh_leader_message", 2.0}));
+  EXPECT_EQ(r[1], (Figure{"steps_leader_never_heard", 1.0}));
 }
 
 }  // namespace

@@ -14,8 +14,9 @@
 
 #include "formsim/control/robot_controller.hpp"
 
-// Bumped whenever RobotController, RobotTask, ControlInput, Message, Heard or Command change layout.
-#define FORMSIM_PLUGIN_ABI_VERSION 1
+// Bumped whenever RobotController, RobotTask, ControlInput, Message, Heard, Command or Figure change
+// layout. 2: a Figure carries its Aggregate (Report() returned name-value pairs in 1).
+#define FORMSIM_PLUGIN_ABI_VERSION 2
 
 namespace formsim::control {
 using PluginParams = std::map<std::string, double>;

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "formsim/control/error_state.hpp"
+#include "formsim/control/figures.hpp"
 
 namespace formsim::control {
 
@@ -108,9 +109,6 @@ struct RoundOutput {
   bool send = true;        // send `out` to the neighbours
 };
 
-// A controller's own figures for summary.json (its section), by name.
-using Figures = std::vector<std::pair<std::string, double>>;
-
 class RobotController {
  public:
   virtual ~RobotController() = default;
@@ -123,7 +121,8 @@ class RobotController {
   virtual RoundOutput Round(int r, std::span<const Heard> heard, Message& out) = 0;
   // The command once the step has ended (after its last round).
   virtual Command Decide() = 0;
-  // Figures for summary.json at the end of the run (optional).
+  // Figures for summary.json at the end of the run (optional), each with how the team's figure is made
+  // from the robots' (figures.hpp: summed unless it says otherwise).
   virtual Figures Report() const { return {}; }
 };
 
