@@ -25,7 +25,9 @@ import sys
 TIMING_COLUMNS = ["wall_time_s", "real_time_factor", "time_per_step_us"]
 LOG_SCALE_RATIO = 20.0  # a metric's means spanning more than this factor are plotted on a log axis
 DEFAULT_METRICS = ["formation_rms_max", "settle_time_max", "y_e_rms_max"]
-# Aggregates over edges / robots, named as the `expect:` metrics of worlds/README.md.
+# Aggregates over edges / robots, named as the `expect:` metrics of worlds/README.md: the same worst value the
+# runner judges an expectation on (run.json expectations[].measured; tests/python/test_run.py checks that
+# they agree), but settle_time_max, which is empty (not "never") when an edge never settles.
 AGGREGATES = [
     ("formation_rms_max", "edges", ("formation_error_m", "rms_last_10s")),
     ("formation_max", "edges", ("formation_error_m", "max_last_10s")),
@@ -34,12 +36,14 @@ AGGREGATES = [
     ("y_e_rms_max", "robots", ("y_e_m", "rms_last_10s")),
     ("alpha_e_rms_max", "robots", ("alpha_e_rad", "rms_last_10s")),
     ("estimation_error_rms_max", "robots", ("estimation_error_rms_m",)),
+    ("saturated_ticks_max", "robots", ("saturated_ticks",)),
 ]
 # Leaves that are not results: labels, and figures of the machine (wall-clock timings: timing columns).
 SKIPPED_SUMMARY_KEYS = {"format_version", "status", "world", "plant", "rule", "real_time_factor", "wall_time_s",
                         "time_per_step_us", "time_per_step_mean_us"}
 UNITS = {"formation_rms_max": "m", "formation_max": "m", "formation_run_max": "m", "settle_time_max": "s",
-         "y_e_rms_max": "m", "alpha_e_rms_max": "rad", "estimation_error_rms_max": "m"}
+         "y_e_rms_max": "m", "alpha_e_rms_max": "rad", "estimation_error_rms_max": "m", "saturated_ticks_max": "ticks",
+         "not_converged_steps_max": "steps"}
 
 
 class BadInput(Exception):
@@ -101,6 +105,9 @@ def summary_metrics(summary):
                 values.append(float(v))
         if values or missing:
             m[name] = None if missing else max(values)
+    controller = summary.get("controller")
+    if isinstance(controller, dict) and isinstance(controller.get("not_converged_steps"), (int, float)):
+        m["not_converged_steps_max"] = float(controller["not_converged_steps"])
     if "verdict" in summary:
         m["converged"] = 1 if summary["verdict"].get("status") == "converged" else 0
     links = summary.get("links", [])

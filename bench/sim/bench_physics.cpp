@@ -102,9 +102,9 @@ void BM_RunnerLoop(benchmark::State& state) {
   double steps = 0, wall = 0;
   for (auto _ : state) {
     const runner::RunResult r = runner::Run(pw, {(dir / "out").string()});
-    steps += static_cast<double>(r.steps);
-    wall += r.wall_time;
-    state.SetIterationTime(r.wall_time);
+    steps += static_cast<double>(r.summary.steps);
+    wall += r.summary.timing.wall_time;
+    state.SetIterationTime(r.summary.timing.wall_time);
   }
   state.counters["real_time_factor"] = steps * pw.scenario.physics.dt / wall;
   state.counters["us/robot-step"] = wall / (steps * n) * 1e6;

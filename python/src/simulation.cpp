@@ -228,6 +228,28 @@ class PySimulation {
   std::optional<std::string> stopped_;
 };
 
+// formsim.run's outcome (Run.result): the RunResult converted once, through the writers the run directory
+// is printed with - "summary" is summary.json's dict and "run" run.json's, as computed, not read back - and
+// the run's main figures by the names they had before (status, error, steps, sim_time, wall_time,
+// verdict: "" without a formation, expectation_failures, warnings) with the output folder.
+py::dict ResultDict(const runner::RunResult& r, const std::string& out) {
+  const py::object loads = py::module_::import("json").attr("loads");
+  const runner::RunSummary& s = r.summary;
+  py::dict d;
+  d["status"] = s.status;
+  d["error"] = s.error;
+  d["steps"] = s.steps;
+  d["sim_time"] = s.sim_time;
+  d["wall_time"] = s.timing.wall_time;
+  d["verdict"] = r.judgement.verdict;
+  d["expectation_failures"] = r.judgement.Failures();
+  d["warnings"] = s.warnings;
+  d["out"] = out;
+  d["summary"] = loads(runner::ToSummaryJson(s));
+  d["run"] = loads(runner::ToRunJson(s, r.judgement));
+  return d;
+}
+
 // formsim.run's core: the CLI's run (runner::Run with its RunWriter) on a Simulation built here.
 py::dict RunToDir(std::shared_ptr<PyWorld> world, const std::string& out, py::object controller, const std::string& name,
                   py::object progress) {
@@ -263,17 +285,7 @@ py::dict RunToDir(std::shared_ptr<PyWorld> world, const std::string& out, py::ob
     throw;
   }
   if (pending) throw *pending;
-  py::dict d;
-  d["status"] = r.status;
-  d["error"] = r.error;
-  d["steps"] = r.steps;
-  d["sim_time"] = r.sim_time;
-  d["wall_time"] = r.wall_time;
-  d["verdict"] = r.verdict;
-  d["expectation_failures"] = r.expectation_failures;
-  d["warnings"] = r.warnings;
-  d["out"] = out;
-  return d;
+  return ResultDict(r, out);
 }
 
 // The C++ loop that sim.run() is compared with (bench/python_overhead.py): Simulation::Run in one call.

@@ -152,7 +152,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     const StopSignals signals;
     r = runner::Run(pw, opt);
 #ifdef FORMSIM_HAVE_RENDER
-    if (pipeline && r.status == "complete") {
+    if (pipeline && r.summary.status == "complete") {
       pipeline->Finish();
       if (!a.render.video.empty()) formsim::Logger()->info("wrote {} ({} frames)", a.render.video, pipeline->frames_drawn());
     }
@@ -164,17 +164,19 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     throw;                                 // main reports it (exit 1, or 2 for an InputError)
   }
   progress.Finish();
-  formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({:.0f}x real time) -> {}", path, r.status, r.steps,
-               r.sim_time, r.wall_time, r.real_time_factor, dir);
-  if (r.status == "failed") {
-    formsim::Logger()->error("{}", r.error);
+  const runner::RunSummary& s = r.summary;
+  formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({:.0f}x real time) -> {}", path, s.status, s.steps,
+               s.sim_time, s.timing.wall_time, s.real_time_factor, dir);
+  if (s.status == "failed") {
+    formsim::Logger()->error("{}", s.error);
     return kExitFailure;
   }
-  if (r.status != "complete") return 128 + (g_signal.load() ? g_signal.load() : SIGINT);
-  if (!r.verdict.empty()) formsim::Logger()->info("verdict: {} (summary.json: verdict, edges[].verdict)", r.verdict);
-  for (const std::string& f : r.expectation_failures) formsim::Logger()->error("{}", f);
-  if (!r.expectation_failures.empty()) return kExitExpectationFailed;
-  if (!pw.scenario.expect.empty()) formsim::Logger()->info("all {} expectations met", pw.scenario.expect.size());
+  if (s.status != "complete") return 128 + (g_signal.load() ? g_signal.load() : SIGINT);
+  if (!r.judgement.verdict.empty()) formsim::Logger()->info("verdict: {} (summary.json: verdict, edges[].verdict)", r.judgement.verdict);
+  const std::vector<std::string> failures = r.judgement.Failures();
+  for (const std::string& f : failures) formsim::Logger()->error("{}", f);
+  if (!failures.empty()) return kExitExpectationFailed;
+  if (!r.judgement.expectations.empty()) formsim::Logger()->info("all {} expectations met", r.judgement.expectations.size());
   return kExitOk;
 }
 

@@ -1,6 +1,6 @@
 // The runner's physics health hooks (kept apart from runner.cpp so that the loop only calls them): the
-// overlap check of the start poses, the health checker of a physical world, its per-step check with the
-// failure message, and run.json's health figures.
+// overlap check of the start poses, the health checker of a physical world and its per-step check with the
+// failure message (run.json's health figures: run_summary.cpp).
 #include "health_hook.hpp"
 
 #include <algorithm>
@@ -45,16 +45,6 @@ std::unique_ptr<sim::WorldHealth> MakeHealth(const PreparedWorld& world, const s
     max_friction.push_back(mu * sc.ground.surface.lateral);
   }
   return std::make_unique<sim::WorldHealth>(models, settings, max_friction);
-}
-
-// run.json's per-robot health figures: each limit and the largest fraction of it the run reached.
-nlohmann::ordered_json HealthJson(const sim::WorldHealth* health, int robot) {
-  if (!health) return nullptr;
-  const sim::HealthLimits& l = health->limits(robot);
-  const sim::HealthLimits& p = health->peak_fraction(robot);
-  return {{"speed_limit_mps", l.max_speed}, {"height_limit_m", l.max_height}, {"acceleration_limit_mps2", l.max_acceleration},
-          {"yaw_rate_limit_radps", l.max_yaw_rate},
-          {"peak_fraction", {{"speed", p.max_speed}, {"height", p.max_height}, {"acceleration", p.max_acceleration}, {"yaw_rate", p.max_yaw_rate}}}};
 }
 
 // Physics health hook: checks every robot after the step that reached `tick`; a message naming the robot,

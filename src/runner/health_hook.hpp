@@ -2,8 +2,6 @@
 // checking): runner::Run and runner::Prepare call each at one place, so a rewritten loop can call them
 // the same way.
 #pragma once
-#include <nlohmann/json.hpp>
-
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,9 +23,5 @@ std::unique_ptr<sim::WorldHealth> MakeHealth(const PreparedWorld& world, const s
 // failure message (robot, tick, time, quantity) of the lowest-numbered robot that has blown up.
 std::optional<std::string> CheckHealth(sim::WorldHealth& health, const sim::PhysicsWorld& physics,
                                        const scenario::Scenario& sc, long long tick, const Parallel& parallel);
-
-// run.json's per-robot health figures: each limit and the largest fraction of it the run reached (null
-// without a health checker, e.g. on the unicycle plant).
-nlohmann::ordered_json HealthJson(const sim::WorldHealth* health, int robot);
 
 }  // namespace formsim::runner

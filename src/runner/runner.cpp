@@ -159,28 +159,16 @@ RunResult RunSimulation(Simulation& sim, const RunOptions& options, std::chrono:
   sim.Finish(complete);
   if (options.progress) options.progress(complete ? 1.0 : static_cast<double>(sim.tick()) / static_cast<double>(total));
 
-  RunResult result;
-  result.warnings = world.scenario.warnings;
+  std::vector<std::string> warnings = world.scenario.warnings;
   for (const auto& m : world.models)
-    for (const auto& w : m.warnings) result.warnings.push_back(w);
-  for (const auto& w : world.warnings) result.warnings.push_back(w.Format());
-  for (const auto& w : sim.state().warnings) result.warnings.push_back(w);
-  result.status = sim.failed() ? "failed" : complete ? "complete" : "interrupted";
-  if (sim.failed()) result.error = sim.failure();
-  RunJudgement j = writer.WriteSummary(sim, result.status, {wall, setup, sim.parallel().threads()}, result.warnings);
-  result.verdict = j.verdict;
-  result.expectation_failures = std::move(j.failures);
-  result.steps = sim.tick();
-  result.sim_time = static_cast<double>(sim.tick()) * world.scenario.physics.dt;
-  result.wall_time = wall;
-  result.setup_time = setup;
-  result.real_time_factor = wall > 0 ? result.sim_time / wall : 0.0;
-  const RunMetrics& m = sim.metrics();
-  for (std::size_t i = 0; i < world.models.size(); ++i) {
-    const RobotSimState& r = sim.state().robots[i];
-    result.robots.push_back({world.scenario.robots[i].name, r.saturated_ticks, m.slip_max_abs[i], m.SlipRms(i), r.tipped,
-                             r.tipped_at, r.max_tilt, sim.health() ? sim.health()->stalled_steps(static_cast<int>(i)) : 0});
-  }
+    for (const auto& w : m.warnings) warnings.push_back(w);
+  for (const auto& w : world.warnings) warnings.push_back(w.Format());
+  for (const auto& w : sim.state().warnings) warnings.push_back(w);
+  const std::string status = sim.failed() ? "failed" : complete ? "complete" : "interrupted";
+  RunResult result;
+  result.summary = Summarize(sim, status, {wall, setup, sim.parallel().threads()}, std::move(warnings));
+  result.judgement = Judge(result.summary, world.scenario.expect);
+  writer.Write(result.summary, result.judgement);
   return result;
 }
 

@@ -25,7 +25,7 @@ json RunSummary(const PreparedWorld& w, const std::string& tag) {
   const test_support::ScratchDir scratch(tag);
   const fs::path dir = scratch.path() / "run";
   const RunResult r = runner::Run(w, {dir.string()});
-  EXPECT_EQ(r.status, "complete");
+  EXPECT_EQ(r.summary.status, "complete");
   return json::parse(ReadFile((dir / "summary.json").string()));
 }
 

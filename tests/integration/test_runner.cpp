@@ -23,8 +23,8 @@ TEST(Runner, WritesTheRunDirectory) {
   const ScratchDir tmp;
   const fs::path dir = tmp.path() / "run";
   const RunResult r = runner::Run(w, {dir.string()});
-  EXPECT_EQ(r.status, "complete");
-  EXPECT_EQ(r.steps, std::llround(w.scenario.duration / w.scenario.physics.dt));
+  EXPECT_EQ(r.summary.status, "complete");
+  EXPECT_EQ(r.summary.steps, std::llround(w.scenario.duration / w.scenario.physics.dt));
   for (const char* f : {"run.json", "trace.csv", "scene.json", "world.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
   EXPECT_FALSE(fs::exists(dir / "trace.csv.partial"));
   const auto run = nlohmann::json::parse(ReadFile((dir / "run.json").string()));
@@ -59,8 +59,8 @@ TEST(Runner, InterruptedRunIsMarkedIncomplete) {
     if (++calls == 10) stop.store(true);  // stop about 9 % into the run
   };
   const RunResult r = runner::Run(w, opt);
-  EXPECT_EQ(r.status, "interrupted");
-  EXPECT_LT(r.steps, std::llround(w.scenario.duration / w.scenario.physics.dt));
+  EXPECT_EQ(r.summary.status, "interrupted");
+  EXPECT_LT(r.summary.steps, std::llround(w.scenario.duration / w.scenario.physics.dt));
   EXPECT_FALSE(fs::exists(dir / "trace.csv")) << "an interrupted trace must not look complete";
   ASSERT_TRUE(fs::exists(dir / "trace.csv.partial"));
   EXPECT_GT(fs::file_size(dir / "trace.csv.partial"), 1000u) << "what was recorded stays readable";

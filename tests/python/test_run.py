@@ -3,12 +3,13 @@ import filecmp
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 import formsim
-from conftest import KINEMATIC, PAPER, write_world
+from conftest import KINEMATIC, PAPER, SOURCE_DIR, write_world
 
 
 @pytest.mark.parametrize("world", [PAPER, PAPER.parent / "paper_consensus_lossy.yaml"], ids=lambda p: p.stem)
@@ -28,6 +29,45 @@ def test_same_bytes_as_the_cli(world, cli, tmp_path):
             s["controller"].pop(key, None)
     assert a == b
     assert py.result["status"] == "complete" and py.run["status"] == "complete"
+
+
+def test_result_is_the_outcome_the_files_were_printed_from(tmp_path):
+    """formsim.run's .result is the runner's RunResult converted once: its summary and run dicts are what
+    summary.json and run.json say, its failures those of run.json's expectations."""
+    world = write_world(tmp_path, KINEMATIC, "k.yaml", [("duration: 45.0", "duration: 5.0")],
+                        append="expect:\n  formation_rms_max: 1.0\n  y_e_rms_max: 0.000001\n  verdict: converged\n")
+    run = formsim.run(world, out=tmp_path / "k")
+    r = run.result
+    assert r["summary"] == run.summary and r["run"] == run.run
+    assert (r["status"], r["error"], r["steps"]) == ("complete", "", 1200)
+    assert (r["sim_time"], r["wall_time"]) == (run.run["sim_time_s"], run.run["wall_time_s"])
+    assert r["verdict"] == run.summary["verdict"]["status"] == run.run["verdict"]
+    expectations = run.run["expectations"]
+    assert [e["metric"] for e in expectations] == ["formation_rms_max", "y_e_rms_max", "verdict"]
+    assert expectations[0]["passed"] and not expectations[1]["passed"]  # 1 um cross-track error: not in 5 s
+    failed = [e["metric"] for e in expectations if not e["passed"]]
+    assert len(r["expectation_failures"]) == len(failed)
+    for metric, line in zip(failed, r["expectation_failures"]):
+        assert f"expect: {metric} " in line, line
+
+
+def test_sweep_report_metrics_agree_with_the_judged_expectations(tmp_path):
+    """tools/sweep_report.py reads summary.json in another process: its columns named as the `expect:`
+    metrics are the values the runner judged (run.json expectations[].measured); a settle time that never
+    comes is "never" in run.json and empty in the report."""
+    sys.path.insert(0, str(SOURCE_DIR / "tools"))
+    import sweep_report
+    metrics = [name for name, _, _ in sweep_report.AGGREGATES] + ["not_converged_steps_max"]
+    assert sorted(metrics) == sorted(m for m in sweep_report.UNITS)
+    expect = "expect:\n" + "".join(f"  {m}: 1000\n" for m in metrics)
+    for name, base in (("kinematic", KINEMATIC), ("lossy", PAPER.parent / "paper_consensus_lossy.yaml")):
+        world = write_world(tmp_path, base, name + ".yaml", [("duration: 45.0", "duration: 12.0")], append=expect)
+        run = formsim.run(world, out=tmp_path / name)
+        ours = sweep_report.summary_metrics(run.summary)
+        judged = {e["metric"]: e["measured"] for e in run.run["expectations"]}
+        assert sorted(judged) == sorted(metrics)
+        for m in metrics:
+            assert ours.get(m) == (None if judged[m] == "never" else judged[m]), (name, m)
 
 
 def test_read_run_tables(tmp_path):

@@ -83,7 +83,7 @@ fs::path RunWorld(const std::string& text, const fs::path& dir) {
   fs::create_directories(dir);
   std::ofstream(dir / "world.yaml") << text;
   const RunResult r = Run(Prepare((dir / "world.yaml").string()), {(dir / "run").string()});
-  EXPECT_EQ(r.status, "complete");
+  EXPECT_EQ(r.summary.status, "complete");
   return dir / "run";
 }
 

@@ -81,7 +81,7 @@ PreparedWorld World(const std::string& name) { return Prepare((kSource / "worlds
 fs::path RunPrepared(const PreparedWorld& w, const fs::path& dir) {
   fs::remove_all(dir);
   const RunResult r = Run(w, {dir.string()});
-  EXPECT_EQ(r.status, "complete");
+  EXPECT_EQ(r.summary.status, "complete");
   return dir;
 }
 

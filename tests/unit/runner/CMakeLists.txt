@@ -1,4 +1,7 @@
 formsim_add_gtest(test_simulation SOURCES test_simulation.cpp DEPS formsim::runner LABELS unit TIMEOUT 600)
+# A run's outcome as data: Summarize, Judge, the metric table, the figures' aggregation, both JSON files.
+formsim_add_gtest(test_run_summary SOURCES test_run_summary.cpp DEPS formsim::runner LABELS unit)
+target_link_libraries(test_run_summary PRIVATE nlohmann_json::nlohmann_json)
 formsim_add_gtest(test_threads SOURCES test_threads.cpp DEPS formsim::runner LABELS unit TIMEOUT 600)
 # Its own binary: it replaces the global allocator to count allocations in the loop (not with the sanitizers).
 if(NOT FORMSIM_SANITIZE)

@@ -46,7 +46,7 @@ std::string RunWith(const PreparedWorld& w, const fs::path& out, int threads) {
   opt.out_dir = out.string();
   opt.threads = threads;
   const RunResult r = Run(w, opt);
-  EXPECT_EQ(r.status, "complete");
+  EXPECT_EQ(r.summary.status, "complete");
   const Json run = Json::parse(ReadFile((out / "run.json").string()));
   EXPECT_EQ(run["threads"].get<int>(), threads);
   return ReadFile((out / "trace.csv").string()) + ReadFile((out / "formation.csv").string());

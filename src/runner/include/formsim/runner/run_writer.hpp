@@ -8,22 +8,10 @@
 #include <vector>
 
 #include "formsim/core/atomic_file.hpp"
+#include "formsim/runner/run_summary.hpp"
 #include "formsim/runner/simulation.hpp"
 
 namespace formsim::runner {
-
-struct RunTiming {
-  double wall_time = 0.0;   // of the stepping loop [s]
-  double setup_time = 0.0;  // loading and checking the world and building the simulation [s]
-  int threads = 1;          // of the per-robot stages
-};
-
-// The run's verdict ("converged", "not_converged", "diverging"; empty without a formation) and the
-// world's expectations it violated, one line each.
-struct RunJudgement {
-  std::string verdict;
-  std::vector<std::string> failures;
-};
 
 class RunWriter final : public Observer {
  public:
@@ -34,14 +22,16 @@ class RunWriter final : public Observer {
 
   void OnRecord(const Simulation& sim) override;
   void OnFinish(const Simulation& sim, bool complete) override;
-  // After OnFinish: summary.json (with the verdict) and the final run.json (with the expectations checked).
-  // `status`: "complete", "interrupted" or "failed" (then with sim.failure() as run.json's error).
+  // After OnFinish: summary.json (with the verdict) and the final run.json (with the expectations checked)
+  // of `summary` and `judgement` (run_summary.hpp).
+  void Write(const RunSummary& summary, const RunJudgement& judgement);
+  // The same in one call: Summarize(sim, status, timing, warnings), Judge() against the world's `expect:`,
+  // Write(). `status`: "complete", "interrupted" or "failed" (then with sim.failure() as run.json's error).
   RunJudgement WriteSummary(const Simulation& sim, const std::string& status, const RunTiming& timing,
                             const std::vector<std::string>& warnings);
 
  private:
   std::string dir_;
-  std::string run_json_;  // the "running" run.json, completed at the end
   std::unique_ptr<AtomicFile> trace_, formation_;
   std::size_t max_wheels_ = 0;
   std::string line_;

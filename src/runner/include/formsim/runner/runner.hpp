@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "formsim/runner/controllers.hpp"
+#include "formsim/runner/run_summary.hpp"
 #include "formsim/runner/simulation.hpp"
 #include "formsim/runner/world.hpp"
 
@@ -24,33 +25,16 @@ struct RunOptions {
   double prepare_time = 0.0;  // [s] the caller's Prepare (world, URDFs, checks): part of run.json's setup_time_s
 };
 
-struct RobotRunStats {
-  std::string name;
-  long long saturated_ticks = 0;    // ticks whose wheel command was scaled down at the speed limit
-  double max_abs_slip = 0.0;        // largest |slip ratio| of any drive wheel after the first second (record ticks)
-  double rms_slip = 0.0;            // RMS slip ratio over drive wheels and record ticks after 1 s
-  bool tipped = false;
-  double tipped_at = -1.0;          // [s]
-  double max_tilt = 0.0;            // [rad]
-  long long stalled_steps = 0;      // steps with a drive motor pinned at its torque limit while its wheel lags
-};
-
+// The outcome of a run: everything run.json and summary.json report, as plain fields, and the world's
+// expectations judged over them (run_summary.hpp). The files are printed from these two.
 struct RunResult {
-  std::string status;      // "complete" | "interrupted" | "failed"
-  std::string error;       // why it failed (status "failed"), e.g. the physics health check's message
-  long long steps = 0;
-  double sim_time = 0.0;   // [s]
-  double wall_time = 0.0;  // [s] of the stepping loop
-  double real_time_factor = 0.0;  // of the stepping loop
-  double setup_time = 0.0;        // [s] prepare + building the simulation
-  std::vector<RobotRunStats> robots;
-  std::vector<std::string> warnings;
-  std::string verdict;                            // "converged" | "not_converged" | "diverging" | "" (no formation)
-  std::vector<std::string> expectation_failures;  // the world's `expect:` thresholds this run violated
+  RunSummary summary;      // status, error, steps, times; edges, verdict, robots, controller, links
+  RunJudgement judgement;  // the verdict and each expectation: Failures() is what `formsim run` exits 3 for
 };
 
 // Runs the world and writes the run directory (docs/run-directory.md). Files appear atomically.
-// A physics health failure (sim/health.hpp) ends the run with status "failed" and RunResult::error.
+// A physics health failure (sim/health.hpp) ends the run with status "failed" and its message as
+// RunResult::summary.error.
 RunResult Run(const PreparedWorld& world, const RunOptions& options);
 // The same for a simulation built by the caller (e.g. with its own controllers: the Python package), which
 // must not have stepped yet. The run directory is written by a RunWriter attached here.

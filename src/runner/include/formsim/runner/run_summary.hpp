@@ -1,0 +1,207 @@
+// A run's outcome as plain data before it is text (OSQP's info struct, MuJoCo's mjData: the values first,
+// printing last). Summarize() fills a RunSummary from a simulation that has finished; Judge() checks the
+// world's `expect:` over its fields through one table of metrics (ExpectationMeasures()); ToSummaryJson()
+// and ToRunJson() print the two files of the run directory (docs/run-directory.md) from the same fields.
+// runner::Run returns both structs (RunResult), the CLI takes its exit code from the judgement and the
+// Python package converts them once; nothing is read back from the files.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "formsim/control/figures.hpp"
+#include "formsim/runner/metrics.hpp"
+#include "formsim/scenario/scenario.hpp"
+
+namespace formsim::runner {
+
+class Simulation;
+
+// Format version of the run directory (docs/run-directory.md).
+inline constexpr int kRunFormatVersion = 1;
+
+struct RunTiming {
+  double wall_time = 0.0;   // of the stepping loop [s]
+  double setup_time = 0.0;  // loading and checking the world and building the simulation [s]
+  int threads = 1;          // of the per-robot stages
+};
+
+// What run.json says from the start of a run ("running"), before anything has stepped.
+struct RunHeader {
+  std::string formsim_version;
+  std::string world_file;
+  std::string world_hash;  // FNV-1a 64 of world.yaml (the resolved document when overridden), hex
+  struct Override {
+    std::string key, value, from;  // `from`: "FILE:LINE:COL" of the override, or the flag
+  };
+  std::string base_world;           // only when overrides changed the world
+  std::vector<Override> overrides;  // in the order applied
+  std::uint64_t seed = 0;
+  std::string plant;
+  double dt = 0.0;  // [s]
+  std::string controller_type;
+  bool centralized = false;
+};
+
+// One formation edge: its error |s_ij - s^R_ij| over the run and its verdict.
+struct EdgeSummary {
+  std::string i, j;       // robot names
+  double desired = 0.0;   // s^R_ij [m]
+  SeriesStats error;      // [m], over kFinalWindowS with kSettleToleranceM
+  double max_run = 0.0;   // largest |error| over the whole run [m]
+  Verdict verdict = Verdict::kNotConverged;
+  Trend trend;            // mean |error| over the last window and the one before
+};
+
+// The run's verdict: the worst edge's, with how many converged (formation worlds with edges).
+struct VerdictSummary {
+  Verdict status = Verdict::kConverged;
+  std::size_t edges_converged = 0, edges = 0;
+};
+
+struct WheelSummary {
+  std::string joint;
+  std::string side;  // "left" | "right"
+  double radius = 0.0;  // [m]
+};
+
+// Pose fixes of one robot: its sensors' counters and its estimator's.
+struct PoseFixSummary {
+  long long measured = 0, delivered = 0, skipped_outage = 0;  // sensors
+  long long applied = 0, applied_delayed = 0, rejected = 0;   // estimator
+};
+
+// The physics health check's limits of one robot and the largest fraction of each the run reached.
+struct HealthSummary {
+  double speed_limit = 0.0, height_limit = 0.0, acceleration_limit = 0.0, yaw_rate_limit = 0.0;  // [m/s, m, m/s^2, rad/s]
+  double speed_peak = 0.0, height_peak = 0.0, acceleration_peak = 0.0, yaw_rate_peak = 0.0;      // fractions of the limits
+};
+
+// Path-tracking errors of one robot from ground truth: x_e [m], y_e [m], alpha_e [rad] (eq. 3).
+enum TrackingComponent : std::size_t { kXe = 0, kYe = 1, kAlphaE = 2 };
+
+struct RobotSummary {
+  std::string name, urdf;
+  // The drive as loaded
+  std::vector<WheelSummary> wheels;
+  double wheel_radius = 0.0, track = 0.0, max_torque = 0.0, max_speed = 0.0;  // [m, m, N m, rad/s]
+  // Tracking (formation worlds): indexed by TrackingComponent; settle_time is not reported
+  std::optional<std::array<SeriesStats, 3>> tracking;
+  std::optional<double> estimation_error_rms;  // |belief - truth| position, whole run [m] (with estimators)
+  std::optional<PoseFixSummary> pose_fixes;    // robots with sensors
+  long long saturated_ticks = 0;  // ticks whose wheel command was scaled down at the speed limit
+  double slip_rms = 0.0, slip_max_abs = 0.0;  // drive wheels after the first second, record ticks
+  double max_tilt = 0.0;          // [rad]
+  bool tipped = false;
+  std::optional<double> tipped_at;  // [s], when tipped
+  long long stalled_steps = 0;      // physics steps with a stalled drive motor (sim/health.hpp)
+  std::optional<HealthSummary> health;  // physical plants
+};
+
+struct LinkSummary {
+  std::string from, to;  // robot names
+  long long sent = 0, delivered = 0, dropped = 0, dropped_range = 0, late = 0;  // dropped: by loss and range
+};
+
+// Counted by the meter every controller is wrapped in (controllers.hpp: ControllerMeter).
+struct MeterSummary {
+  long long messages_sent = 0;
+  double time_per_step_us = 0.0, time_per_step_mean_us = 0.0;  // median and mean [us]; machine-dependent
+};
+
+struct ControllerSummary {
+  std::string type;
+  bool centralized = false;
+  long long steps = 0;  // control steps ended
+  double iterations_mean = 0.0;
+  long long iterations_max = 0, not_converged_steps = 0;
+  std::optional<MeterSummary> meter;
+  control::Figures figures;  // its own, made over the team (control::AggregateOverTeam)
+  std::string estimator;     // the world's estimator
+  // With comms: the simulated radio's links and rounds per control period
+  std::optional<std::vector<LinkSummary>> links;
+  int rounds_per_period = 0;
+};
+
+struct RunSummary {
+  RunHeader header;
+  std::string status;  // "complete" | "interrupted" | "failed"
+  std::string error;   // why it failed (the physics health check's message), else empty
+  std::string world;   // the world's name
+  long long steps = 0;
+  double sim_time = 0.0;  // [s]
+  RunTiming timing;
+  double real_time_factor = 0.0;             // of the stepping loop
+  double real_time_factor_end_to_end = 0.0;  // sim time over set-up + loop
+  double peak_rss_bytes = 0.0;               // of the process when summarized
+  std::vector<std::pair<std::string, double>> stage_wall_times;  // [s] by stage of Simulation::Step, in order
+  double trace_rate_hz = 0.0;
+  bool formation = false;  // a formation world (formation.csv, tracking errors)
+  std::vector<EdgeSummary> edges;
+  std::optional<VerdictSummary> verdict;  // worlds with formation edges
+  std::vector<RobotSummary> robots;
+  std::optional<ControllerSummary> controller;  // formation controllers (not scripted commands)
+  std::vector<std::string> warnings;
+};
+
+// What run.json says while the run is going.
+RunHeader DescribeRun(const Simulation& sim);
+// The outcome of `sim` after Finish(): `status` "complete", "interrupted" or "failed" (then sim.failure()
+// is the error). Reads the process's peak memory (getrusage) now.
+RunSummary Summarize(const Simulation& sim, const std::string& status, const RunTiming& timing,
+                     std::vector<std::string> warnings);
+
+// One expectation judged.
+struct ExpectationResult {
+  std::string metric;
+  double limit = 0.0;                 // numeric metrics: the upper bound, in the metric's unit
+  std::string required;               // "verdict": the verdict required
+  std::optional<double> measured;     // numeric metrics: the worst value (+inf: never settles); nullopt: nothing to measure
+  std::string measured_verdict;       // "verdict": the run's ("none" without formation edges)
+  std::string worst;                  // whose the worst value is: "edge r1-r2", "robot r1", "controller"
+  bool passed = false;
+  // The line `formsim run` prints for a violated one, with the expectation's place in the world or its
+  // flag: "worlds/x.yaml:50:3: expect: formation_rms_max <= 0.01 m: edge r1-r2 measured 0.0123 m".
+  std::string message;
+};
+
+// The run's verdict and the world's expectations judged, in the order given.
+struct RunJudgement {
+  std::string verdict;  // "converged" | "not_converged" | "diverging"; empty without formation edges
+  std::vector<ExpectationResult> expectations;
+  // The messages of the violated expectations, in order (the CLI exits 3 when there is one).
+  std::vector<std::string> Failures() const;
+  bool Passed() const;
+};
+
+RunJudgement Judge(const RunSummary& summary, std::span<const scenario::Expectation> expect);
+
+// The metric table: how each numeric expectation metric of scenario::ExpectationMetrics() (names, units,
+// meanings) is measured on a RunSummary - the worst value over what it ranges over and whose it is, or
+// nullopt when the run has nothing to measure it on (no formation, no estimator). "verdict" is judged
+// apart. A new metric is a row here next to its row in scenario::ExpectationMetrics() (which the world
+// file's parser knows); tests/unit/runner/test_run_summary.cpp fails when the two tables differ.
+struct Measured {
+  double value = 0.0;
+  std::string whose;
+};
+struct ExpectationMeasure {
+  const char* metric;
+  std::function<std::optional<Measured>(const RunSummary&)> measure;
+};
+std::span<const ExpectationMeasure> ExpectationMeasures();
+// The row of `metric`, or nullptr.
+const ExpectationMeasure* FindExpectationMeasure(const std::string& metric);
+
+// summary.json and run.json (docs/run-directory.md) as written, with a final newline.
+std::string ToSummaryJson(const RunSummary& summary);
+std::string ToRunJson(const RunSummary& summary, const RunJudgement& judgement);
+// run.json while the run is going: the header, "status": "running".
+std::string ToRunJson(const RunHeader& header);
+
+}  // namespace formsim::runner

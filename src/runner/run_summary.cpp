@@ -1,0 +1,515 @@
+#include "formsim/runner/run_summary.hpp"
+
+#include <sys/resource.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "formsim/comms/network.hpp"
+#include "formsim/core/diagnostics.hpp"
+#include "formsim/core/hash.hpp"
+#include "formsim/core/version.hpp"
+#include "formsim/estimation/estimator.hpp"
+#include "formsim/runner/exchange.hpp"
+#include "formsim/runner/simulation.hpp"
+#include "formsim/sim/health.hpp"
+#include "formsim/sim/sensors.hpp"
+
+namespace formsim::runner {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// ---- Summarize: the simulation's state and metrics into plain fields ----
+
+std::vector<EdgeSummary> SummarizeEdges(const Simulation& sim) {
+  const scenario::Scenario& sc = sim.world().scenario;
+  const RunMetrics& m = sim.metrics();
+  std::vector<EdgeSummary> edges;
+  for (std::size_t k = 0; k < sc.formation.edges.size(); ++k) {
+    const auto& e = sc.formation.edges[k];
+    EdgeSummary s;
+    s.i = sc.robots[static_cast<std::size_t>(e.i)].name;
+    s.j = sc.robots[static_cast<std::size_t>(e.j)].name;
+    s.desired = e.separation;
+    s.error = m.edges[k].Stats(kFinalWindowS, kSettleToleranceM);
+    s.max_run = m.edges[k].MaxAbs();
+    s.verdict = m.edges[k].Judge(kFinalWindowS, kSettleToleranceM);
+    s.trend = m.edges[k].TrendOver(kFinalWindowS);
+    edges.push_back(std::move(s));
+  }
+  return edges;
+}
+
+std::optional<VerdictSummary> OverallVerdict(const std::vector<EdgeSummary>& edges) {
+  if (edges.empty()) return std::nullopt;
+  VerdictSummary v;
+  v.edges = edges.size();
+  for (const EdgeSummary& e : edges) {
+    v.status = std::max(v.status, e.verdict);
+    if (e.verdict == Verdict::kConverged) ++v.edges_converged;
+  }
+  return v;
+}
+
+std::optional<HealthSummary> SummarizeHealth(const sim::WorldHealth* health, int robot) {
+  if (!health) return std::nullopt;
+  const sim::HealthLimits& l = health->limits(robot);
+  const sim::HealthLimits& p = health->peak_fraction(robot);
+  return HealthSummary{l.max_speed, l.max_height, l.max_acceleration, l.max_yaw_rate,
+                       p.max_speed, p.max_height, p.max_acceleration, p.max_yaw_rate};
+}
+
+RobotSummary SummarizeRobot(const Simulation& sim, std::size_t i) {
+  const scenario::RobotSpec& spec = sim.world().scenario.robots[i];
+  const sim::RobotModel& mdl = sim.world().models[i];
+  const RobotSimState& st = sim.state().robots[i];
+  const RunMetrics& m = sim.metrics();
+  RobotSummary r;
+  r.name = spec.name;
+  r.urdf = spec.urdf;
+  for (const auto& w : mdl.drive.wheels)
+    r.wheels.push_back({w.joint_name, w.side == sim::WheelSide::kLeft ? "left" : "right", w.radius});
+  r.wheel_radius = mdl.drive.wheel_radius;
+  r.track = mdl.drive.track;
+  r.max_torque = mdl.drive.max_torque;
+  r.max_speed = mdl.drive.max_speed;
+  if (sim.world().scenario.formation.enabled) {
+    r.tracking.emplace();
+    for (std::size_t c = 0; c < 3; ++c) (*r.tracking)[c] = m.tracking[i][c].Stats(kFinalWindowS, kSettleToleranceM);
+  }
+  if (sim.has_estimates()) r.estimation_error_rms = m.estimation[i].Rms();
+  if (const sim::RobotSensors* sen = sim.sensors(i)) {
+    const sim::SensorCounters& c = sen->counters();
+    const estimation::EstimatorCounters& e = sim.estimator(i)->counters();
+    r.pose_fixes = PoseFixSummary{c.fixes_measured, c.fixes_delivered, c.fixes_skipped_outage,
+                                  e.fixes_applied, e.fixes_delayed, e.fixes_rejected};
+  }
+  r.saturated_ticks = st.saturated_ticks;
+  r.slip_rms = m.SlipRms(i);
+  r.slip_max_abs = m.slip_max_abs[i];
+  r.max_tilt = st.max_tilt;
+  r.tipped = st.tipped;
+  if (st.tipped) r.tipped_at = st.tipped_at;
+  r.stalled_steps = sim.health() ? sim.health()->stalled_steps(static_cast<int>(i)) : 0;
+  r.health = SummarizeHealth(sim.health(), static_cast<int>(i));
+  return r;
+}
+
+std::optional<std::vector<LinkSummary>> SummarizeLinks(const Simulation& sim) {
+  const Exchange* ex = sim.exchange();
+  if (!ex || !ex->network()) return std::nullopt;
+  const auto& robots = sim.world().scenario.robots;
+  const comms::Network& net = *ex->network();
+  std::vector<LinkSummary> links;
+  for (int a = 0; a < net.size(); ++a) {
+    for (RobotId b : ex->neighbours(a)) {
+      const comms::LinkCounters& lc = net.Counters(a, b);
+      links.push_back({robots[static_cast<std::size_t>(a)].name, robots[static_cast<std::size_t>(b)].name, lc.sent,
+                       lc.delivered, lc.dropped_loss + lc.dropped_range, lc.dropped_range, lc.late});
+    }
+  }
+  return links;
+}
+
+std::optional<ControllerSummary> SummarizeController(const Simulation& sim) {
+  if (!sim.has_controller()) return std::nullopt;
+  const ControlSimState& c = sim.state().control;
+  ControllerSummary s;
+  s.type = sim.controller_type();
+  s.centralized = sim.centralized();
+  s.steps = c.steps;
+  s.iterations_mean = c.steps ? static_cast<double>(c.rounds_sum) / static_cast<double>(c.steps) : 0.0;
+  s.iterations_max = c.rounds_max;
+  s.not_converged_steps = c.not_converged_steps;
+  if (const ControllerMeter* meter = sim.controller_meter())  // the same for every controller type
+    s.meter = MeterSummary{meter->messages_sent, meter->MedianMicroseconds(), meter->MeanMicroseconds()};
+  s.figures = sim.ControllerFigures();
+  s.estimator = sim.world().scenario.estimator;
+  s.links = SummarizeLinks(sim);
+  if (s.links) s.rounds_per_period = sim.exchange()->schedule().rounds;
+  return s;
+}
+
+// The process's peak resident memory [bytes] (getrusage; Linux reports kB); 0 if unavailable.
+double PeakRssBytes() {
+  rusage usage{};
+  return getrusage(RUSAGE_SELF, &usage) == 0 ? static_cast<double>(usage.ru_maxrss) * 1024.0 : 0.0;
+}
+
+// ---- Judge ----
+
+// "file:line:col: " (or "key: " for a flag) before a violated expectation's line.
+std::string Where(const SourceLocation& at) {
+  if (at.line > 0) return at.file + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": ";
+  return at.key.empty() ? "" : at.key + ": ";
+}
+
+std::string UnitOf(const std::string& metric) {
+  for (const auto& k : scenario::ExpectationMetrics())
+    if (metric == k.name) return k.unit;
+  return "";
+}
+
+ExpectationResult JudgeVerdict(const RunSummary& s, const scenario::Expectation& e) {
+  ExpectationResult r;
+  r.metric = e.metric;
+  r.required = e.verdict;
+  r.measured_verdict = s.verdict ? ToString(s.verdict->status) : "none";
+  const std::string& got = r.measured_verdict;
+  r.passed = got == "converged" || (e.verdict == "not_converged" && got == "not_converged");
+  r.message = Where(e.location) + "expect: verdict " + e.verdict + ": the run's verdict is " + got;
+  return r;
+}
+
+ExpectationResult JudgeMetric(const RunSummary& s, const scenario::Expectation& e) {
+  const ExpectationMeasure* row = FindExpectationMeasure(e.metric);
+  FORMSIM_ASSERT(row != nullptr, "Judge: no measure for the expectation metric " + e.metric);
+  const std::optional<Measured> m = row->measure(s);
+  const std::string unit = UnitOf(e.metric);
+  ExpectationResult r;
+  r.metric = e.metric;
+  r.limit = e.limit;
+  if (m) {
+    r.measured = m->value;
+    r.worst = m->whose;
+  }
+  r.passed = m && m->value <= e.limit;
+  char buf[256];
+  if (!m)
+    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: this run has nothing to measure it on", e.metric.c_str(), e.limit, unit.c_str());
+  else if (!std::isfinite(m->value))
+    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s never settles", e.metric.c_str(), e.limit, unit.c_str(), m->whose.c_str());
+  else
+    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s measured %.6g %s", e.metric.c_str(), e.limit, unit.c_str(),
+                  m->whose.c_str(), m->value, unit.c_str());
+  r.message = Where(e.location) + buf;
+  return r;
+}
+
+// ---- The metric table ----
+
+std::string Whose(const EdgeSummary& e) { return "edge " + e.i + "-" + e.j; }
+std::string Whose(const RobotSummary& r) { return "robot " + r.name; }
+
+// The largest value(item) over `items` of the summary and whose it is (the first of equal ones); items whose
+// value is nullopt do not count.
+template <class Item, class F>
+std::function<std::optional<Measured>(const RunSummary&)> WorstOf(std::vector<Item> RunSummary::*items, F value) {
+  return [items, value](const RunSummary& s) {
+    std::optional<Measured> worst;
+    for (const Item& x : s.*items) {
+      const std::optional<double> v = value(x);
+      if (v && (!worst || *v > worst->value)) worst = Measured{*v, Whose(x)};
+    }
+    return worst;
+  };
+}
+
+// A robot's tracking statistic of one component (formation worlds).
+auto TrackingRms(TrackingComponent c) {
+  return [c](const RobotSummary& r) -> std::optional<double> {
+    if (!r.tracking) return std::nullopt;
+    return (*r.tracking)[c].rms_window;
+  };
+}
+
+const std::vector<ExpectationMeasure>& MeasureTable() {
+  static const std::vector<ExpectationMeasure> kTable = {
+      {"formation_rms_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) { return std::optional(e.error.rms_window); })},
+      {"formation_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) { return std::optional(e.error.max_window); })},
+      {"formation_run_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) { return std::optional(e.max_run); })},
+      {"settle_time_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) {  // never settled: +inf
+         return std::optional(e.error.settle_time.value_or(std::numeric_limits<double>::infinity()));
+       })},
+      {"y_e_rms_max", WorstOf(&RunSummary::robots, TrackingRms(kYe))},
+      {"alpha_e_rms_max", WorstOf(&RunSummary::robots, TrackingRms(kAlphaE))},
+      {"estimation_error_rms_max", WorstOf(&RunSummary::robots, [](const RobotSummary& r) { return r.estimation_error_rms; })},
+      {"saturated_ticks_max",
+       WorstOf(&RunSummary::robots, [](const RobotSummary& r) { return std::optional(static_cast<double>(r.saturated_ticks)); })},
+      {"not_converged_steps_max",
+       [](const RunSummary& s) -> std::optional<Measured> {
+         if (!s.controller) return std::nullopt;
+         return Measured{static_cast<double>(s.controller->not_converged_steps), "controller"};
+       }},
+  };
+  return kTable;
+}
+
+// ---- JSON ----
+
+Json Nullable(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+Json TrackingJson(const SeriesStats& s) {
+  return {{"rms_last_10s", s.rms_window}, {"max_last_10s", s.max_window}, {"final", s.final_value}};
+}
+
+Json EdgeJson(const EdgeSummary& e) {
+  return {{"i", e.i},
+          {"j", e.j},
+          {"desired_m", e.desired},
+          {"formation_error_m",
+           {{"final", e.error.final_value},
+            {"rms_last_10s", e.error.rms_window},
+            {"max_last_10s", e.error.max_window},
+            {"settle_time_s", Nullable(e.error.settle_time)},
+            {"max_run", e.max_run}}},
+          {"verdict",
+           {{"status", ToString(e.verdict)},
+            {"mean_abs_last_10s", e.trend.mean_abs_last},
+            {"mean_abs_previous_10s", e.trend.has_prev ? Json(e.trend.mean_abs_prev) : Json(nullptr)}}}};
+}
+
+Json RobotSummaryJson(const RobotSummary& r) {
+  Json j{{"name", r.name}};
+  if (r.tracking) {
+    j["x_e_m"] = TrackingJson((*r.tracking)[kXe]);
+    j["y_e_m"] = TrackingJson((*r.tracking)[kYe]);
+    j["alpha_e_rad"] = TrackingJson((*r.tracking)[kAlphaE]);
+  }
+  if (r.estimation_error_rms) j["estimation_error_rms_m"] = *r.estimation_error_rms;
+  if (const auto& p = r.pose_fixes)
+    j["pose_fixes"] = {{"measured", p->measured}, {"delivered", p->delivered}, {"skipped_outage", p->skipped_outage},
+                       {"applied", p->applied},   {"applied_delayed", p->applied_delayed}, {"rejected", p->rejected}};
+  j["saturated_ticks"] = r.saturated_ticks;
+  j["slip_rms"] = r.slip_rms;
+  j["slip_max_abs"] = r.slip_max_abs;
+  j["tipped"] = r.tipped;
+  if (r.stalled_steps > 0) j["stalled_steps"] = r.stalled_steps;  // only when a motor stalled (docs/run-directory.md)
+  return j;
+}
+
+Json ControllerJson(const ControllerSummary& c) {
+  Json j{{"type", c.type},
+         {"centralized", c.centralized},
+         {"steps", c.steps},
+         {"iterations_mean", c.iterations_mean},
+         {"iterations_max", c.iterations_max},
+         {"not_converged_steps", c.not_converged_steps}};
+  if (c.meter) {
+    j["messages_sent"] = c.meter->messages_sent;
+    j["time_per_step_us"] = c.meter->time_per_step_us;  // machine-dependent (not in the digests)
+    j["time_per_step_mean_us"] = c.meter->time_per_step_mean_us;
+  }
+  Json own = Json::object();
+  for (const control::Figure& f : c.figures) own[f.name] = f.value;
+  j[c.type] = own;
+  return j;
+}
+
+constexpr const char* kVerdictRule =
+    "converged: max |formation error| over the last 10 s < settle_tolerance_m; diverging: its mean |error| over the last "
+    "10 s exceeds the tolerance and the mean of the 10 s before by more than the tolerance; else not_converged";
+
+Json HeaderJson(const RunHeader& h, const std::string& status) {
+  Json run;
+  run["format_version"] = kRunFormatVersion;
+  run["status"] = status;
+  run["formsim_version"] = h.formsim_version;
+  run["world_file"] = h.world_file;
+  run["world_hash_fnv1a64"] = h.world_hash;
+  if (!h.base_world.empty()) {
+    run["base_world"] = h.base_world;
+    Json overrides = Json::array();
+    for (const auto& o : h.overrides) overrides.push_back({{"key", o.key}, {"value", o.value}, {"from", o.from}});
+    run["overrides"] = overrides;
+  }
+  run["seed"] = h.seed;
+  run["plant"] = h.plant;
+  run["dt_s"] = h.dt;
+  run["controller"] = {{"type", h.controller_type}, {"centralized", h.centralized}};
+  return run;
+}
+
+Json RobotRunJson(const RobotSummary& r) {
+  Json wheels = Json::array();
+  for (const auto& w : r.wheels) wheels.push_back({{"joint", w.joint}, {"side", w.side}, {"radius_m", w.radius}});
+  Json health = nullptr;
+  if (const auto& h = r.health)
+    health = {{"speed_limit_mps", h->speed_limit},
+              {"height_limit_m", h->height_limit},
+              {"acceleration_limit_mps2", h->acceleration_limit},
+              {"yaw_rate_limit_radps", h->yaw_rate_limit},
+              {"peak_fraction",
+               {{"speed", h->speed_peak}, {"height", h->height_peak}, {"acceleration", h->acceleration_peak}, {"yaw_rate", h->yaw_rate_peak}}}};
+  return {{"name", r.name},
+          {"urdf", r.urdf},
+          {"wheels", wheels},
+          {"wheel_radius_m", r.wheel_radius},
+          {"track_m", r.track},
+          {"max_torque_nm", r.max_torque},
+          {"max_speed_radps", r.max_speed},
+          {"saturated_ticks", r.saturated_ticks},
+          {"slip_rms", r.slip_rms},
+          {"slip_max_abs", r.slip_max_abs},
+          {"max_tilt_rad", r.max_tilt},
+          {"tipped", r.tipped},
+          {"tipped_at_s", Nullable(r.tipped_at)},
+          {"stalled_steps", r.stalled_steps},
+          {"health", health}};
+}
+
+Json ExpectationJson(const ExpectationResult& e) {
+  Json r{{"metric", e.metric}};
+  if (e.metric == "verdict") {
+    r["required"] = e.required;
+    r["measured"] = e.measured_verdict;
+    r["passed"] = e.passed;
+    return r;
+  }
+  r["limit"] = e.limit;
+  r["measured"] = e.measured ? (std::isfinite(*e.measured) ? Json(*e.measured) : Json("never")) : Json(nullptr);
+  r["passed"] = e.passed;
+  if (e.measured) r["worst"] = e.worst;
+  return r;
+}
+
+}  // namespace
+
+RunHeader DescribeRun(const Simulation& sim) {
+  const scenario::Scenario& sc = sim.world().scenario;
+  RunHeader h;
+  h.formsim_version = kVersion;
+  h.world_file = sc.file;
+  h.world_hash = Fnv1a64Hex(sc.text);  // of world.yaml: the resolved document when overridden
+  h.base_world = sc.base_file;
+  if (!sc.base_file.empty()) {
+    for (const auto& o : sc.overrides) {
+      const std::string at = o.where.line > 0 ? ":" + std::to_string(o.where.line) + ":" + std::to_string(o.where.column) : "";
+      h.overrides.push_back({o.key, o.value, o.where.file + at});
+    }
+  }
+  h.seed = sc.seed;
+  h.plant = sc.plant;
+  h.dt = sc.physics.dt;
+  h.controller_type = sim.controller_type();
+  h.centralized = sim.centralized();
+  return h;
+}
+
+RunSummary Summarize(const Simulation& sim, const std::string& status, const RunTiming& timing,
+                     std::vector<std::string> warnings) {
+  const scenario::Scenario& sc = sim.world().scenario;
+  RunSummary s;
+  s.header = DescribeRun(sim);
+  s.status = status;
+  if (sim.failed()) s.error = sim.failure();
+  s.world = sc.name;
+  s.steps = sim.tick();
+  s.sim_time = static_cast<double>(sim.tick()) * sc.physics.dt;
+  s.timing = timing;
+  s.real_time_factor = timing.wall_time > 0 ? s.sim_time / timing.wall_time : 0.0;
+  const double total = timing.setup_time + timing.wall_time;
+  s.real_time_factor_end_to_end = total > 0 ? s.sim_time / total : 0.0;
+  s.peak_rss_bytes = PeakRssBytes();
+  for (const auto& [name, seconds] : sim.stage_times().Named()) s.stage_wall_times.emplace_back(name, seconds);
+  s.trace_rate_hz = 1.0 / (static_cast<double>(sim.record_every()) * sc.physics.dt);
+  s.formation = sc.formation.enabled;
+  s.edges = SummarizeEdges(sim);
+  s.verdict = OverallVerdict(s.edges);
+  for (std::size_t i = 0; i < sim.state().robots.size(); ++i) s.robots.push_back(SummarizeRobot(sim, i));
+  s.controller = SummarizeController(sim);
+  s.warnings = std::move(warnings);
+  return s;
+}
+
+std::vector<std::string> RunJudgement::Failures() const {
+  std::vector<std::string> out;
+  for (const ExpectationResult& e : expectations)
+    if (!e.passed) out.push_back(e.message);
+  return out;
+}
+
+bool RunJudgement::Passed() const {
+  return std::all_of(expectations.begin(), expectations.end(), [](const ExpectationResult& e) { return e.passed; });
+}
+
+RunJudgement Judge(const RunSummary& summary, std::span<const scenario::Expectation> expect) {
+  RunJudgement j;
+  if (summary.verdict) j.verdict = ToString(summary.verdict->status);
+  for (const scenario::Expectation& e : expect)
+    j.expectations.push_back(e.metric == "verdict" ? JudgeVerdict(summary, e) : JudgeMetric(summary, e));
+  return j;
+}
+
+std::span<const ExpectationMeasure> ExpectationMeasures() { return MeasureTable(); }
+
+const ExpectationMeasure* FindExpectationMeasure(const std::string& metric) {
+  for (const ExpectationMeasure& m : MeasureTable())
+    if (metric == m.metric) return &m;
+  return nullptr;
+}
+
+std::string ToSummaryJson(const RunSummary& s) {
+  Json j;
+  j["format_version"] = kRunFormatVersion;
+  j["status"] = s.status;
+  j["world"] = s.world;
+  j["plant"] = s.header.plant;
+  j["sim_time_s"] = s.sim_time;
+  j["real_time_factor"] = s.real_time_factor;
+  j["settle_tolerance_m"] = kSettleToleranceM;
+  Json edges = Json::array();
+  for (const EdgeSummary& e : s.edges) edges.push_back(EdgeJson(e));
+  j["edges"] = edges;
+  if (s.verdict)
+    j["verdict"] = {{"status", ToString(s.verdict->status)},
+                    {"edges_converged", s.verdict->edges_converged},
+                    {"edges", s.verdict->edges},
+                    {"rule", kVerdictRule}};
+  Json robots = Json::array();
+  for (const RobotSummary& r : s.robots) robots.push_back(RobotSummaryJson(r));
+  j["robots"] = robots;
+  if (const auto& c = s.controller) {
+    j["controller"] = ControllerJson(*c);
+    j["estimator"] = c->estimator;
+    if (c->links) {
+      Json links = Json::array();
+      for (const LinkSummary& l : *c->links)
+        links.push_back({{"from", l.from}, {"to", l.to}, {"sent", l.sent}, {"delivered", l.delivered},
+                         {"dropped", l.dropped}, {"dropped_range", l.dropped_range}, {"late", l.late}});
+      j["links"] = links;
+      j["rounds_per_period"] = c->rounds_per_period;
+    }
+  }
+  return j.dump(2) + "\n";
+}
+
+std::string ToRunJson(const RunHeader& header) { return HeaderJson(header, "running").dump(2) + "\n"; }
+
+std::string ToRunJson(const RunSummary& s, const RunJudgement& judgement) {
+  const bool complete = s.status == "complete";
+  const std::size_t n = s.robots.size();
+  Json run = HeaderJson(s.header, s.status);
+  if (!s.error.empty()) run["error"] = s.error;
+  run["steps"] = s.steps;
+  run["sim_time_s"] = s.sim_time;
+  run["wall_time_s"] = s.timing.wall_time;
+  run["real_time_factor"] = s.real_time_factor;
+  run["setup_time_s"] = s.timing.setup_time;
+  run["real_time_factor_end_to_end"] = s.real_time_factor_end_to_end;
+  run["threads"] = s.timing.threads;
+  run["peak_rss_bytes"] = s.peak_rss_bytes;
+  run["peak_rss_per_robot_bytes"] = n ? s.peak_rss_bytes / static_cast<double>(n) : 0.0;
+  Json& stages = run["stage_wall_time_s"] = Json::object();
+  for (const auto& [name, seconds] : s.stage_wall_times) stages[name] = seconds;
+  run["trace_rate_hz"] = s.trace_rate_hz;
+  run["files"] = {{"trace", complete ? "trace.csv" : "trace.csv.partial"},
+                  {"formation", s.formation ? (complete ? "formation.csv" : "formation.csv.partial") : ""},
+                  {"summary", "summary.json"}};
+  Json robots = Json::array();
+  for (const RobotSummary& r : s.robots) robots.push_back(RobotRunJson(r));
+  run["robots"] = robots;
+  run["warnings"] = s.warnings;
+  run["verdict"] = judgement.verdict.empty() ? Json(nullptr) : Json(judgement.verdict);
+  Json expectations = Json::array();
+  for (const ExpectationResult& e : judgement.expectations) expectations.push_back(ExpectationJson(e));
+  run["expectations"] = expectations;
+  return run.dump(2) + "\n";
+}
+
+}  // namespace formsim::runner
