@@ -27,6 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Significant digits of the real-time factor in the run's last log line: 1012x, 92.3x, 0.471x.
+constexpr int kFactorDigits = 3;
+
 std::atomic<bool> g_stop{false};  // set by SIGINT or SIGTERM; the runner polls it once per tick
 std::atomic<int> g_signal{0};     // the signal that stopped the run (exit code 128 + signal)
 static_assert(std::atomic<bool>::is_always_lock_free, "signal handler needs a lock-free flag");
@@ -165,8 +168,8 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   }
   progress.Finish();
   const runner::RunSummary& s = r.summary;
-  formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({:.0f}x real time) -> {}", path, s.status, s.steps,
-               s.sim_time, s.timing.wall_time, s.real_time_factor, dir);
+  formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({}x real time) -> {}", path, s.status, s.steps,
+               s.sim_time, s.timing.wall_time, FormatSignificant(s.real_time_factor, kFactorDigits), dir);
   if (s.status == "failed") {
     formsim::Logger()->error("{}", s.error);
     return kExitFailure;

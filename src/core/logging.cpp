@@ -4,6 +4,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <utility>
 
@@ -50,6 +52,12 @@ bool SetupLogging(const std::string& level) {
   SetLogger(logger);
   spdlog::set_default_logger(logger);
   return true;
+}
+
+std::string FormatSignificant(double value, int digits) {
+  if (!(value > 0.0) || !std::isfinite(value)) return fmt::format("{}", value);
+  const int integer_digits = static_cast<int>(std::floor(std::log10(value))) + 1;  // <= 0 below 1
+  return fmt::format("{:.{}f}", value, std::max(0, digits - integer_digits));
 }
 
 }  // namespace formsim

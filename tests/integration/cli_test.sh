@@ -46,6 +46,16 @@ expect_exit "run bad world" 2 "$bin" run "$src/tests/data/bad_worlds/unknown_key
 [ ! -e "$tmp/bad" ]; check "a refused world writes nothing" $?
 expect_exit "run scripted world" 0 "$bin" run "$src/worlds/scripted_drive.yaml" --out "$tmp/ok"
 [ -s "$tmp/ok/trace.csv" ] && [ -s "$tmp/ok/run.json" ] && [ -s "$tmp/ok/scene.json" ]; check "run writes trace, run.json, scene.json" $?
+# The log line's real-time factor is run.json's with 3 significant digits (it printed 0.47 as "0x").
+/usr/bin/python3 - "$tmp/err" "$tmp/ok/run.json" <<'PY'
+import json, math, re, sys
+shown = re.search(r"\(([0-9.]+)x real time\)", open(sys.argv[1]).read()).group(1)
+rtf = json.load(open(sys.argv[2]))["real_time_factor"]
+assert len(shown.replace(".", "").lstrip("0")) >= 3, (shown, rtf)  # more digits only for factors >= 1000
+half_unit = 0.5 * 10 ** (math.floor(math.log10(rtf)) - 2)  # of the third significant digit
+assert abs(float(shown) - rtf) <= half_unit * (1 + 1e-9), (shown, rtf)
+PY
+check "the log's real-time factor has 3 significant digits of run.json's" $?
 
 # Rendering during a run gives the same frames as re-rendering the run directory afterwards.
 expect_exit "run with live frames" 0 "$bin" --log-level warn run "$src/worlds/scripted_drive.yaml" --out "$tmp/live" --frames "$tmp/live_frames" --width 160 --height 90 --progress off

@@ -52,4 +52,16 @@ TEST_F(LoggingTest, SetupLoggingRejectsUnknownLevels) {
   EXPECT_EQ(formsim::Logger()->level(), spdlog::level::off);
 }
 
+// The run's log line printed a real-time factor of 0.47 as "0x" ({:.0f}); three significant digits at
+// every scale, no exponent.
+TEST(FormatSignificant, ThreeDigitsAtEveryScale) {
+  EXPECT_EQ(formsim::FormatSignificant(0.47, 3), "0.470");
+  EXPECT_EQ(formsim::FormatSignificant(0.4712, 3), "0.471");
+  EXPECT_EQ(formsim::FormatSignificant(0.000471, 3), "0.000471");
+  EXPECT_EQ(formsim::FormatSignificant(5.0, 3), "5.00");
+  EXPECT_EQ(formsim::FormatSignificant(92.34, 3), "92.3");
+  EXPECT_EQ(formsim::FormatSignificant(1012.4, 3), "1012");  // the integer part is never cut
+  EXPECT_EQ(formsim::FormatSignificant(0.0, 3), "0");        // a run of no time
+}
+
 }  // namespace

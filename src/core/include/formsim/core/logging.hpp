@@ -21,4 +21,9 @@ void SetLogger(std::shared_ptr<spdlog::logger> logger);
 // an unknown level name (and changes nothing).
 bool SetupLogging(const std::string& level);
 
+// `value` with `digits` significant digits in fixed notation, for log lines whose numbers span decades
+// (a real-time factor of 1012, 92.3 or 0.471): no exponent, at least the integer part; 0, negative and
+// non-finite values as fmt prints them.
+std::string FormatSignificant(double value, int digits);
+
 }  // namespace formsim
