@@ -70,7 +70,8 @@ Command NashRobotController::Decide() {
 
 Figures NashRobotController::Report() const {
   if (!local_.constrained()) return {};
-  return {{"constrained_steps_active", static_cast<double>(steps_active_)},
+  // Steps of this robot: the team's figure is the most any robot had (summed, it counted robot-steps).
+  return {{"constrained_steps_active", static_cast<double>(steps_active_), Aggregate::kMax},
           {"qp_not_solved", static_cast<double>(solves_not_solved_)},
           {"qp_relaxed", static_cast<double>(solves_relaxed_)}};
 }
