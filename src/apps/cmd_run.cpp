@@ -203,11 +203,12 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
 #ifdef FORMSIM_HAVE_RENDER
   AddRenderOptions(cmd, args->render, /*with_progress=*/false);  // the run's own progress bar covers rendering
 #endif
+  std::string metrics;  // the world file's `expect:` metrics (scenario::ExpectationMetrics)
+  for (const auto& m : scenario::ExpectationMetrics())
+    metrics += (metrics.empty() ? "" : ", ") + std::string(m.name) + (std::string(m.name) == "verdict" ? "=converged|not_converged" : "");
   cmd->add_option("--expect", args->expect,
                   "METRIC=LIMIT: a threshold on the run's metrics (repeatable; adds to the world's 'expect:'); "
-                  "a violated one exits with code 3. Metrics: formation_rms_max, formation_max, formation_run_max, "
-                  "settle_time_max, y_e_rms_max, alpha_e_rms_max, estimation_error_rms_max, saturated_ticks_max, "
-                  "not_converged_steps_max, verdict=converged|not_converged");
+                  "a violated one exits with code 3. Metrics: " + metrics);
   cmd->add_option("--set", args->set,
                   "KEY=VALUE: change one world key before the run (repeatable, applied in order; dotted paths as in "
                   "sweeps: comms.loss=0.2, robots[1].start.yaw=0.5, controller.type=consensus; VALUE is YAML); "
