@@ -27,6 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Significant digits of the real-time factor in the run's last log line: 1012x, 92.3x, 0.471x.
+constexpr int kFactorDigits = 3;
+
 std::atomic<bool> g_stop{false};  // set by SIGINT or SIGTERM; the runner polls it once per tick
 std::atomic<int> g_signal{0};     // the signal that stopped the run (exit code 128 + signal)
 static_assert(std::atomic<bool>::is_always_lock_free, "signal handler needs a lock-free flag");
@@ -152,7 +155,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     const StopSignals signals;
     r = runner::Run(pw, opt);
 #ifdef FORMSIM_HAVE_RENDER
-    if (pipeline && r.status == "complete") {
+    if (pipeline && r.summary.status == "complete") {
       pipeline->Finish();
       if (!a.render.video.empty()) formsim::Logger()->info("wrote {} ({} frames)", a.render.video, pipeline->frames_drawn());
     }
@@ -164,17 +167,19 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     throw;                                 // main reports it (exit 1, or 2 for an InputError)
   }
   progress.Finish();
-  formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({:.0f}x real time) -> {}", path, r.status, r.steps,
-               r.sim_time, r.wall_time, r.real_time_factor, dir);
-  if (r.status == "failed") {
-    formsim::Logger()->error("{}", r.error);
+  const runner::RunSummary& s = r.summary;
+  formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({}x real time) -> {}", path, s.status, s.steps,
+               s.sim_time, s.timing.wall_time, FormatSignificant(s.real_time_factor, kFactorDigits), dir);
+  if (s.status == "failed") {
+    formsim::Logger()->error("{}", s.error);
     return kExitFailure;
   }
-  if (r.status != "complete") return 128 + (g_signal.load() ? g_signal.load() : SIGINT);
-  if (!r.verdict.empty()) formsim::Logger()->info("verdict: {} (summary.json: verdict, edges[].verdict)", r.verdict);
-  for (const std::string& f : r.expectation_failures) formsim::Logger()->error("{}", f);
-  if (!r.expectation_failures.empty()) return kExitExpectationFailed;
-  if (!pw.scenario.expect.empty()) formsim::Logger()->info("all {} expectations met", pw.scenario.expect.size());
+  if (s.status != "complete") return 128 + (g_signal.load() ? g_signal.load() : SIGINT);
+  if (!r.judgement.verdict.empty()) formsim::Logger()->info("verdict: {} (summary.json: verdict, edges[].verdict)", r.judgement.verdict);
+  const std::vector<std::string> failures = r.judgement.Failures();
+  for (const std::string& f : failures) formsim::Logger()->error("{}", f);
+  if (!failures.empty()) return kExitExpectationFailed;
+  if (!r.judgement.expectations.empty()) formsim::Logger()->info("all {} expectations met", r.judgement.expectations.size());
   return kExitOk;
 }
 
@@ -198,11 +203,12 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
 #ifdef FORMSIM_HAVE_RENDER
   AddRenderOptions(cmd, args->render, /*with_progress=*/false);  // the run's own progress bar covers rendering
 #endif
+  std::string metrics;  // the world file's `expect:` metrics (scenario::ExpectationMetrics)
+  for (const auto& m : scenario::ExpectationMetrics())
+    metrics += (metrics.empty() ? "" : ", ") + std::string(m.name) + (std::string(m.name) == "verdict" ? "=converged|not_converged" : "");
   cmd->add_option("--expect", args->expect,
                   "METRIC=LIMIT: a threshold on the run's metrics (repeatable; adds to the world's 'expect:'); "
-                  "a violated one exits with code 3. Metrics: formation_rms_max, formation_max, formation_run_max, "
-                  "settle_time_max, y_e_rms_max, alpha_e_rms_max, estimation_error_rms_max, saturated_ticks_max, "
-                  "not_converged_steps_max, verdict=converged|not_converged");
+                  "a violated one exits with code 3. Metrics: " + metrics);
   cmd->add_option("--set", args->set,
                   "KEY=VALUE: change one world key before the run (repeatable, applied in order; dotted paths as in "
                   "sweeps: comms.loss=0.2, robots[1].start.yaw=0.5, controller.type=consensus; VALUE is YAML); "
