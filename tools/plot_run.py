@@ -7,7 +7,7 @@ Reads run.json, scene.json, trace.csv and formation.csv (docs/run-directory.md) 
 atomically (NAME.partial, then renamed):
   path_errors.png        x_e, y_e, alpha_e of every robot against time
   separations.png        s_ij of every formation edge against time with its desired value, and the error
-  trajectories.png       XY paths with start and end markers over the reference circles
+  trajectories.png       XY paths with start and end markers over the reference paths (and the base path)
   estimation_error.png   position and heading error of each robot's estimate against time
 Exit codes: 0 done, 2 bad input (missing file, other format version, missing column), 1 other failure.
 Needs Debian's python3-matplotlib and python3-numpy.
@@ -193,12 +193,18 @@ def main():
     # 3. XY trajectories.
     fig, ax = plt.subplots(figsize=(7.6, 7.2))
     for p in scene.get("paths", []):
-        if p.get("type") != "circle":
-            continue
-        c = colors.get(p.get("robot"), (0.5, 0.5, 0.5))
-        ax.add_patch(plt.Circle(p["center"], p["radius"], fill=False, linestyle="--", linewidth=1.1,
-                                color=c, alpha=0.55))
-    ax.plot([], [], color="0.4", linestyle="--", linewidth=1.1, label="reference path")
+        base = p.get("robot", -1) < 0  # the team's base path: thin, grey, dotted
+        c = (0.45, 0.45, 0.45) if base else colors.get(p.get("robot"), (0.5, 0.5, 0.5))
+        style = dict(linestyle=":" if base else "--", linewidth=0.9 if base else 1.1, color=c, alpha=0.8 if base else 0.55)
+        if p.get("type") == "circle":
+            ax.add_patch(plt.Circle(p["center"], p["radius"], fill=False, **style))
+        elif p.get("type") == "polyline" and p.get("points"):
+            pts = np.asarray(p["points"], dtype=float)
+            if p.get("closed"):
+                pts = np.vstack([pts, pts[:1]])
+            ax.plot(pts[:, 0], pts[:, 1], **style)
+    ax.plot([], [], color="0.4", linestyle="--", linewidth=1.1, label="reference paths")
+    ax.plot([], [], color="0.45", linestyle=":", linewidth=0.9, label="base path")
     for k in ids:
         x, y = thin(per[k]["x"], per[k]["y"])
         c = colors.get(k)

@@ -5,7 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${FORMSIM:-build/src/apps/formsim}
-worlds=(paper_three_robots paper_three_robots_kinematic lossy_links six_robots_ring paper_constrained low_grip)
+worlds=(paper_three_robots paper_three_robots_kinematic lossy_links six_robots_ring paper_constrained low_grip
+        lane_wedge corner_column lane_change track_loop figure_eight)
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 for w in "${worlds[@]}"; do
   "$bin" --log-level warn run "worlds/$w.yaml" --out "$tmp/$w"

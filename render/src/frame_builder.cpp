@@ -186,10 +186,18 @@ Camera FitCamera(const Scene& scene, double margin) {
   double lo_x = scene.bounds_min[0], lo_y = scene.bounds_min[1];
   double hi_x = scene.bounds_max[0], hi_y = scene.bounds_max[1];
   for (const ScenePath& p : scene.paths) {
-    lo_x = std::min(lo_x, p.center[0] - p.radius);
-    hi_x = std::max(hi_x, p.center[0] + p.radius);
-    lo_y = std::min(lo_y, p.center[1] - p.radius);
-    hi_y = std::max(hi_y, p.center[1] + p.radius);
+    if (p.is_circle) {
+      lo_x = std::min(lo_x, p.center[0] - p.radius);
+      hi_x = std::max(hi_x, p.center[0] + p.radius);
+      lo_y = std::min(lo_y, p.center[1] - p.radius);
+      hi_y = std::max(hi_y, p.center[1] + p.radius);
+    }
+    for (const auto& q : p.points) {
+      lo_x = std::min(lo_x, q[0]);
+      hi_x = std::max(hi_x, q[0]);
+      lo_y = std::min(lo_y, q[1]);
+      hi_y = std::max(hi_y, q[1]);
+    }
   }
   double size = 0.0;
   for (const SceneRobot& r : scene.robots) size = std::max(size, Extent(FootprintsOf(r)));
@@ -207,6 +215,9 @@ FrameBuilder::FrameBuilder(Scene scene, FrameBuilderOptions options)
     : scene_(std::move(scene)), options_(std::move(options)) {
   camera_ = options_.camera ? *options_.camera : FitCamera(scene_, options_.fit_margin);
   if (!(camera_.width_m > 0.0)) throw InputError(SourceLocation{}, "camera width must be positive");
+  follow_ = !options_.camera && (options_.camera_mode == CameraMode::kFollow ||
+                                 (options_.camera_mode == CameraMode::kAuto &&
+                                  std::max(camera_.width_m, camera_.height_m) > kAutoFollowSceneM));
   for (const SceneRobot& r : scene_.robots) footprints_.push_back(FootprintsOf(r));
   trails_.resize(scene_.robots.size());
 }
@@ -225,6 +236,18 @@ void FrameBuilder::Push(const TickSample& sample) {
       trail.push_back({pushed_, sample.t, {sample.robots[k].x, sample.robots[k].y}});
     while (!trail.empty() && trail.front().t < sample.t - options_.trail_seconds - kTimeEpsS) trail.pop_front();
   }
+  if (follow_ && !latest_) {  // the view's width from the team's extent at its first sample
+    double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
+    for (const RobotSample& r : sample.robots) {
+      lo_x = std::min(lo_x, r.x), hi_x = std::max(hi_x, r.x);
+      lo_y = std::min(lo_y, r.y), hi_y = std::max(hi_y, r.y);
+    }
+    const double extent = sample.robots.empty() ? 0.0 : std::max(hi_x - lo_x, hi_y - lo_y);
+    const double w = options_.follow_width_m > 0.0 ? options_.follow_width_m
+                                                   : std::max(kMinFollowWidthM, kFollowTeamFactor * extent + kFollowMarginM);
+    camera_.width_m = std::min(w, camera_.width_m);
+    camera_.height_m = 0.0;  // the image's aspect
+  }
   ++pushed_;
   latest_ = sample;
 }
@@ -234,6 +257,14 @@ Frame FrameBuilder::Build() const {
   const TickSample& s = *latest_;
   Frame f;
   f.camera = camera_;
+  if (follow_ && !s.robots.empty()) {  // centred on the team's bounding box now
+    double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
+    for (const RobotSample& r : s.robots) {
+      lo_x = std::min(lo_x, r.x), hi_x = std::max(hi_x, r.x);
+      lo_y = std::min(lo_y, r.y), hi_y = std::max(hi_y, r.y);
+    }
+    f.camera.center = {0.5 * (lo_x + hi_x), 0.5 * (lo_y + hi_y)};
+  }
   f.time_s = s.t;
   f.edge_error_scale_m = options_.edge_error_scale_m;
   f.trail_seconds = options_.trail_seconds;
@@ -241,12 +272,19 @@ Frame FrameBuilder::Build() const {
   f.scale_bar = options_.scale_bar;
 
   for (const ScenePath& p : scene_.paths) {
-    Rgba c{0.45F, 0.47F, 0.52F, 1.0F};
+    PathView v;
+    v.color = {0.45F, 0.47F, 0.52F, 1.0F};
+    v.base = p.robot < 0;
     if (p.robot >= 0 && p.robot < static_cast<int>(scene_.robots.size())) {
       const auto& rc = scene_.robots[static_cast<std::size_t>(p.robot)].color;
-      c = {static_cast<float>(rc[0]), static_cast<float>(rc[1]), static_cast<float>(rc[2]), 1.0F};
+      v.color = {static_cast<float>(rc[0]), static_cast<float>(rc[1]), static_cast<float>(rc[2]), 1.0F};
     }
-    f.paths.push_back({{p.center[0], p.center[1]}, p.radius, c});
+    v.is_circle = p.is_circle;
+    v.center = {p.center[0], p.center[1]};
+    v.radius = p.radius;
+    v.closed = p.closed;
+    for (const auto& q : p.points) v.points.push_back({q[0], q[1]});
+    f.paths.push_back(std::move(v));
   }
 
   bool any_ghost = false;

@@ -486,10 +486,50 @@ void DrawStatic(const Frame& frame, Painter& p, Batch& sb, double major, double 
     if (o.x >= 0 && o.x <= p.W) sb.Rect(o.x - 0.8 * s, 0, o.x + 0.8 * s, p.H, kAxis);
     if (o.y >= 0 && o.y <= p.H) sb.Rect(0, o.y - 0.8 * s, p.W, o.y + 0.8 * s, kAxis);
   }
-  // Reference paths: each robot's circle in a light tint of its colour.
-  for (const CircleView& c : frame.paths) {
-    const auto pts = Batch::CirclePoints(view.ToPixel(c.center), c.radius * ppm, 48);
-    sb.Stroke(pts, 2.2 * s, {Mix(c.color, Rgba{1, 1, 1, 1}, 0.35F)}, true);
+  // Reference paths: each robot's in a light tint of its colour, the base path thinner and dashed.
+  for (const PathView& c : frame.paths) {
+    std::vector<Vec2> pts;
+    if (c.is_circle) {
+      pts = Batch::CirclePoints(view.ToPixel(c.center), c.radius * ppm, 48);
+    } else {
+      for (const Vec2& q : c.points) pts.push_back(view.ToPixel(q));
+    }
+    const Rgba col = c.base ? Rgba{0.55F, 0.57F, 0.62F, 0.9F} : Mix(c.color, Rgba{1, 1, 1, 1}, 0.35F);
+    const bool closed = c.is_circle || c.closed;
+    if (!c.base) {
+      sb.Stroke(pts, 2.2 * s, {col}, closed);
+      continue;
+    }
+    // Dashes of 10 px with 7 px gaps along the pixel polyline: dash k covers [k (d + g), k (d + g) + d] of its
+    // length (at most kMaxDashes of them; a longer one is drawn solid).
+    constexpr double kMaxDashes = 20000;
+    if (closed && !pts.empty()) pts.push_back(pts.front());
+    std::vector<double> at(pts.size(), 0.0);  // cumulative length [px]
+    for (std::size_t k = 1; k < pts.size(); ++k) at[k] = at[k - 1] + std::hypot(pts[k].x - pts[k - 1].x, pts[k].y - pts[k - 1].y);
+    const double dash = 10.0 * s, period = 17.0 * s, total = pts.empty() ? 0.0 : at.back();
+    if (!(total > 0.0)) continue;
+    if (total / period > kMaxDashes) {
+      sb.Stroke(pts, 1.3 * s, {col}, false);
+      continue;
+    }
+    auto point_at = [&](double u, std::size_t& seg) {  // the point u px along, from segment `seg` on
+      while (seg + 2 < pts.size() && at[seg + 1] < u) ++seg;
+      const double len = at[seg + 1] - at[seg], w = len > 0.0 ? (u - at[seg]) / len : 0.0;
+      return Vec2{pts[seg].x + (pts[seg + 1].x - pts[seg].x) * w, pts[seg].y + (pts[seg + 1].y - pts[seg].y) * w};
+    };
+    std::size_t seg = 0;
+    const auto dashes = static_cast<long>(std::ceil(total / period));
+    std::vector<Vec2> cur;
+    for (long k = 0; k < dashes; ++k) {
+      const double a = static_cast<double>(k) * period, b = std::min(total, a + dash);
+      if (a >= total) break;
+      cur.clear();
+      cur.push_back(point_at(a, seg));
+      for (std::size_t q = seg + 1; q + 1 < pts.size() && at[q] < b; ++q) cur.push_back(pts[q]);
+      std::size_t seg_b = seg;
+      cur.push_back(point_at(b, seg_b));
+      sb.Stroke(cur, 1.3 * s, {col}, false);
+    }
   }
 }
 
@@ -744,7 +784,7 @@ struct Renderer::Impl {
   bool bg_valid = false;
   Camera bg_camera;
   bool bg_grid = false;
-  std::vector<CircleView> bg_paths;
+  std::vector<PathView> bg_paths;
   std::vector<TextItem> texts;
 
   double bg_px_per_m = 0.0;
@@ -760,12 +800,8 @@ struct Renderer::Impl {
         view.origin_px.y != bg_origin_px.y || f.camera.center.x != bg_camera.center.x ||
         f.camera.center.y != bg_camera.center.y || f.paths.size() != bg_paths.size())
       return false;
-    for (std::size_t i = 0; i < f.paths.size(); ++i) {
-      const CircleView &a = f.paths[i], &b = bg_paths[i];
-      if (a.center.x != b.center.x || a.center.y != b.center.y || a.radius != b.radius || a.color.r != b.color.r ||
-          a.color.g != b.color.g || a.color.b != b.color.b || a.color.a != b.color.a)
-        return false;
-    }
+    for (std::size_t i = 0; i < f.paths.size(); ++i)
+      if (!(f.paths[i] == bg_paths[i])) return false;
     return true;
   }
 

@@ -259,18 +259,27 @@ SceneRobot ParseRobot(const json& r, std::size_t k, const std::string& file) {
   return robot;
 }
 
-// A circle path; nullopt (with a warning) for another type, which is not drawn.
+// A circle or polyline path; nullopt (with a warning) for another type, which is not drawn.
 std::optional<ScenePath> ParsePath(const json& p, const std::string& where, const std::string& file) {
   const auto type = Get<std::string>(p, "type", file, where);
-  if (type != "circle") {
-    formsim::Logger()->warn("{}: {}type '{}' is not drawn (only circles are)", file, where, type);
-    return std::nullopt;
-  }
   ScenePath path;
   path.robot = IsSet(p, "robot") ? GetInt(p, "robot", file, where) : -1;
-  path.center = Get<std::array<double, 2>>(p, "center", file, where);
-  path.radius = Get<double>(p, "radius", file, where);
-  return path;
+  if (type == "circle") {
+    path.center = Get<std::array<double, 2>>(p, "center", file, where);
+    path.radius = Get<double>(p, "radius", file, where);
+    return path;
+  }
+  if (type == "polyline") {
+    path.is_circle = false;
+    path.points = Get<std::vector<std::array<double, 2>>>(p, "points", file, where);
+    path.closed = GetOr<bool>(p, "closed", false, file, where);
+    for (const auto& q : path.points)
+      if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
+        throw InputError(SourceLocation{file, 0, 0, where + "points"}, "a polyline point is not finite");
+    return path;
+  }
+  formsim::Logger()->warn("{}: {}type '{}' is not drawn (only circles and polylines are)", file, where, type);
+  return std::nullopt;
 }
 
 }  // namespace

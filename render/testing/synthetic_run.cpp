@@ -88,7 +88,7 @@ RunData MakeSyntheticRun(const SyntheticRunOptions& o) {
     offset[K] = 0.35 * std::sin(1.7 * k + 0.4);   // initial phase error [rad]
     radial[K] = 0.25 * std::cos(2.3 * k + 0.2);   // initial radial error [m]
     max_r = std::max(max_r, radius[K] + std::abs(radial[K]));
-    run.scene.paths.push_back({k, {0.0, 0.0}, radius[K]});
+    run.scene.paths.push_back({k, true, {0.0, 0.0}, radius[K], {}, false});
   }
   for (int k = 0; k + 1 < n; ++k) {
     const double dphi = phase[static_cast<std::size_t>(k)] - phase[static_cast<std::size_t>(k + 1)];

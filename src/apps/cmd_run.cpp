@@ -136,6 +136,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     if (ws.trail && from_world("--trail")) a.render.trail_s = *ws.trail;
     if (ws.camera_width && from_world("--camera-width")) a.render.camera_width = *ws.camera_width;
     if (ws.camera_center && from_world("--camera-center")) a.render.camera_center = {(*ws.camera_center)[0], (*ws.camera_center)[1]};
+    if (ws.camera && from_world("--camera")) a.render.camera = *ws.camera;
     CheckRenderArgs(a.render, "formsim run");
     render::RenderSettings settings = SettingsFrom(a.render);
     settings.video_path = a.render.video;

@@ -13,7 +13,10 @@ void AddRenderOptions(CLI::App* cmd, RenderArgs& a, bool with_progress) {
   cmd->add_option("--camera-center", a.camera_center, "Camera centre X,Y [m] (default: fit the scene)")
       ->delimiter(',')
       ->expected(2);
-  cmd->add_option("--camera-width", a.camera_width, "Width of the view [m] (default: fit the scene)");
+  cmd->add_option("--camera-width", a.camera_width, "Width of the view [m] (default: fit the scene; with --camera follow, the following view's width)");
+  cmd->add_option("--camera", a.camera, "auto (follow the team when the scene is wider than 25 m, else fit), fit (the whole scene) or follow (centred on the team)")
+      ->check(CLI::IsMember({"auto", "fit", "follow"}))
+      ->capture_default_str();
   cmd->add_option("--trail", a.trail_s, "Trail length [s] (0: none)")->capture_default_str();
   cmd->add_option("--error-scale", a.error_scale_m, "Separation error drawn fully red [m]")->capture_default_str();
   cmd->add_flag("--no-grid", a.no_grid, "No metric grid");

@@ -25,6 +25,7 @@ struct RenderArgs {
   int msaa = 0;
   std::vector<double> camera_center;
   double camera_width = 0.0;
+  std::string camera = "auto";  // auto | fit | follow
   double trail_s = 5.0;
   double error_scale_m = 0.10;
   bool no_grid = false, no_edge_labels = false;
@@ -46,7 +47,13 @@ inline render::RenderSettings SettingsFrom(const RenderArgs& a) {
   s.frames.edge_error_scale_m = a.error_scale_m;
   s.frames.grid = !a.no_grid;
   s.frames.edge_labels = !a.no_edge_labels;
-  if (a.camera_width > 0.0 || !a.camera_center.empty()) {
+  s.frames.camera_mode = a.camera == "follow" ? render::CameraMode::kFollow
+                         : a.camera == "fit"  ? render::CameraMode::kFit
+                                              : render::CameraMode::kAuto;
+  if (a.camera == "follow") {  // the camera moves with the team: --camera-width is the view's width
+    if (!a.camera_center.empty()) BadFlag("--camera follow moves the camera with the team: leave out --camera-center");
+    s.frames.follow_width_m = a.camera_width;
+  } else if (a.camera_width > 0.0 || !a.camera_center.empty()) {
     if (a.camera_width <= 0.0) BadFlag("--camera-center needs --camera-width");
     render::Camera c;
     c.width_m = a.camera_width;

@@ -103,9 +103,10 @@ bool LocalProblem::Relinearize(std::span<const StepReference> steps, const Progr
   G_ = G0_;
   G_.noalias() += wsum_ * psi_ * psi_.transpose();
   H_.noalias() = bq_ * pred_.A_tilde;
+  // Only the factorization's success is checked here: Eigen's rcond estimate allocates, and G_i moves little
+  // along a path (hessian_rcond() stays the nominal G_i's, which ValidateParams judged).
   llt_.compute(G_);
-  hessian_rcond_ = llt_.info() == Eigen::Success ? llt_.rcond() : 0.0;
-  FORMSIM_ASSERT(usable(), "LocalProblem::Relinearize: G_i became numerically singular along the path");
+  FORMSIM_ASSERT(llt_.info() == Eigen::Success, "LocalProblem::Relinearize: G_i is not positive definite along the path");
   if (constrained_) {
     UpdateRowConstants();
     const bool ok = qp_.Refactor(G_);

@@ -64,13 +64,13 @@ void ReadPath(YamlMap& f, FormationSpec& fs) {
   YamlMap m(f.Child("path"), f.Path("path"), f.file(), f.diags());
   PathSpec& p = fs.path;
   p.location = m.MapLocation();
-  if (!m.Has("kind")) {
+  if (!m.Has("kind")) {  // no Finish(): without a kind the other keys cannot be judged
     m.Error("kind", "missing 'kind' of the path (circle | line | arc | waypoints)");
-    m.Finish();
     return;
   }
   const std::string kind = m.String("kind", "", {"circle", "line", "arc", "waypoints"});
-  bool ok = !kind.empty();
+  if (kind.empty()) return;  // reported; the other keys cannot be judged without a kind
+  bool ok = true;
   const Range length_range{0.0, kMaxPathLengthM, true};
   if (kind == "circle") {
     p.kind = path::Kind::kCircle;

@@ -531,6 +531,9 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     rs.camera_width = r.OptionalNumber("camera_width", Range::Positive(), "m");
     if (auto c = r.NumberList("camera_center", 2, {}, "m")) rs.camera_center = std::array<double, 2>{(*c)[0], (*c)[1]};
     if (rs.camera_center && !rs.camera_width) r.Error("camera_center", "'camera_center' needs 'camera_width'");
+    if (r.Has("camera")) rs.camera = r.String("camera", "auto", {"auto", "fit", "follow"});
+    if (rs.camera == "follow" && rs.camera_center)
+      r.Error("camera_center", "'camera: follow' moves the camera with the team: leave out 'camera_center'");
     r.Finish();
   }
   if (top.Has("expect")) ReadExpectations(top, sc, path, diags);

@@ -38,7 +38,7 @@ const char* TypeName(const YAML::Node& n) {
 
 std::string Range::Describe() const {
   const bool lo = std::isfinite(min), hi = std::isfinite(max);
-  if (lo && hi) return "in [" + FormatNumber(min) + ", " + FormatNumber(max) + "]";
+  if (lo && hi) return std::string("in ") + (min_exclusive ? "(" : "[") + FormatNumber(min) + ", " + FormatNumber(max) + "]";
   if (lo) return (min_exclusive ? "> " : ">= ") + FormatNumber(min);
   if (hi) return "<= " + FormatNumber(max);
   return "a finite number";

@@ -47,8 +47,9 @@ TEST(WorldChecks, ShippedWorldsLocalHessiansAreWellConditioned) {
 }
 
 // Every shipped world but low_grip.yaml (which is there to slide) and paper_constrained.yaml (motors just
-// above the outer wheels' need, so that the limits bind) and the swarm worlds (chains of 100 and 1000 robots,
-// whose slowest modes are barely stable by nature) passes every check without a warning.
+// above the outer wheels' need, so that the limits bind), the swarm worlds (chains of 100 and 1000 robots,
+// whose slowest modes are barely stable by nature) and lane_wedge*.yaml (which outlasts its lane on purpose,
+// to rest at its end) passes every check without a warning.
 TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
   int n = 0;
   for (const auto& f : fs::directory_iterator(kSource / "worlds")) {
@@ -72,6 +73,9 @@ TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
           EXPECT_NE(x.message.find("spectral radius 1 - "), std::string::npos) << x.message;
         }
       }
+    } else if (f.path().stem().string().rfind("lane_wedge", 0) == 0) {  // the run goes on after the lane ends
+      EXPECT_EQ(w.warnings.size(), 1u);
+      EXPECT_EQ(Of(w.warnings, "path_end").size(), 1u);
     } else if (f.path().stem() == "paper_constrained") {  // its motors are set just above the outer wheels' need
       EXPECT_EQ(w.warnings.size(), 2u);
       EXPECT_EQ(Of(w.warnings, "wheel_speed").size(), 2u);
@@ -123,6 +127,24 @@ TEST(WorldChecks, UnicycleBeyondTheRobotsLimitsAndInnerWheelReversing) {
   ASSERT_EQ(inner.size(), 1u);
   EXPECT_EQ(inner[0].where.key, "robots[1].path_radius");
   EXPECT_NEAR(inner[0].limit, 0.15, 1e-12);
+}
+
+// On a path the demands peak where its curvature does: a 1 m corner at 1.9 m/s with a robot 0.6 m to the outside
+// needs v_i^2 / R_i = (1.9 x 1.6)^2 / 1.6 of grip, and one 0.9 m to the inside has its inner wheel reversing.
+TEST(WorldChecks, PathChecksFindTheTightestPlace) {
+  const PreparedWorld w = Prepare((kChecks / "tight_corner.yaml").string());
+  const auto grip = Of(w.warnings, "grip");
+  ASSERT_EQ(grip.size(), 1u);
+  EXPECT_EQ(grip[0].where.key, "robots[1].offset");
+  EXPECT_NEAR(grip[0].value, 1.9 * 1.9 * 1.6, 1e-9);  // v_r^2 |k| (1 - k d) with k = 1, d = -0.6
+  EXPECT_NE(grip[0].message.find("on its path at sigma ="), std::string::npos) << grip[0].message;
+  const auto inner = Of(w.warnings, "inner_wheel");
+  ASSERT_EQ(inner.size(), 1u);
+  EXPECT_EQ(inner[0].where.key, "robots[2].offset");
+  EXPECT_NEAR(inner[0].value, 0.1, 1e-9);  // the parallel's radius 1 - 0.9 m
+  const auto end = Of(w.warnings, "path_end");
+  ASSERT_EQ(end.size(), 1u);
+  EXPECT_NE(end[0].message.find("rest there for the last"), std::string::npos) << end[0].message;
 }
 
 TEST(WorldChecks, InconsistentRingIsRefused) {

@@ -179,3 +179,54 @@ INSTANTIATE_TEST_SUITE_P(Horizons, ConstrainedAllocation, ::testing::Values(std:
 
 }  // namespace
 }  // namespace formsim::control
+
+namespace formsim::control {
+namespace {
+
+// On a path whose curvature changes, each robot's local problem is relinearized every control step: that
+// rebuilds its model (a matrix exponential per distinct step), prediction, G_i, H_i and factorization in place,
+// and must not allocate either, without and with input limits (the QP refactored in place).
+TEST(Allocation, RelinearizeDoesNotAllocate) {
+  for (const bool limited : {false, true}) {
+    DmpcParams p;
+    p.N = 2;
+    p.P = 6;
+    p.M = 2;
+    p.T = 0.15;
+    p.Q.assign(2, Eigen::Vector3d(100, 400, 100).asDiagonal());
+    p.S.assign(2, Eigen::Matrix2d::Identity());
+    p.couplings = ChainCouplings(2, 100.0, 0.6);
+    p.arc_progress = ArcProgress::kSpeed;
+    p.nominal.assign(2, {{0.8, 0.0}, {1.0, 0.0}});
+    if (limited) {
+      InputConstraints c;
+      c.v_min = 0.0;
+      c.v_max = 1.2;
+      c.omega_min = -2.0;
+      c.omega_max = 2.0;
+      c.accel_v = 1.0;
+      p.constraints.assign(2, c);
+    }
+    LocalProblem lp(p, 0, CouplingsByRobot(p).of(0));
+    std::vector<StepReference> a(6), b(6);
+    for (int k = 0; k < 6; ++k) {
+      a[static_cast<std::size_t>(k)] = {0.8 - 0.01 * k, 0.05 * k};
+      b[static_cast<std::size_t>(k)] = {0.7 + 0.01 * k, -0.04 * k};
+    }
+    ASSERT_TRUE(lp.Relinearize(a, {1.1, 0.0}));  // the first call may size its scratch
+    long n = 0;
+    {
+      CountScope scope;
+      for (int r = 0; r < 10; ++r) {
+        lp.Relinearize(r % 2 ? a : b, {r % 2 ? 1.1 : 0.9, 0.0});
+        lp.SetNeighbourGains(0, {r % 2 ? 1.2 : 0.8, 0.0});
+      }
+      n = scope.allocations();
+    }
+    EXPECT_EQ(n, 0) << (limited ? "with input limits" : "without limits");
+    EXPECT_EQ(lp.revision(), 21);
+  }
+}
+
+}  // namespace
+}  // namespace formsim::control

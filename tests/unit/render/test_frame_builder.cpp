@@ -84,7 +84,7 @@ TEST(Camera, FitShowsTheBoundsAndPathsWithMargin) {
   Scene scene;
   scene.bounds_min = {-1, -1};
   scene.bounds_max = {1, 1};
-  scene.paths.push_back({0, {4.0, 0.0}, 1.0});
+  scene.paths.push_back({0, true, {4.0, 0.0}, 1.0, {}, false});
   const Camera c = FitCamera(scene, 0.1);
   const double half_w = 0.5 * c.width_m, half_h = 0.5 * c.height_m;
   EXPECT_LE(c.center.x - half_w, -1.0);

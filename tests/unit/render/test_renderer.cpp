@@ -20,6 +20,14 @@ constexpr double kClearOfPathM = 0.15; // this far from the path the ground is u
 
 const Rgba kRobotColor{0.90F, 0.30F, 0.20F, 1.0F};
 const Rgba kPathColor{0.20F, 0.40F, 0.80F, 1.0F};
+// A robot's circle path of `radius` [m] about `c`, in kPathColor.
+PathView CirclePathView(Vec2 c, double radius) {
+  PathView v;
+  v.center = c;
+  v.radius = radius;
+  v.color = kPathColor;
+  return v;
+}
 
 Frame BareFrame() {
   Frame f;
@@ -101,7 +109,7 @@ TEST(Renderer, CircleOfKnownRadiusPassesThroughTheExpectedPixels) {
   Renderer r(Small());
   Frame f = BareFrame();
   const double radius = 1.5;
-  f.paths.push_back({{0.5, -0.25}, radius, kPathColor});
+  f.paths.push_back(CirclePathView({0.5, -0.25}, radius));
   const Image& img = r.Draw(f);
   const ViewTransform v(f.camera, kW, kH);
   const Px ground = At(img, v, {0.5, -0.25});
@@ -134,7 +142,7 @@ TEST(Renderer, SameFrameGivesTheSameBytes) {
   f.robots[0].has_ghost = true;
   f.robots[0].ghost = {0.35, 0.15, 0.6};
   f.robots[0].trail = {{-1, 0}, {-0.5, 0.1}, {0.0, 0.15}, {0.3, 0.2}};
-  f.paths.push_back({{0, 0}, 1.0, kPathColor});
+  f.paths.push_back(CirclePathView({0, 0}, 1.0));
   f.edges.push_back({{0.3, 0.2}, {-1.0, -1.0}, 0.03, "+0.030 m"});
   f.hud.push_back({"t = 1.00 s", {}, true});
   f.legend.push_back({LegendSymbol::kRobot, kRobotColor, "r1"});

@@ -48,10 +48,24 @@ struct RobotView {
   std::vector<Vec2> trail;          // past positions [m], oldest first, ending at the current position
 };
 
-struct CircleView {
-  Vec2 center;    // [m]
-  double radius;  // [m]
+// A reference path: a circle, or a polyline (world metres); the team's base path is drawn thinner and dashed.
+struct PathView {
+  bool is_circle = true;
+  Vec2 center;                // circle [m]
+  double radius = 0.0;        // circle [m]
+  std::vector<Vec2> points;   // polyline [m]
+  bool closed = false;
+  bool base = false;          // the team's base path (not a robot's)
   Rgba color;
+  bool operator==(const PathView& o) const {
+    auto same = [](const Rgba& a, const Rgba& b) { return a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a; };
+    if (is_circle != o.is_circle || closed != o.closed || base != o.base || !same(color, o.color)) return false;
+    if (is_circle) return center.x == o.center.x && center.y == o.center.y && radius == o.radius;
+    if (points.size() != o.points.size()) return false;
+    for (std::size_t k = 0; k < points.size(); ++k)
+      if (points[k].x != o.points[k].x || points[k].y != o.points[k].y) return false;
+    return true;
+  }
 };
 
 struct EdgeView {
@@ -97,7 +111,7 @@ inline Rgba ErrorColor(double u) {
 struct Frame {
   Camera camera;
   double time_s = 0.0;
-  std::vector<CircleView> paths;
+  std::vector<PathView> paths;
   std::vector<EdgeView> edges;
   std::vector<RobotView> robots;
   std::vector<TextLine> hud;        // top-left panel

@@ -12,8 +12,19 @@
 
 namespace formsim::render {
 
+// How the camera moves when none is given: kFit shows the whole scene (bounds and paths); kFollow keeps the
+// team centred (the centre of the robots' bounding box at each frame) in a view of fixed width; kAuto follows
+// when the whole scene would be wider than kAutoFollowSceneM (a long lane), else fits.
+enum class CameraMode { kAuto, kFit, kFollow };
+inline constexpr double kAutoFollowSceneM = 25.0;
+// A following view is this many times the team's first extent plus kFollowMarginM wide (at least
+// kMinFollowWidthM), unless follow_width_m says otherwise [m].
+inline constexpr double kFollowTeamFactor = 3.0, kFollowMarginM = 4.0, kMinFollowWidthM = 6.0;
+
 struct FrameBuilderOptions {
-  std::optional<Camera> camera;       // fixed camera; unset: fit the scene's bounds and paths
+  std::optional<Camera> camera;       // fixed camera; unset: camera_mode
+  CameraMode camera_mode = CameraMode::kAuto;
+  double follow_width_m = 0.0;        // kFollow: the view's width [m]; 0: from the team's extent
   double fit_margin = 0.08;           // automatic fit: margin on each side, fraction of the view
   double trail_seconds = 5.0;         // trail length [s]; 0 for none
   double trail_point_interval_s = 1.0 / 30.0;  // trail points at least this far apart in time [s]
@@ -45,7 +56,8 @@ class FrameBuilder {
   bool empty() const { return !latest_; }
   const TickSample& latest() const { return *latest_; }
   const Scene& scene() const { return scene_; }
-  const Camera& camera() const { return camera_; }
+  const Camera& camera() const { return camera_; }  // fixed or fitted; a following camera moves from this one
+  bool follows() const { return follow_; }
 
  private:
   struct TrailPoint {
@@ -56,6 +68,7 @@ class FrameBuilder {
   Scene scene_;
   FrameBuilderOptions options_;
   Camera camera_;
+  bool follow_ = false;
   std::vector<std::vector<Footprint>> footprints_;
   std::vector<std::deque<TrailPoint>> trails_;
   std::optional<TickSample> latest_;

@@ -33,10 +33,14 @@ struct SceneRobot {
   std::vector<SceneVisual> visuals;
 };
 
+// A path of scene.json: a robot's (robot >= 0) or the team's base path (robot -1), as a circle or a polyline.
 struct ScenePath {
   int robot = 0;
-  std::array<double, 2> center{};  // [m]
-  double radius = 0.0;             // [m]
+  bool is_circle = true;
+  std::array<double, 2> center{};  // circle [m]
+  double radius = 0.0;             // circle [m]
+  std::vector<std::array<double, 2>> points;  // polyline [m]
+  bool closed = false;                        // polyline: the last point joins the first
 };
 
 struct SceneEdge {

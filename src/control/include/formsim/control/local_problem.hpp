@@ -87,7 +87,8 @@ class LocalProblem {
   // give an unusable problem: ValidateParams refuses them by building this, and Solve aborts on one.
   LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupling> own);
 
-  // Reciprocal condition number of G_i (Eigen's LLT 1-norm estimate), 0 if its Cholesky factorization fails.
+  // Reciprocal condition number of the nominal G_i (Eigen's LLT 1-norm estimate; 0 if its Cholesky factorization
+  // fails). Relinearize does not update it.
   double hessian_rcond() const { return hessian_rcond_; }
   bool usable() const { return hessian_rcond_ >= kMinHessianRcond; }
 

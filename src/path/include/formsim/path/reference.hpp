@@ -12,7 +12,7 @@ namespace formsim::path {
 struct ReferenceMotion {
   double speed = 0.0;                                            // v_r [m/s], >= 0
   double stop_distance = std::numeric_limits<double>::infinity();  // [m] from its place at t = 0; +inf: never stops
-  double deceleration = 0.5;                                     // [m/s^2], > 0, used when it stops
+  double deceleration = 0.25;                                    // [m/s^2], > 0, used when it stops
   // On a circle given by a yaw rate (the paper's omega_r, the world key formation.omega_r): that rate [rad/s],
   // with speed = |omega_r| R; the robots' reference speeds are then |omega_r| R_i as the paper writes them.
   // 0: the reference was given as a speed.

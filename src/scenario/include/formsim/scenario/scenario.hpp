@@ -111,7 +111,7 @@ struct FormationSpec {
   double omega_r = 0.0;                       // the paper's circle: reference yaw rate [rad/s], sign = direction; else 0
   double base_radius = 1.0;                   // the paper's circle: R [m]
   double speed = 0.0;                         // v_r along the base path [m/s] (|omega_r| R on the paper's circle)
-  double deceleration = 0.5;                  // open paths: how the reference comes to rest at the end [m/s^2]
+  double deceleration = 0.25;                 // open paths: how the reference comes to rest at the end [m/s^2]
   std::string virtual_vehicle = "path_following";  // "path_following" | "trajectory"
   std::vector<FormationEdge> edges;
   SourceLocation location;                 // the 'formation' section
@@ -219,6 +219,7 @@ struct RenderSpec {
   std::optional<double> trail;                // [s]
   std::optional<double> camera_width;         // [m]
   std::optional<std::array<double, 2>> camera_center;  // [m]
+  std::optional<std::string> camera;          // auto | fit | follow (the team)
 };
 
 // A threshold on one of a run's summary metrics (`expect:` in the world file, `--expect` on the command
