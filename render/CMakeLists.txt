@@ -1,7 +1,7 @@
 # Renderer (OSMesa): plain Frame snapshot -> pixels -> PNG / MP4. The only module that includes GL.
 # OSMesa exports the GL entry points itself: link `pkg-config osmesa` only, never libGL / OpenGL::GL.
 formsim_add_module(render
-  SOURCES src/run_data.cpp src/frame_builder.cpp src/text.cpp src/renderer.cpp src/image.cpp
+  SOURCES src/run_data.cpp src/frame_builder.cpp src/view_page.cpp src/text.cpp src/renderer.cpp src/image.cpp
           src/video_encoder.cpp src/pipeline.cpp
   PUBLIC_DEPS formsim::core
   PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG Freetype::Freetype nlohmann_json::nlohmann_json spdlog::spdlog

@@ -9,8 +9,9 @@ each atomically (temporary file + rename), into DIR/report/:
   cells.csv  one row per (cell, metric): the cell's axis values without the seed, runs, complete,
              converged_fraction, then n, mean, std, ci95_low, ci95_high (Student t), median, min, max over
              the cell's complete runs (timing columns excluded).
-  report.md  counts, failures, the headline table and the plots (plots/*.png: each metric against each
-             axis with 95 % CI bands, a box plot per cell).
+  report.md  counts, failures, the headline table, the plots (plots/*.png: each metric against each
+             axis with 95 % CI bands, a box plot per cell) and a table of the runs, each linked to its replay
+             page runs/<id>/view.html when it has one (`formsim report` writes them first: docs/viewer.md).
 Rerunning on the same runs gives the same bytes. Exit code 2 if DIR is not a sweep folder.
 Dependencies: Debian python3-scipy, python3-matplotlib (no pandas needed).
 """
@@ -150,6 +151,8 @@ def run_row(d, job):
         if status == "complete" and run.get("world_hash_fnv1a64") != job["world_hash"]:
             status = "stale"
     row = {"index": job["index"], "id": job["id"], "cell": job["cell"]}
+    page = os.path.join(rd, "view.html")
+    row["_view"] = os.path.relpath(page, os.path.join(d, "report")) if os.path.exists(page) else None
     row.update(job["axes"])
     for k, v in job["overrides"].items():
         row.setdefault(k, v)
@@ -393,6 +396,16 @@ def report_md(info, rows, cell_rows, cell_axes, metrics, plots):
         out += ["## Plots", ""]
         out += ["![%s](%s)" % (title, p) for title, p in plots]
         out.append("")
+    out += ["## Runs", "", "Each run with its replay page (`formsim view`: the top view with a time slider, linked to "
+            "plots of its errors; one HTML file that opens from the file system).", ""]
+    head = ["id"] + cell_axes + ["status"] + metrics + ["replay"]
+    out += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cols = [r["id"]] + [short(a, r.get(a)) for a in cell_axes] + [r["status"]]
+        cols += [g(r.get(m)) if numeric(r.get(m)) else "" for m in metrics]
+        cols.append("[view](%s)" % r["_view"].replace(os.sep, "/") if r.get("_view") else "")
+        out.append("| " + " | ".join(cols) + " |")
+    out.append("")
     return "\n".join(out)
 
 

@@ -186,6 +186,7 @@ Camera FitCamera(const Scene& scene, double margin) {
   double lo_x = scene.bounds_min[0], lo_y = scene.bounds_min[1];
   double hi_x = scene.bounds_max[0], hi_y = scene.bounds_max[1];
   for (const ScenePath& p : scene.paths) {
+    if (p.kind != ScenePath::Kind::kCircle) continue;  // the renderer draws circles only
     lo_x = std::min(lo_x, p.center[0] - p.radius);
     hi_x = std::max(hi_x, p.center[0] + p.radius);
     lo_y = std::min(lo_y, p.center[1] - p.radius);
@@ -241,6 +242,7 @@ Frame FrameBuilder::Build() const {
   f.scale_bar = options_.scale_bar;
 
   for (const ScenePath& p : scene_.paths) {
+    if (p.kind != ScenePath::Kind::kCircle) continue;  // the renderer draws circles only
     Rgba c{0.45F, 0.47F, 0.52F, 1.0F};
     if (p.robot >= 0 && p.robot < static_cast<int>(scene_.robots.size())) {
       const auto& rc = scene_.robots[static_cast<std::size_t>(p.robot)].color;

@@ -28,12 +28,20 @@ using nlohmann::json;
   throw InputError(SourceLocation{file, line, 0, {}}, msg);
 }
 
+// The whole file, read in one piece (a stringstream would copy a large trace several times over).
 std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) Fail(path, 0, "cannot read file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  const std::streamoff size = in.tellg();
+  std::string text;
+  if (size > 0) {
+    text.resize(static_cast<std::size_t>(size));
+    in.seekg(0);
+    in.read(text.data(), size);
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) Fail(path, 0, "cannot read file");
+  return text;
 }
 
 json ParseJson(const std::string& text, const std::string& file) {
@@ -88,13 +96,16 @@ void CheckVersion(const json& j, const std::string& file) {
                          std::to_string(kRunFormatVersion) + ")");
 }
 
-// A CSV table: header names → column index, rows as string_views into `text`.
+// A CSV table: header names → column index, the rows' cells as string_views into the caller's text (which
+// must outlive it), row after row, `columns.size()` cells each.
 struct Csv {
   std::string file;
-  std::string text;
   std::map<std::string, int, std::less<>> columns;
-  std::vector<std::vector<std::string_view>> rows;
+  std::vector<std::string_view> cells;
   std::vector<int> lines;  // 1-based line number of each row
+
+  std::size_t rows() const { return lines.size(); }
+  std::string_view Cell(std::size_t row, int col) const { return cells[row * columns.size() + static_cast<std::size_t>(col)]; }
 
   int Column(std::string_view name, bool required) const {
     auto it = columns.find(name);
@@ -120,12 +131,10 @@ void SplitInto(std::string_view line, std::vector<std::string_view>& out) {
   }
 }
 
-// A CSV table from `text`; `path` names it in errors.
-Csv ParseCsv(std::string text, const std::string& path) {
+// A CSV table from `text` (viewed, not copied); `path` names it in errors.
+Csv ParseCsv(std::string_view all, const std::string& path) {
   Csv csv;
   csv.file = path;
-  csv.text = std::move(text);
-  std::string_view all(csv.text);
   std::size_t pos = 0;
   int line_no = 0;
   std::vector<std::string_view> cells;
@@ -149,7 +158,7 @@ Csv ParseCsv(std::string text, const std::string& path) {
     if (cells.size() != csv.columns.size())
       Fail(path, line_no, "expected " + std::to_string(csv.columns.size()) + " cells, found " +
                               std::to_string(cells.size()));
-    csv.rows.push_back(cells);
+    csv.cells.insert(csv.cells.end(), cells.begin(), cells.end());
     csv.lines.push_back(line_no);
   }
   if (csv.columns.empty()) Fail(path, 1, "empty file (no header row)");
@@ -158,7 +167,7 @@ Csv ParseCsv(std::string text, const std::string& path) {
 
 double Number(const Csv& csv, std::size_t row, int col, bool required) {
   if (col < 0) return kNotAvailable;
-  const std::string_view cell = csv.rows[row][static_cast<std::size_t>(col)];
+  const std::string_view cell = csv.Cell(row, col);
   if (cell.empty()) {
     if (required) Fail(csv.file, csv.lines[row], "empty cell in required column " + std::to_string(col + 1));
     return kNotAvailable;
@@ -171,7 +180,7 @@ double Number(const Csv& csv, std::size_t row, int col, bool required) {
 }
 
 std::int64_t Integer(const Csv& csv, std::size_t row, int col) {
-  const std::string_view cell = csv.rows[row][static_cast<std::size_t>(col)];
+  const std::string_view cell = csv.Cell(row, col);
   std::int64_t v = 0;
   const auto [p, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
   if (ec != std::errc() || p != cell.data() + cell.size())
@@ -181,7 +190,7 @@ std::int64_t Integer(const Csv& csv, std::size_t row, int col) {
 
 // The ctrl_iter (formerly nash_iter) cell: -1 when empty (or the column is absent), else a count in [-1, INT_MAX].
 int ControllerIterations(const Csv& csv, std::size_t row, int col) {
-  if (col < 0 || csv.rows[row][static_cast<std::size_t>(col)].empty()) return -1;
+  if (col < 0 || csv.Cell(row, col).empty()) return -1;
   const std::int64_t v = Integer(csv, row, col);
   if (v < -1 || v > std::numeric_limits<int>::max())
     Fail(csv.file, csv.lines[row], "ctrl_iter " + std::to_string(v) + " is out of range");
@@ -259,17 +268,24 @@ SceneRobot ParseRobot(const json& r, std::size_t k, const std::string& file) {
   return robot;
 }
 
-// A circle path; nullopt (with a warning) for another type, which is not drawn.
+// A circle or polyline path; nullopt (with a warning) for another type, which is not drawn.
 std::optional<ScenePath> ParsePath(const json& p, const std::string& where, const std::string& file) {
   const auto type = Get<std::string>(p, "type", file, where);
-  if (type != "circle") {
-    formsim::Logger()->warn("{}: {}type '{}' is not drawn (only circles are)", file, where, type);
-    return std::nullopt;
-  }
   ScenePath path;
   path.robot = IsSet(p, "robot") ? GetInt(p, "robot", file, where) : -1;
-  path.center = Get<std::array<double, 2>>(p, "center", file, where);
-  path.radius = Get<double>(p, "radius", file, where);
+  if (type == "circle") {
+    path.center = Get<std::array<double, 2>>(p, "center", file, where);
+    path.radius = Get<double>(p, "radius", file, where);
+  } else if (type == "polyline") {
+    path.kind = ScenePath::Kind::kPolyline;
+    path.points = Get<std::vector<std::array<double, 2>>>(p, "points", file, where);
+    path.closed = GetOr<bool>(p, "closed", false, file, where);
+    if (path.points.size() < 2)
+      throw InputError(SourceLocation{file, 0, 0, where + "points"}, "a polyline needs at least 2 points");
+  } else {
+    formsim::Logger()->warn("{}: {}type '{}' is not drawn (circles and polylines are)", file, where, type);
+    return std::nullopt;
+  }
   return path;
 }
 
@@ -328,11 +344,13 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
   const int c_xe = trace.Column("x_e", false), c_ye = trace.Column("y_e", false),
             c_ae = trace.Column("alpha_e", false), c_nash = trace.Column("ctrl_iter", false) >= 0 ? trace.Column("ctrl_iter", false)
                                                                                : trace.Column("nash_iter", false);  // before formsim 0.2
+  const int c_cxx = trace.Column("est_cov_xx", false), c_cxy = trace.Column("est_cov_xy", false),
+            c_cyy = trace.Column("est_cov_yy", false), c_msgs = trace.Column("msgs_sent", false);
 
   std::vector<TickSample> samples;
   std::vector<std::vector<bool>> seen;  // per sample and robot: a row was read
   std::vector<int> first_line;          // per sample: the line of its first row
-  for (std::size_t r = 0; r < trace.rows.size(); ++r) {
+  for (std::size_t r = 0; r < trace.rows(); ++r) {
     const int line = trace.lines[r];
     const std::int64_t tick = Integer(trace, r, c_tick);
     const std::int64_t robot = Integer(trace, r, c_robot);
@@ -364,6 +382,10 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
     rs.y_e = Number(trace, r, c_ye, false);
     rs.alpha_e = Number(trace, r, c_ae, false);
     rs.ctrl_iter = ControllerIterations(trace, r, c_nash);
+    rs.est_cov_xx = Number(trace, r, c_cxx, false);
+    rs.est_cov_xy = Number(trace, r, c_cxy, false);
+    rs.est_cov_yy = Number(trace, r, c_cyy, false);
+    rs.msgs_sent = Number(trace, r, c_msgs, false);
   }
   if (samples.empty()) Fail(file, 1, "no rows after the header");
   for (std::size_t k = 0; k < samples.size(); ++k)
@@ -380,7 +402,7 @@ void ParseFormation(const std::string& text, const std::string& file, std::vecto
   const std::size_t n_edges = samples.empty() ? 0 : samples.front().edges.size();  // the same at every tick
   std::map<std::int64_t, std::size_t> index_of_tick;
   for (std::size_t k = 0; k < samples.size(); ++k) index_of_tick.emplace(samples[k].tick, k);
-  for (std::size_t r = 0; r < f.rows.size(); ++r) {
+  for (std::size_t r = 0; r < f.rows(); ++r) {
     const std::int64_t tick = Integer(f, r, c_ftick);
     const std::int64_t edge = Integer(f, r, c_edge);
     if (edge < 0 || static_cast<std::size_t>(edge) >= n_edges)

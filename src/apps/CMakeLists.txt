@@ -1,4 +1,4 @@
-add_executable(formsim main.cpp cmd_run.cpp cmd_model.cpp cmd_dmpc_solve.cpp cmd_render.cpp cmd_plot.cpp cmd_sweep.cpp cmd_report.cpp progress.cpp render_options.cpp data_dirs.cpp)
+add_executable(formsim main.cpp cmd_run.cpp cmd_model.cpp cmd_dmpc_solve.cpp cmd_render.cpp cmd_plot.cpp cmd_sweep.cpp cmd_report.cpp cmd_view.cpp progress.cpp render_options.cpp data_dirs.cpp)
 target_link_libraries(formsim PRIVATE formsim_options formsim::core CLI11::CLI11 nlohmann_json::nlohmann_json)
 foreach(m scenario sim runner control render study)
   if(TARGET formsim_${m})

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/logging.hpp"
 #include "formsim/study/sweep_dir.hpp"
+#include <spdlog/spdlog.h>
 
 extern char** environ;
 
@@ -24,7 +26,7 @@ namespace fs = std::filesystem;
 struct ReportArgs {
   std::string dir, python = "/usr/bin/python3", script;
   std::vector<std::string> metrics;
-  bool no_plots = false;
+  bool no_plots = false, no_views = false;
 };
 
 // The report script: --script, $FORMSIM_REPORT_SCRIPT, then the data dirs (command.hpp).
@@ -45,8 +47,49 @@ std::string FindReportScript(const std::string& given) {
                    "the report script was not found (pass --script or set FORMSIM_REPORT_SCRIPT); looked in:" + tried);
 }
 
+// Raises the logger's level to at least `level` for its lifetime.
+class LogLevelAtLeast {
+ public:
+  explicit LogLevelAtLeast(spdlog::level::level_enum level) : before_(formsim::Logger()->level()) {
+    formsim::Logger()->set_level(std::max(before_, level));
+  }
+  ~LogLevelAtLeast() { formsim::Logger()->set_level(before_); }
+  LogLevelAtLeast(const LogLevelAtLeast&) = delete;
+  LogLevelAtLeast& operator=(const LogLevelAtLeast&) = delete;
+
+ private:
+  spdlog::level::level_enum before_;
+};
+
+// Each complete run's replay page, runs/<id>/view.html (formsim view), which report.md links. A run whose
+// page cannot be made is reported and left without a link.
+void WriteRunViews(const study::SweepDir& sweep) {
+#ifdef FORMSIM_HAVE_RENDER
+  if (const std::string why = ViewerMissing(); !why.empty()) {
+    formsim::Logger()->warn("no replay pages: {}", why);
+    return;
+  }
+  std::size_t written = 0;
+  for (const study::RunRecord& r : sweep.runs) {
+    const fs::path run_dir = sweep.dir / r.out;
+    if (study::ReadRunState(run_dir, r.world_hash) != study::RunState::kComplete) continue;
+    try {
+      const LogLevelAtLeast quiet(spdlog::level::warn);  // one line for all the pages, not one per run
+      WriteRunView(run_dir.string());
+      ++written;
+    } catch (const std::exception& e) {
+      formsim::Logger()->warn("{}: no replay page: {}", run_dir.string(), e.what());
+    }
+  }
+  formsim::Logger()->info("wrote the replay pages of {} runs (runs/<id>/view.html)", written);
+#else
+  (void)sweep;
+#endif
+}
+
 int Report(const ReportArgs& a) {
-  study::ReadSweepDir(a.dir);  // a bad or unprepared folder is an input error here, with its place
+  const study::SweepDir sweep = study::ReadSweepDir(a.dir);  // a bad or unprepared folder is an input error here, with its place
+  if (!a.no_views) WriteRunViews(sweep);
   std::vector<std::string> args = {a.python, FindReportScript(a.script), a.dir};
   for (const std::string& m : a.metrics) {
     args.push_back("--metric");
@@ -79,6 +122,8 @@ void AddReportCommand(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--metric", a->metrics, "A runs.csv column to plot (repeatable; default: formation_rms_max, "
                                           "settle_time_max, y_e_rms_max)");
   cmd->add_flag("--no-plots", a->no_plots, "Only the CSV files and report.md's tables");
+  cmd->add_flag("--no-views", a->no_views, "No replay page per run (by default each complete run gets runs/<id>/view.html, "
+                                           "as 'formsim view' writes it, and report.md links it)");
   cmd->add_option("--python", a->python, "Python with pandas, scipy and matplotlib")->capture_default_str();
   cmd->add_option("--script", a->script, "Report script (default: the installed tools/sweep_report.py)");
   cmd->footer("Outputs are written atomically into DIR/report/; rerunning on the same runs gives the same bytes.\n"

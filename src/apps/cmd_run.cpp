@@ -74,6 +74,7 @@ struct RunArgs {
   std::optional<long long> seed;
   int threads = 0;  // 0 = the cores available
 #ifdef FORMSIM_HAVE_RENDER
+  bool view = false;  // --view: write OUT/view.html at the end
   RenderArgs render;
 #endif
 };
@@ -166,6 +167,17 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   progress.Finish();
   formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({:.0f}x real time) -> {}", path, r.status, r.steps,
                r.sim_time, r.wall_time, r.real_time_factor, dir);
+  [[maybe_unused]] bool view_failed = false;
+#ifdef FORMSIM_HAVE_RENDER
+  if (a.view) {  // also for a failed or interrupted run: its page shows what was recorded, and why it ended
+    try {
+      WriteRunView(dir, {}, /*allow_partial=*/true);
+    } catch (const std::exception& e) {
+      formsim::Logger()->error("--view: {}", e.what());
+      view_failed = true;
+    }
+  }
+#endif
   if (r.status == "failed") {
     formsim::Logger()->error("{}", r.error);
     return kExitFailure;
@@ -174,6 +186,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   if (!r.verdict.empty()) formsim::Logger()->info("verdict: {} (summary.json: verdict, edges[].verdict)", r.verdict);
   for (const std::string& f : r.expectation_failures) formsim::Logger()->error("{}", f);
   if (!r.expectation_failures.empty()) return kExitExpectationFailed;
+  if (view_failed) return kExitFailure;
   if (!pw.scenario.expect.empty()) formsim::Logger()->info("all {} expectations met", pw.scenario.expect.size());
   return kExitOk;
 }
@@ -197,6 +210,9 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--out", args->out, "Output folder (default: runs/<world name>)");
 #ifdef FORMSIM_HAVE_RENDER
   AddRenderOptions(cmd, args->render, /*with_progress=*/false);  // the run's own progress bar covers rendering
+  cmd->add_flag("--view", args->view,
+                "At the end, write the run's replay page OUT/view.html (as 'formsim view OUT': one HTML file, opens "
+                "from the file system)");
 #endif
   cmd->add_option("--expect", args->expect,
                   "METRIC=LIMIT: a threshold on the run's metrics (repeatable; adds to the world's 'expect:'); "

@@ -47,5 +47,14 @@ void AddRenderCommand(CLI::App& app, CommandContext& ctx);
 void AddPlotCommand(CLI::App& app, CommandContext& ctx);
 void AddSweepCommand(CLI::App& app, CommandContext& ctx);
 void AddReportCommand(CLI::App& app, CommandContext& ctx);
+void AddViewCommand(CLI::App& app, CommandContext& ctx);
+
+// `formsim view`'s work (cmd_view.cpp; builds with render/ only): checks RUN_DIR, writes its page to
+// `out_file` (default RUN_DIR/view.html) atomically and returns the path. Throws InputError for bad input
+// (nothing written); `max_mb` is the page's data budget [MB].
+std::string WriteRunView(const std::string& run_dir, const std::string& out_file = {}, bool allow_partial = false,
+                         double max_mb = 40.0);
+// Empty when the viewer's files (its code and uPlot's) are found; else why not.
+std::string ViewerMissing();
 
 }  // namespace formsim::apps

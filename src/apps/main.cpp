@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   AddPlotCommand(app, ctx);
   AddSweepCommand(app, ctx);
   AddReportCommand(app, ctx);
+  AddViewCommand(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -61,22 +61,23 @@ double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 // A robot controller with its calls timed and its sends counted (ControllerMeter).
 class MeteredController final : public control::RobotController {
  public:
-  MeteredController(std::unique_ptr<control::RobotController> inner, std::shared_ptr<ControllerMeter> meter, int fanout)
-      : inner_(std::move(inner)), meter_(std::move(meter)), fanout_(fanout) {}
+  MeteredController(std::unique_ptr<control::RobotController> inner, std::shared_ptr<ControllerMeter> meter, std::size_t robot,
+                    int fanout)
+      : inner_(std::move(inner)), meter_(std::move(meter)), robot_(robot), fanout_(fanout) {}
   int MaxRounds() const override { return inner_->MaxRounds(); }
   bool Begin(const control::ControlInput& in, control::Message& out) override {
     step_ = in.step;
     const auto t0 = Clock::now();
     const bool send = inner_->Begin(in, out);
     meter_->Add(step_, Seconds(t0, Clock::now()));
-    if (send) meter_->AddSent(fanout_);
+    if (send) meter_->AddSent(robot_, fanout_);
     return send;
   }
   control::RoundOutput Round(int r, std::span<const control::Heard> heard, control::Message& out) override {
     const auto t0 = Clock::now();
     const control::RoundOutput o = inner_->Round(r, heard, out);
     meter_->Add(step_, Seconds(t0, Clock::now()));
-    if (o.send) meter_->AddSent(fanout_);
+    if (o.send) meter_->AddSent(robot_, fanout_);
     return o;
   }
   control::Command Decide() override {
@@ -90,6 +91,7 @@ class MeteredController final : public control::RobotController {
  private:
   std::unique_ptr<control::RobotController> inner_;
   std::shared_ptr<ControllerMeter> meter_;
+  std::size_t robot_;
   int fanout_;
   long long step_ = 0;
 };
@@ -113,9 +115,10 @@ class MeteredTeamController final : public control::TeamController {
 
 }  // namespace
 
-void ControllerMeter::AddSent(long long messages) {
+void ControllerMeter::AddSent(std::size_t robot, long long messages) {
   const std::lock_guard<std::mutex> lock(mutex);
   messages_sent += messages;
+  sent_by_robot[robot] += messages;
 }
 
 void ControllerMeter::Add(long long step, double seconds) {
@@ -142,9 +145,10 @@ double ControllerMeter::MeanMicroseconds() const {
 
 void MeterControllers(ControllerSet& set) {
   set.meter = std::make_shared<ControllerMeter>();
+  set.meter->sent_by_robot.assign(set.team.size(), 0);
   for (std::size_t i = 0; i < set.team.size(); ++i) {
     const int fanout = i < set.tasks.size() ? static_cast<int>(set.tasks[i].edges.size()) : 0;
-    set.team[i] = std::make_unique<MeteredController>(std::move(set.team[i]), set.meter, fanout);
+    set.team[i] = std::make_unique<MeteredController>(std::move(set.team[i]), set.meter, i, fanout);
   }
   if (set.team_controller)
     set.team_controller = std::make_unique<MeteredTeamController>(std::move(set.team_controller), set.meter);

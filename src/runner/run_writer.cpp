@@ -44,8 +44,8 @@ constexpr int kRunFormatVersion = 1;
 
 std::string TraceHeader(std::size_t max_wheels) {
   std::string line =
-      "tick,t,robot,x,y,yaw,z,roll,pitch,v,omega,est_x,est_y,est_yaw,cmd_v,cmd_omega,x_e,y_e,alpha_e,s,ctrl_iter,"
-      "saturated,tipped";
+      "tick,t,robot,x,y,yaw,z,roll,pitch,v,omega,est_x,est_y,est_yaw,est_cov_xx,est_cov_xy,est_cov_yy,cmd_v,cmd_omega,"
+      "x_e,y_e,alpha_e,s,ctrl_iter,msgs_sent,saturated,tipped";
   for (std::size_t k = 0; k < max_wheels; ++k) {
     const std::string w = "w" + std::to_string(k) + "_";
     line += "," + w + "cmd," + w + "speed," + w + "torque," + w + "slip";
@@ -200,6 +200,7 @@ void RunWriter::OnRecord(const Simulation& sim) {
   const RecordedTick& rec = sim.last_record();
   const bool formation = formation_ != nullptr;
   const bool est = sim.has_estimates();
+  const ControllerMeter* meter = sim.controller_meter();
   line_.clear();
   for (std::size_t i = 0; i < st.robots.size(); ++i) {
     const RobotSimState& r = st.robots[i];
@@ -209,8 +210,8 @@ void RunWriter::OnRecord(const Simulation& sim) {
     line_ += ',';
     AppendNumber(line_, static_cast<long long>(i));
     AppendCells(line_, {tr.pose.x, tr.pose.y, tr.pose.yaw, tr.z, tr.roll, tr.pitch, tr.twist.v, tr.twist.omega});
-    if (est) AppendCells(line_, {r.belief.x, r.belief.y, r.belief.yaw});
-    else line_ += ",,,";
+    if (est) AppendCells(line_, {r.belief.x, r.belief.y, r.belief.yaw, r.covariance(0, 0), r.covariance(0, 1), r.covariance(1, 1)});
+    else line_ += ",,,,,,";
     AppendCells(line_, {r.drive_command.v, r.drive_command.omega});
     if (formation) {
       const control::ErrorState& e = r.truth_error;
@@ -220,6 +221,8 @@ void RunWriter::OnRecord(const Simulation& sim) {
     }
     line_ += ',';
     if (rec.robots[i].ctrl_iter >= 0) AppendNumber(line_, static_cast<long long>(rec.robots[i].ctrl_iter));
+    line_ += ',';
+    if (meter && i < meter->sent_by_robot.size()) AppendNumber(line_, meter->sent_by_robot[i]);
     line_ += r.targets.saturated ? ",1" : ",0";
     line_ += tr.tipped ? ",1" : ",0";
     const std::size_t nw = tr.wheels ? tr.wheels->wheel_speed.size() : 0;

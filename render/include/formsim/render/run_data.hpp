@@ -33,10 +33,16 @@ struct SceneRobot {
   std::vector<SceneVisual> visuals;
 };
 
+// A reference path (scene.json -> paths[]): a circle, or a polyline through `points` (closed: its last
+// point joins its first). `robot` is the robot whose path it is, -1 for the team's base path.
 struct ScenePath {
+  enum class Kind { kCircle, kPolyline };
   int robot = 0;
-  std::array<double, 2> center{};  // [m]
-  double radius = 0.0;             // [m]
+  std::array<double, 2> center{};  // circle centre [m]
+  double radius = 0.0;             // circle radius [m]
+  Kind kind = Kind::kCircle;
+  std::vector<std::array<double, 2>> points;  // polyline vertices [m]
+  bool closed = false;                        // polyline: a closed loop
 };
 
 struct SceneEdge {
@@ -59,6 +65,9 @@ struct RobotSample {
   double est_x = kNotAvailable, est_y = kNotAvailable, est_yaw = kNotAvailable;  // estimate
   double x_e = kNotAvailable, y_e = kNotAvailable, alpha_e = kNotAvailable;      // path errors
   int ctrl_iter = -1;  // controller iterations (exchange rounds) of the latest control step; -1 when not available
+  // Covariance of the estimate's position (est_cov_xx, est_cov_xy, est_cov_yy) [m^2].
+  double est_cov_xx = kNotAvailable, est_cov_xy = kNotAvailable, est_cov_yy = kNotAvailable;
+  double msgs_sent = kNotAvailable;  // messages its controller has handed to the exchange since the start
 };
 
 // One formation edge at one recorded tick (a formation.csv row).

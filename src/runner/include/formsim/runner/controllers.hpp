@@ -22,11 +22,12 @@ namespace formsim::runner {
 // The robots' calls may run on several threads (--threads): Add and AddSent lock.
 struct ControllerMeter {
   long long messages_sent = 0;
+  std::vector<long long> sent_by_robot;  // messages_sent per robot controller (trace.csv msgs_sent)
   std::vector<double> step_seconds;  // per control step
   long long current_step = -1;       // robot controllers: the step the calls belong to
   std::mutex mutex;
   void Add(long long step, double seconds);
-  void AddSent(long long messages);
+  void AddSent(std::size_t robot, long long messages);
   double MedianMicroseconds() const;
   double MeanMicroseconds() const;
 };
