@@ -2,6 +2,7 @@
 // into RunData; every problem an InputError naming the file and line.
 #include "formsim/render/run_data.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <cmath>
@@ -209,6 +210,8 @@ std::string FindData(const std::string& dir, const std::string& name) {
   return {};
 }
 
+bool IsPartial(const std::string& path) { return fs::path(path).extension() == ".partial"; }
+
 // "r1", "r2", ... (snprintf: GCC 12 warns falsely about "r" + std::to_string).
 std::string DefaultName(std::size_t k) {
   char buf[32];
@@ -334,8 +337,15 @@ RunInfo ReadRunInfo(const std::string& dir) {
   return info;
 }
 
-std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene) {
-  const Csv trace = ParseCsv(text, file);
+// A file still being written ends with whatever its writer had flushed: up to its last complete line.
+std::string_view CompleteLines(const std::string& text, bool growing) {
+  if (!growing) return text;
+  const std::size_t last = text.rfind('\n');
+  return last == std::string::npos ? std::string_view() : std::string_view(text).substr(0, last + 1);
+}
+
+std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene, bool growing) {
+  const Csv trace = ParseCsv(CompleteLines(text, growing), file);
   const std::size_t n_robots = scene.robots.size();
   const int c_tick = trace.Column("tick", true), c_t = trace.Column("t", true), c_robot = trace.Column("robot", true);
   const int c_x = trace.Column("x", true), c_y = trace.Column("y", true), c_yaw = trace.Column("yaw", true);
@@ -387,6 +397,11 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
     rs.est_cov_yy = Number(trace, r, c_cyy, false);
     rs.msgs_sent = Number(trace, r, c_msgs, false);
   }
+  if (growing && samples.size() > 1 &&
+      std::find(seen.back().begin(), seen.back().end(), false) != seen.back().end()) {  // cut within its last tick
+    samples.pop_back();
+    seen.pop_back();
+  }
   if (samples.empty()) Fail(file, 1, "no rows after the header");
   for (std::size_t k = 0; k < samples.size(); ++k)
     for (std::size_t i = 0; i < n_robots; ++i)
@@ -395,8 +410,8 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
   return samples;
 }
 
-void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples) {
-  const Csv f = ParseCsv(text, file);
+void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples, bool growing) {
+  const Csv f = ParseCsv(CompleteLines(text, growing), file);
   const int c_ftick = f.Column("tick", true), c_edge = f.Column("edge", true);
   const int c_s = f.Column("s_ij", true), c_des = f.Column("desired", false), c_err = f.Column("error", true);
   const std::size_t n_edges = samples.empty() ? 0 : samples.front().edges.size();  // the same at every tick
@@ -408,6 +423,7 @@ void ParseFormation(const std::string& text, const std::string& file, std::vecto
     if (edge < 0 || static_cast<std::size_t>(edge) >= n_edges)
       Fail(file, f.lines[r], "edge " + std::to_string(edge) + " is not in scene.json");
     auto it = index_of_tick.find(tick);
+    if (growing && it == index_of_tick.end() && !samples.empty() && tick > samples.back().tick) continue;  // not in the trace yet
     if (it == index_of_tick.end()) Fail(file, f.lines[r], "tick " + std::to_string(tick) + " is not in trace.csv");
     EdgeSample& es = samples[it->second].edges.at(static_cast<std::size_t>(edge));
     es.s_ij = Number(f, r, c_s, false);
@@ -427,7 +443,9 @@ RunData LoadRunDirectory(const std::string& dir) {
 
   const std::string trace_csv = FindData(dir, "trace.csv");
   if (trace_csv.empty()) Fail((fs::path(dir) / "trace.csv").string(), 0, "missing");
-  run.samples = ParseTrace(ReadText(trace_csv), trace_csv, run.scene);
+  // A run still being written (run.json "running") may have its .partial files cut anywhere.
+  const bool growing = run.info.status == "running";
+  run.samples = ParseTrace(ReadText(trace_csv), trace_csv, run.scene, growing && IsPartial(trace_csv));
 
   const std::size_t n_edges = run.scene.edges.size();
   if (n_edges > 0) {
@@ -435,7 +453,7 @@ RunData LoadRunDirectory(const std::string& dir) {
     if (formation_csv.empty())
       formsim::Logger()->warn("{}: scene.json lists {} edges but there is no formation.csv", dir, n_edges);
     else
-      ParseFormation(ReadText(formation_csv), formation_csv, run.samples);
+      ParseFormation(ReadText(formation_csv), formation_csv, run.samples, growing && IsPartial(formation_csv));
   }
   return run;
 }

@@ -55,17 +55,20 @@ render::ViewAssets LoadAssets() {
 
 std::string ReadIfExists(const fs::path& p) { return fs::exists(p) ? ReadFile(p.string()) : std::string(); }
 
-// The output file's folder exists (created) and can be written, before anything is read.
+// The output can be written: its folder, or the nearest folder above it that exists (the rest is created
+// when the page is written), takes a file (a probe, removed at once; root passes every access() check).
+// Checked before anything is read; nothing is created before the page is made.
 void CheckOutput(const fs::path& out) {
-  const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw InputError(SourceLocation{"--out", 0, 0, {}}, "cannot create the folder '" + dir.string() + "'" + (ec ? ": " + ec.message() : ""));
   if (fs::is_directory(out)) throw InputError(SourceLocation{"--out", 0, 0, {}}, "'" + out.string() + "' is a folder; name a file");
+  fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  std::error_code ec;
+  while (!fs::exists(dir, ec) && dir.has_parent_path() && dir.parent_path() != dir) dir = dir.parent_path();
   const fs::path probe = dir / ".formsim-write-test";
-  std::FILE* f = std::fopen(probe.c_str(), "wb");
-  if (!f) throw InputError(SourceLocation{"--out", 0, 0, {}}, "cannot write into the folder '" + dir.string() + "'");
+  std::FILE* f = fs::is_directory(dir, ec) ? std::fopen(probe.c_str(), "wb") : nullptr;
+  if (!f)
+    throw InputError(SourceLocation{"--out", 0, 0, {}},
+                     (dir == out.parent_path() ? "cannot write into the folder '" : "cannot create the folder '") +
+                         out.parent_path().string() + "'");
   std::fclose(f);
   fs::remove(probe, ec);
 }
@@ -107,6 +110,7 @@ std::string WriteRunView(const std::string& run_dir, const std::string& out_file
   opt.max_data_bytes = static_cast<std::size_t>(std::llround(max_mb * 1e6));
   std::string name = fs::weakly_canonical(dir).filename().string();
   const render::ViewPage page = render::BuildViewPage(run, ReadFile((dir / "run.json").string()), summary, name, assets, opt);
+  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
   WriteFileAtomically(out.string(), page.html);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string every = page.stride == 1 ? "every recorded tick" : "one recorded tick in " + std::to_string(page.stride);

@@ -33,3 +33,15 @@ set_tests_properties(sweep PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME sweep_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sweep_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 formsim_add_gtest(test_estimation_targets SOURCES test_estimation_targets.cpp DEPS formsim::runner LABELS integration TIMEOUT 600)
+# formsim view (issue 23): bad input, the page's files, run --view and report's links (view); the pages in
+# headless Chromium through Playwright (view_browser; SKIPPED, exit 77, only without node or chromium); the
+# viewer's JavaScript linted (viewer_lint; SKIPPED without node).
+if(TARGET formsim_render)
+  add_test(NAME view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(view PROPERTIES LABELS integration TIMEOUT 300)
+  add_test(NAME view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_browser_test.sh $<TARGET_FILE:formsim>
+           ${PROJECT_SOURCE_DIR} $<TARGET_FILE:formsim_synthetic_run>)
+  set_tests_properties(view_browser PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
+  add_test(NAME viewer_lint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_lint.sh ${PROJECT_SOURCE_DIR})
+  set_tests_properties(viewer_lint PROPERTIES LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()

@@ -50,6 +50,12 @@ run_logged "installed formsim run (default world)" "$tmp/default.log" "$prefix/b
 grep -q "^\[info\] $share/worlds/paper_three_robots.yaml: complete" "$tmp/default.log"; ok=$?
 check "the default world is the installed one ($(tail -1 "$tmp/default.log"))" $ok
 [ "$(summary default/summary.json 's["status"]')" = complete ]; check "default run complete" $?
+# formsim view from the prefix: its page parts (formsim's and uPlot's) are installed with it.
+for f in page.html viewer.js viewer.css uPlot.iife.min.js uPlot.min.css uPlot.LICENSE; do
+  [ -s "$share/viewer/$f" ]; ok=$?; check "installed share/formsim/viewer/$f" $ok
+done
+run_logged "installed formsim view" "$tmp/view.log" "$prefix/bin/formsim" view default
+[ -s default/view.html ] && grep -q "window.formsimViewData" default/view.html; ok=$?; check "the installed formsim view wrote default/view.html" $ok
 
 # The example plug-in on the paper's world (Bullet, EKF on the estimated poses), through `formsim run`.
 plugin_world "$share/worlds/paper_three_robots.yaml" "$share/models" "$lib" "{k_arc: 1.0}" "$tmp/plugin_world.yaml"

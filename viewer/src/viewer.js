@@ -908,7 +908,9 @@
           if (dataChanged) {
             this.series.forEach((s, n) => {
               const lab = this.u.root.querySelectorAll('.u-legend .u-series')[n + 1];
-              if (lab && (s.selectedRobot || s.selectedEdge)) lab.querySelector('.u-label').textContent = s.opts.label;
+              if (!(s.selectedRobot || s.selectedEdge)) return;
+              this.u.series[n + 1].label = s.opts.label;
+              if (lab) lab.querySelector('.u-label').textContent = s.opts.label;
             });
             this.u.setData([this.u.data[0]].concat(this.series.map((s) => s.data || new Array(D.F).fill(null))), false);
             this.u.redraw();

@@ -21,6 +21,7 @@ const HUD_MM_TOL = 0.0051;        // the readout shows errors below 0.1 m in mm 
 const COLOUR_TOL = 12;            // an RGB distance within which a pixel is the robot's own fill (anti-aliasing
                                   // changes only edge pixels; the fill is drawn in the exact colour)
 const MIN_ROBOT_PIXELS = 4;       // of the 9 x 9 pixels around a robot's position (a 3 px dot has ~28)
+const OVERDRAW_PX = 12;           // a robot with a later-drawn one closer than this on screen is not sampled
 const ZOOM_TOL = 0.01;            // relative: the wheel zoom factor is exp(0.0015 * 500) exactly
 const PLAY_MIN_ADVANCE_S = 0.2;   // 1x playback for 700 ms must advance at least this (a loaded 2-core machine)
 const DEFAULT_READY_LIMIT_MS = 4000;  // 2x the 2 s (BENCHMARKS.md measures it on a quiet machine)
@@ -176,16 +177,25 @@ async function checkFrame(page, run, label) {
 }
 
 // Robots whose pixels are checked: all of a small team, else every 50th.
-const sampleRobots = (n) => Array.from({ length: n }, (_, i) => i).filter((i) => n <= 24 || i % 50 === 0);
+const sampleRobots = (n) => Array.from({ length: n }, (_, i) => i).filter((i) => n <= 24 || i % 25 === 0);
+
+const toClient = (page, pts) => page.evaluate((q) => q.map(([x, y]) => window.formsimView.worldToClient(x, y)), pts);
 
 async function checkPixels(page, run, s, label) {
   const rec = run.byTick.get(s.tick);
+  const N = run.scene.robots.length;
+  const screen = await toClient(page, rec.x.map((x, i) => [x, rec.y[i]]));
+  // A robot drawn over by a later one (robots are drawn in id order) cannot be seen whole: not sampled.
+  const covered = (i) => screen.some((q, k) => k > i && Math.hypot(q.x - screen[i].x, q.y - screen[i].y) < OVERDRAW_PX);
   let bad = [];
-  for (const i of sampleRobots(run.scene.robots.length)) {
-    const p = await page.evaluate(([x, y]) => window.formsimView.worldToClient(x, y), [rec.x[i], rec.y[i]]);
-    const n = await colourPixels(page, p.x, p.y, run.scene.robots[i].color);
+  let seen = 0;
+  for (const i of sampleRobots(N)) {
+    if (N > 24 && covered(i)) continue;
+    seen++;
+    const n = await colourPixels(page, screen[i].x, screen[i].y, run.scene.robots[i].color);
     if (n < MIN_ROBOT_PIXELS) bad.push(i + ':' + n);
   }
+  check(label + ': robots sampled in the screenshot', seen >= Math.min(N, 10), seen);
   check(label + ': each robot is drawn at its trace.csv position (screenshot)', bad.length === 0, 'robot:pixels ' + bad.join(' '));
   // The same check where no robot is must fail: the middle of the view's scene, if no robot is near it.
   const ext = await page.evaluate(() => { const c = window.formsimView.state().camera; return { cx: c.cx, cy: c.cy, scale: c.scale }; });
@@ -314,11 +324,11 @@ async function testPage(browser, run, readyLimitMs, shots) {
     check(L + ': a click on edge ' + (E - 1) + ' selects it', s.selectedEdge === E - 1 && s.selectedRobot === -1, s.selectedEdge);
     const fp = plots.includes('formation') ? await page.evaluate(() => window.formsimView.plotSeries('formation')) : [];
     if (fp.length && E <= 12) check(L + ': the formation plot highlights the edge', fp[E - 1].alpha === 1 && fp.filter((q) => q.alpha < 1).length === E - 1, JSON.stringify(fp));
-    await canvas.focus();
-    await page.keyboard.press('Escape');
-    s = await page.evaluate(() => window.formsimView.state());
-    check(L + ': Escape clears the selection', s.selectedEdge === -1 && s.selectedRobot === -1);
   }
+  await canvas.focus();
+  await page.keyboard.press('Escape');
+  s = await page.evaluate(() => window.formsimView.state());
+  check(L + ': Escape clears the selection', s.selectedEdge === -1 && s.selectedRobot === -1);
 
   // Zoom (wheel about the pointer), pan (drag), fit (double-click).
   const cx = box.x + box.width / 2; const cy = box.y + box.height / 2;

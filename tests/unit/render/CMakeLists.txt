@@ -1,6 +1,7 @@
 formsim_add_gtest(test_render
   SOURCES test_frame_builder.cpp test_run_data.cpp test_renderer.cpp test_video.cpp test_rerender.cpp
-  DEPS formsim::render formsim_render_testing formsim::core
+          test_view_page.cpp
+  DEPS formsim::render formsim_render_testing formsim::core nlohmann_json::nlohmann_json
   LABELS unit)
 formsim_add_gtest(test_render_cli
   SOURCES test_cli.cpp

@@ -102,12 +102,17 @@ struct RunData {
 Scene ParseScene(const std::string& text, const std::string& file);
 
 // Parses trace.csv text into ascending per-tick samples of `scene`'s robots (edges left unavailable);
-// `file` names it in errors. Throws InputError naming the file and line.
-std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene);
+// `file` names it in errors. Throws InputError naming the file and line. `growing`: the text of a file
+// still being written (a .partial of a run whose run.json says "running"), whose end may be cut anywhere:
+// an unterminated last line and a last tick without every robot's row are left out.
+std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene,
+                                   bool growing = false);
 
 // Parses formation.csv text into the edge samples of `samples` (from ParseTrace: every tick must be
 // there, every edge index within the scene's edges). Throws InputError naming the file and line.
-void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples);
+// `growing`: as for ParseTrace; rows beyond the last tick of `samples` are left out too.
+void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples,
+                    bool growing = false);
 
 // Reads and checks DIR/run.json only (format_version, status). Throws InputError naming the file.
 RunInfo ReadRunInfo(const std::string& dir);
