@@ -5,7 +5,7 @@ import js from '@eslint/js';
 const browser = {
   window: 'readonly', document: 'readonly', performance: 'readonly', requestAnimationFrame: 'readonly',
   ResizeObserver: 'readonly', Option: 'readonly', atob: 'readonly', setTimeout: 'readonly', uPlot: 'readonly',
-  console: 'readonly', Image: 'readonly',
+  console: 'readonly', Image: 'readonly', URLSearchParams: 'readonly',
 };
 const node = { process: 'readonly', console: 'readonly', setTimeout: 'readonly', URL: 'readonly', Buffer: 'readonly' };
 const rules = {

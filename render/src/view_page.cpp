@@ -54,6 +54,10 @@ class Blob {
   json index_ = json::object();
 };
 
+// Base64 characters per data script: a multiple of 4, so that each piece decodes on its own.
+constexpr std::size_t kDataChunkChars = std::size_t{1} << 20;
+static_assert(kDataChunkChars % 4 == 0);
+
 float F32(double v) { return static_cast<float>(v); }  // NaN stays NaN
 double WrapAngle(double a) { return std::isfinite(a) ? std::remainder(a, 2.0 * std::numbers::pi) : a; }
 double MaxIgnoringNan(double a, double b) { return std::isnan(a) ? b : std::isnan(b) ? a : std::max(a, b); }
@@ -351,11 +355,18 @@ ViewPage BuildViewPage(const RunData& run, const std::string& run_json, const st
   page.frames = f;
   page.stride = stride;
   page.data_bytes = blob.bytes().size();
-  // One classic script: a JavaScript string literal is parsed many times faster than the same text in a
-  // data element (measured in Chromium: docs/viewer.md, "Page format").
-  std::string data = "<script>\nwindow.formsimViewData = {\"header\": " + ScriptSafeJson(header) + ",\n\"data\": \"";
-  data += Base64(blob.bytes().data(), blob.bytes().size());
-  data += "\"};\n</script>\n";
+  // The header in one classic script, then the arrays' base64 in scripts of kDataChunkChars each: Chromium
+  // parses a JavaScript string literal several times faster than the same text in a data element, and a
+  // 40 MB page in 1 MB pieces about twice as fast as in one (docs/viewer.md, "Page format").
+  const std::string b64 = Base64(blob.bytes().data(), blob.bytes().size());
+  std::string data = "<script>\nwindow.formsimViewData = {\"header\": " + ScriptSafeJson(header) + ",\n\"bytes\": " +
+                     std::to_string(blob.bytes().size()) + ", \"data\": []};\n</script>\n";
+  data.reserve(data.size() + b64.size() + (b64.size() / kDataChunkChars + 1) * 64);
+  for (std::size_t at = 0; at < b64.size(); at += kDataChunkChars) {
+    data += "<script>formsimViewData.data.push(\"";
+    data.append(b64, at, kDataChunkChars);
+    data += "\")</script>\n";
+  }
   std::string style = "<style>\n" + Inline(assets.uplot_css, "style", "uPlot.min.css") + "\n</style>\n<style>\n" +
                       Inline(assets.viewer_css, "style", "viewer.css") + "\n</style>";
   if (assets.uplot_license.find("*/") != std::string::npos)

@@ -33,7 +33,7 @@ grep -q "window.formsimViewData" "$tmp/paper/view.html" && grep -q "uPlot" "$tmp
 /usr/bin/python3 - "$tmp/paper/view.html" "$tmp/paper/scene.json" <<'PY'
 import json, re, sys
 html, scene = open(sys.argv[1]).read(), json.load(open(sys.argv[2]))
-m = re.search(r'window\.formsimViewData = \{"header": (.*),\n"data": "', html)
+m = re.search(r'window\.formsimViewData = \{"header": (.*),\n"bytes": ', html)
 h = json.loads(m.group(1))
 assert h["format"] == "formsim-view" and h["version"] == 1, (h["format"], h["version"])
 assert len(h["scene"]["robots"]) == len(scene["robots"]) == 3

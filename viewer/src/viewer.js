@@ -1,7 +1,8 @@
 /* formsim view: the replay page's code (docs/viewer.md).
  *
  * The page holds one run in window.formsimViewData: `header` (the run's metadata, scene and the index of
- * the arrays) and `data`, the frames as little-endian Float32/Float64 arrays in one base64 string.
+ * the arrays), and `data`, the frames as little-endian Float32/Float64 arrays (`bytes` in all), in base64
+ * pieces.
  * This script draws the top view on a canvas and the plots over time with uPlot, all on one time cursor,
  * and exposes window.formsimView for tests and for the console. Units SI, angles rad, world +x right and
  * +y up (REP-103 seen from above). */
@@ -25,11 +26,22 @@
   // ---------------------------------------------------------------------------------------------------
   // Data
 
-  function base64Bytes(text) {
-    if (typeof Uint8Array.fromBase64 === 'function') return Uint8Array.fromBase64(text);
-    const bin = atob(text);
-    const out = new Uint8Array(bin.length);
-    for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+  // The base64 pieces (each a whole number of 4-character groups) into one buffer of `size` bytes.
+  function base64Bytes(pieces, size) {
+    const out = new Uint8Array(size);
+    let at = 0;
+    for (const text of pieces) {
+      if (typeof Uint8Array.fromBase64 === 'function') {
+        const part = Uint8Array.fromBase64(text);
+        out.set(part, at);
+        at += part.length;
+      } else {
+        const bin = atob(text);
+        for (let i = 0; i < bin.length; i++) out[at + i] = bin.charCodeAt(i);
+        at += bin.length;
+      }
+    }
+    if (at !== size) throw new Error('the page holds ' + at + ' bytes of data, its header says ' + size);
     return out;
   }
 
@@ -60,7 +72,7 @@
       throw new Error('this page holds data of format ' + header.format + ' ' + header.version +
         '; this viewer reads formsim-view ' + DATA_VERSION);
     }
-    const bytes = base64Bytes(payload.data);
+    const bytes = base64Bytes(payload.data, payload.bytes);
     const a = {};
     for (const [name, entry] of Object.entries(header.arrays)) a[name] = view(bytes, entry);
     const scene = header.scene;
@@ -1044,6 +1056,29 @@
       rows.push(teamHud());
       $('readout').innerHTML = rows.join('');
       for (const p of plots) p.showValues();
+      if (!S.playing) writeHash();
+    }
+
+    // The moment and the selection in the address (view.html#t=14.2&robot=r2 or &edge=1), to come back to
+    // or to send: read when the page opens, kept up to date while paused.
+    function readHash() {
+      const q = new URLSearchParams(window.location.hash.slice(1));
+      if (q.has('t') && isFinite(Number(q.get('t')))) seekTime(Number(q.get('t')) + 1e-9);
+      const robot = D.scene.robots.findIndex((r) => r.name === q.get('robot'));
+      const edge = Number(q.get('edge'));
+      if (robot >= 0) select({ robot });
+      else if (q.has('edge') && Number.isInteger(edge) && edge >= 0 && edge < D.E) select({ edge });
+    }
+    function writeHash() {
+      let h = '#t=' + D.t[S.frame].toFixed(3);
+      if (S.robot >= 0) h += '&robot=' + encodeURIComponent(D.scene.robots[S.robot].name);
+      if (S.edge >= 0) h += '&edge=' + S.edge;
+      if (h === window.location.hash) return;
+      try {
+        window.location.replace(h);  // a fragment: no reload, no history entry
+      } catch {
+        S.noHash = true;  // some browsers refuse it for file:// pages; the page works without
+      }
     }
     const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
     const row = (html, attrs) => '<div class="row"' + (attrs || '') + '>' + html + '</div>';
@@ -1218,6 +1253,7 @@
     t0 = lap('chrome_ms', t0);
     buildPlots();
     t0 = lap('plots_ms', t0);
+    readHash();
     draw();
     updateReadouts();
     lap('first_draw_ms', t0);

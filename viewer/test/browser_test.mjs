@@ -375,6 +375,19 @@ async function testPage(browser, run, readyLimitMs, shots) {
     await page.waitForTimeout(200);
     await page.screenshot({ path: path.join(shots, 'view_' + L + '.png') });
   }
+  // The address keeps the moment and the selection: opened with #t=..&robot=.. the page shows them.
+  const hash = await page.evaluate(() => window.location.hash);
+  check(L + ': the address holds the time while paused', /^#t=[0-9.]+/.test(hash), hash);
+  const tHash = t0 + 0.3 * (t1 - t0);
+  const robotName = run.scene.robots[N - 1].name;
+  const again = await context.newPage();  // a new page: going to the same file with another # would not reload
+  again.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push(m.type() + ': ' + m.text()); });
+  again.on('pageerror', (e) => problems.push('page error: ' + e.message));
+  await again.goto(url + '#t=' + tHash.toFixed(3) + '&robot=' + encodeURIComponent(robotName));
+  await again.waitForFunction(() => window.formsimView && window.formsimView.ready, null, { timeout: 60000, polling: 25 });
+  s = await again.evaluate(() => window.formsimView.state());
+  const wantTick = run.ticks.filter((k) => run.byTick.get(k).t <= Number(tHash.toFixed(3)) + 1e-9).pop();
+  check(L + ': #t= and &robot= in the address open the page there', s.selectedRobot === N - 1 && (api.stride > 1 || s.tick === wantTick), s.tick + ' vs ' + wantTick);
   check(L + ': nothing logged as an error or warning, no request', problems.length === 0, problems.join('; '));
   await context.close();
 }

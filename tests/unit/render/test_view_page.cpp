@@ -84,13 +84,19 @@ struct Decoded {
 };
 
 Decoded Decode(const std::string& html) {
-  const std::string head = "window.formsimViewData = {\"header\": ", mid = ",\n\"data\": \"";
-  const std::size_t a = html.find(head), b = html.find(mid), c = html.find("\"};", b);
+  const std::string head = "window.formsimViewData = {\"header\": ", mid = ",\n\"bytes\": ", push = "formsimViewData.data.push(\"";
+  const std::size_t a = html.find(head), b = html.find(mid);
   EXPECT_NE(a, std::string::npos);
   EXPECT_NE(b, std::string::npos);
   Decoded d;
   d.header = json::parse(html.substr(a + head.size(), b - a - head.size()));
-  d.bytes = FromBase64(html.substr(b + mid.size(), c - b - mid.size()));
+  std::string b64;
+  for (std::size_t p = html.find(push); p != std::string::npos; p = html.find(push, p + 1)) {
+    const std::size_t from = p + push.size();
+    b64 += html.substr(from, html.find('"', from) - from);
+  }
+  d.bytes = FromBase64(b64);
+  EXPECT_EQ(d.bytes.size(), std::stoul(html.substr(b + mid.size())));
   return d;
 }
 

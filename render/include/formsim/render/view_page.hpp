@@ -2,8 +2,9 @@
 // plots, data and code inside, which opens from the file system with no server and no network.
 //
 // The page holds the run's recorded ticks as "frames" (every tick, or every k-th when the run is larger
-// than the data budget), as little-endian Float32/Float64 arrays in one base64 block, with a JSON header
-// naming each array; the viewer's JavaScript (viewer/src/) and uPlot's are pasted in as given.
+// than the data budget), as little-endian Float32/Float64 arrays, base64 in 1 MB pieces, after a JSON header
+// naming each array (window.formsimViewData = {header, bytes, data: [pieces]}; docs/viewer.md, "Page
+// format"); the viewer's JavaScript (viewer/src/) and uPlot's are pasted in as given.
 #pragma once
 #include <cstddef>
 #include <string>
