@@ -677,7 +677,7 @@
       const entry = S.robot >= 0 ? $('robot-' + S.robot) : S.edge >= 0 ? $('edge-' + S.edge) : null;
       if (entry) {
         entry.classList.add('selected');
-        entry.scrollIntoView({ block: 'nearest' });
+        S.scrollTo = entry;  // once the readout below the lists shows the selection (and so has its height)
       }
       for (const p of plots) p.highlight();
       S.dirty = true;
@@ -878,6 +878,7 @@
               focus: { prox: -1 },
             },
             hooks: {
+              ready: [(u) => { if (!hoverPlot) u.setLegend({ idx: S.frame }); }],  // its first layout clears the legend
               setScale: [(u, key) => {
                 if (key !== 'x' || syncingScale) return;
                 syncingScale = true;
@@ -1055,6 +1056,11 @@
       if (S.edge >= 0) rows.push(edgeHud(S.edge));
       rows.push(teamHud());
       $('readout').innerHTML = rows.join('');
+      if (S.scrollTo) {  // the selected entry in the middle of its list (the page itself never scrolls)
+        const list = S.scrollTo.parentElement;
+        list.scrollTop = S.scrollTo.offsetTop - list.offsetTop - (list.clientHeight - S.scrollTo.offsetHeight) / 2;
+        S.scrollTo = null;
+      }
       for (const p of plots) p.showValues();
       if (!S.playing) writeHash();
     }
