@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <charconv>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -28,6 +32,41 @@ using nlohmann::json;
 [[noreturn]] void Fail(const std::string& file, int line, const std::string& msg) {
   throw InputError(SourceLocation{file, line, 0, {}}, msg);
 }
+
+// A file's bytes mapped read-only, its pages mapped at once (a trace of hundreds of MB is neither copied
+// nor zero-filled first, and does not take a page fault per 4 kB).
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) Fail(path, 0, "cannot read file");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+      ::close(fd);
+      Fail(path, 0, "cannot read file");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd);
+        Fail(path, 0, "cannot read file");
+      }
+      data_ = static_cast<const char*>(p);
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view text() const { return {data_ ? data_ : "", size_}; }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 // The whole file, read in one piece (a stringstream would copy a large trace several times over).
 std::string ReadText(const std::string& path) {
@@ -97,24 +136,58 @@ void CheckVersion(const json& j, const std::string& file) {
                          std::to_string(kRunFormatVersion) + ")");
 }
 
-// A CSV table: header names → column index, the rows' cells as string_views into the caller's text (which
-// must outlive it), row after row, `columns.size()` cells each.
+// A CSV table over the caller's text (which must outlive it): the header's names → column index, every row's
+// place, checked to have one cell per column; then only the cells of the columns asked for with Column(),
+// split once ReadRows() is called (a trace has some 35 columns; a reader needs a dozen).
 struct Csv {
+  struct Row {
+    std::size_t begin, size;  // the row's text in `text`
+    int line;                 // 1-based
+  };
   std::string file;
+  std::string_view text;
   std::map<std::string, int, std::less<>> columns;
-  std::vector<std::string_view> cells;
-  std::vector<int> lines;  // 1-based line number of each row
+  std::vector<Row> row_at;
+  std::vector<int> slot_of;      // per file column: its slot among the kept cells, -1 if not kept
+  std::vector<int> column_of;    // per slot: its file column
+  std::vector<std::string_view> cells;  // the kept cells, row after row, column_of.size() each
+  std::vector<int> lines;        // 1-based line number of each row
 
   std::size_t rows() const { return lines.size(); }
-  std::string_view Cell(std::size_t row, int col) const { return cells[row * columns.size() + static_cast<std::size_t>(col)]; }
+  std::string_view Cell(std::size_t row, int slot) const { return cells[row * column_of.size() + static_cast<std::size_t>(slot)]; }
 
-  int Column(std::string_view name, bool required) const {
+  // The slot of column `name` (its cells are kept); -1 when absent and not required.
+  int Column(std::string_view name, bool required) {
     auto it = columns.find(name);
     if (it == columns.end()) {
       if (required) Fail(file, 1, "missing column '" + std::string(name) + "'");
       return -1;
     }
-    return it->second;
+    int& slot = slot_of[static_cast<std::size_t>(it->second)];
+    if (slot < 0) {
+      slot = static_cast<int>(column_of.size());
+      column_of.push_back(it->second);
+    }
+    return slot;
+  }
+
+  // Splits every row, keeping the cells of the columns asked for.
+  void ReadRows() {
+    const std::size_t kept = column_of.size();
+    const std::size_t last = kept ? static_cast<std::size_t>(*std::max_element(column_of.begin(), column_of.end())) : 0;
+    cells.assign(row_at.size() * kept, std::string_view());
+    lines.reserve(row_at.size());
+    for (std::size_t r = 0; r < row_at.size(); ++r) {
+      const std::string_view line = text.substr(row_at[r].begin, row_at[r].size);
+      std::string_view* out = cells.data() + r * kept;
+      std::size_t start = 0;
+      for (std::size_t c = 0; kept && c <= last; ++c) {  // up to the last column kept
+        const std::size_t comma = c + 1 < slot_of.size() ? line.find(',', start) : line.size();
+        if (slot_of[c] >= 0) out[slot_of[c]] = line.substr(start, comma - start);
+        start = comma + 1;
+      }
+      lines.push_back(row_at[r].line);
+    }
   }
 };
 
@@ -132,10 +205,12 @@ void SplitInto(std::string_view line, std::vector<std::string_view>& out) {
   }
 }
 
-// A CSV table from `text` (viewed, not copied); `path` names it in errors.
+// A CSV table from `text` (viewed, not copied): its header, and every row checked to have one cell per
+// column; `path` names it in errors.
 Csv ParseCsv(std::string_view all, const std::string& path) {
   Csv csv;
   csv.file = path;
+  csv.text = all;
   std::size_t pos = 0;
   int line_no = 0;
   std::vector<std::string_view> cells;
@@ -143,24 +218,26 @@ Csv ParseCsv(std::string_view all, const std::string& path) {
     std::size_t end = all.find('\n', pos);
     if (end == std::string_view::npos) end = all.size();
     std::string_view line = all.substr(pos, end - pos);
+    const std::size_t begin = pos;
     pos = end + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line.empty()) continue;
-    SplitInto(line, cells);
     if (csv.columns.empty()) {
+      SplitInto(line, cells);
       // A name given twice would leave the header one column wider than the map, and a row as wide as the
       // map short of the last column's index.
       for (std::size_t i = 0; i < cells.size(); ++i)
         if (!csv.columns.emplace(std::string(cells[i]), static_cast<int>(i)).second)
           Fail(path, line_no, "column '" + std::string(cells[i]) + "' is named twice in the header");
+      csv.slot_of.assign(csv.columns.size(), -1);
+      csv.row_at.reserve(static_cast<std::size_t>(std::count(all.begin() + static_cast<std::ptrdiff_t>(pos), all.end(), '\n')) + 1);
       continue;
     }
-    if (cells.size() != csv.columns.size())
-      Fail(path, line_no, "expected " + std::to_string(csv.columns.size()) + " cells, found " +
-                              std::to_string(cells.size()));
-    csv.cells.insert(csv.cells.end(), cells.begin(), cells.end());
-    csv.lines.push_back(line_no);
+    const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    if (found != csv.columns.size())
+      Fail(path, line_no, "expected " + std::to_string(csv.columns.size()) + " cells, found " + std::to_string(found));
+    csv.row_at.push_back({begin, line.size(), line_no});
   }
   if (csv.columns.empty()) Fail(path, 1, "empty file (no header row)");
   return csv;
@@ -170,7 +247,8 @@ double Number(const Csv& csv, std::size_t row, int col, bool required) {
   if (col < 0) return kNotAvailable;
   const std::string_view cell = csv.Cell(row, col);
   if (cell.empty()) {
-    if (required) Fail(csv.file, csv.lines[row], "empty cell in required column " + std::to_string(col + 1));
+    if (required)
+      Fail(csv.file, csv.lines[row], "empty cell in required column " + std::to_string(csv.column_of[static_cast<std::size_t>(col)] + 1));
     return kNotAvailable;
   }
   double v = 0.0;
@@ -338,14 +416,14 @@ RunInfo ReadRunInfo(const std::string& dir) {
 }
 
 // A file still being written ends with whatever its writer had flushed: up to its last complete line.
-std::string_view CompleteLines(const std::string& text, bool growing) {
+std::string_view CompleteLines(std::string_view text, bool growing) {
   if (!growing) return text;
   const std::size_t last = text.rfind('\n');
-  return last == std::string::npos ? std::string_view() : std::string_view(text).substr(0, last + 1);
+  return last == std::string_view::npos ? std::string_view() : text.substr(0, last + 1);
 }
 
-std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene, bool growing) {
-  const Csv trace = ParseCsv(CompleteLines(text, growing), file);
+std::vector<TickSample> ParseTrace(std::string_view text, const std::string& file, const Scene& scene, bool growing) {
+  Csv trace = ParseCsv(CompleteLines(text, growing), file);
   const std::size_t n_robots = scene.robots.size();
   const int c_tick = trace.Column("tick", true), c_t = trace.Column("t", true), c_robot = trace.Column("robot", true);
   const int c_x = trace.Column("x", true), c_y = trace.Column("y", true), c_yaw = trace.Column("yaw", true);
@@ -356,6 +434,7 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
                                                                                : trace.Column("nash_iter", false);  // before formsim 0.2
   const int c_cxx = trace.Column("est_cov_xx", false), c_cxy = trace.Column("est_cov_xy", false),
             c_cyy = trace.Column("est_cov_yy", false), c_msgs = trace.Column("msgs_sent", false);
+  trace.ReadRows();
 
   std::vector<TickSample> samples;
   std::vector<std::vector<bool>> seen;  // per sample and robot: a row was read
@@ -410,10 +489,11 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
   return samples;
 }
 
-void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples, bool growing) {
-  const Csv f = ParseCsv(CompleteLines(text, growing), file);
+void ParseFormation(std::string_view text, const std::string& file, std::vector<TickSample>& samples, bool growing) {
+  Csv f = ParseCsv(CompleteLines(text, growing), file);
   const int c_ftick = f.Column("tick", true), c_edge = f.Column("edge", true);
   const int c_s = f.Column("s_ij", true), c_des = f.Column("desired", false), c_err = f.Column("error", true);
+  f.ReadRows();
   const std::size_t n_edges = samples.empty() ? 0 : samples.front().edges.size();  // the same at every tick
   std::map<std::int64_t, std::size_t> index_of_tick;
   for (std::size_t k = 0; k < samples.size(); ++k) index_of_tick.emplace(samples[k].tick, k);
@@ -445,7 +525,7 @@ RunData LoadRunDirectory(const std::string& dir) {
   if (trace_csv.empty()) Fail((fs::path(dir) / "trace.csv").string(), 0, "missing");
   // A run still being written (run.json "running") may have its .partial files cut anywhere.
   const bool growing = run.info.status == "running";
-  run.samples = ParseTrace(ReadText(trace_csv), trace_csv, run.scene, growing && IsPartial(trace_csv));
+  run.samples = ParseTrace(MappedFile(trace_csv).text(), trace_csv, run.scene, growing && IsPartial(trace_csv));
 
   const std::size_t n_edges = run.scene.edges.size();
   if (n_edges > 0) {
@@ -453,7 +533,7 @@ RunData LoadRunDirectory(const std::string& dir) {
     if (formation_csv.empty())
       formsim::Logger()->warn("{}: scene.json lists {} edges but there is no formation.csv", dir, n_edges);
     else
-      ParseFormation(ReadText(formation_csv), formation_csv, run.samples, growing && IsPartial(formation_csv));
+      ParseFormation(MappedFile(formation_csv).text(), formation_csv, run.samples, growing && IsPartial(formation_csv));
   }
   return run;
 }

@@ -102,16 +102,27 @@ std::string WriteRunView(const std::string& run_dir, const std::string& out_file
   if (!(max_mb > 0.0)) throw InputError(SourceLocation{"--max-mb", 0, 0, {}}, "must be positive");
   const fs::path out = out_file.empty() ? dir / "view.html" : fs::path(out_file);
   CheckOutput(out);
+  auto lap = [last = start]() mutable {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+    return ms;
+  };
   const render::ViewAssets assets = LoadAssets();
+  const double assets_ms = lap();
   const render::RunData run = render::LoadRunDirectory(run_dir);
+  const double read_ms = lap();
   std::string summary = ReadIfExists(dir / "summary.json");
   if (summary.empty()) summary = ReadIfExists(dir / "summary.json.partial");
   render::ViewOptions opt;
   opt.max_data_bytes = static_cast<std::size_t>(std::llround(max_mb * 1e6));
   std::string name = fs::weakly_canonical(dir).filename().string();
   const render::ViewPage page = render::BuildViewPage(run, ReadFile((dir / "run.json").string()), summary, name, assets, opt);
+  const double build_ms = lap();
   if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
   WriteFileAtomically(out.string(), page.html);
+  formsim::Logger()->debug("formsim view: checks and the viewer's files {:.1f} ms, reading the run {:.1f} ms, the page {:.1f} ms, writing it {:.1f} ms",
+                           assets_ms, read_ms, build_ms, lap());
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string every = page.stride == 1 ? "every recorded tick" : "one recorded tick in " + std::to_string(page.stride);
   formsim::Logger()->info("wrote {} ({:.1f} MB: {} frames of {} robots, {}; {:.2f} s) - open it in a browser", out.string(),

@@ -869,7 +869,8 @@
             width: Math.max(200, host.clientWidth - 14), height: panelHeight(),
             series: [{ label: 't [s]', value: (u, v) => (v === null || v === undefined ? '–' : v.toFixed(3)) }].concat(this.series.map((s) => s.opts)),
             scales: { x: { time: false } },
-            axes: [{ size: 30 }, { size: 58, label: spec.unit ? '[' + spec.unit + ']' : '', labelSize: 14 }],
+            axes: [{ size: 30 }, Object.assign({ size: 58, label: spec.unit ? '[' + spec.unit + ']' : '', labelSize: 14 },
+              spec.unit === '' ? { incrs: [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000] } : {})],  // counts: whole ticks
             legend: { live: true },
             focus: { alpha: 0.22 },
             cursor: {
@@ -1001,13 +1002,19 @@
     function buildLists() {
       $('robot-count').textContent = '(' + D.N + ')';
       $('edge-count').textContent = '(' + D.E + ')';
-      const rl = $('robot-list');
-      D.scene.robots.forEach((r, i) => {
+      const yeRms = (i) => {
         const s = summaryRobot(i);
-        const ye = s.y_e_m && s.y_e_m.rms_last_10s;
-        rl.appendChild(listItem('robot-' + i, css(r.color), r.name,
-          typeof ye === 'number' ? 'y_e ' + fmtLen(ye) : '', 'y_e RMS over the last 10 s (summary.json)', () => select({ robot: i })));
-      });
+        return s.y_e_m && typeof s.y_e_m.rms_last_10s === 'number' ? s.y_e_m.rms_last_10s : NaN;
+      };
+      const robotItems = D.scene.robots.map((r, i) => listItem('robot-' + i, css(r.color), r.name,
+        Number.isNaN(yeRms(i)) ? '' : 'y_e ' + fmtLen(yeRms(i)), 'y_e RMS over the last 10 s (summary.json)', () => select({ robot: i })));
+      const fillRobots = () => {
+        const order = D.scene.robots.map((r, i) => i);
+        if ($('robot-sort').value === 'worst') order.sort((p, q) => (yeRms(q) || 0) - (yeRms(p) || 0));
+        $('robot-list').replaceChildren(...order.map((i) => robotItems[i]));
+      };
+      $('robot-sort').addEventListener('change', fillRobots);
+      fillRobots();
       $('robot-filter').addEventListener('input', () => {
         const q = $('robot-filter').value.trim().toLowerCase();
         D.scene.robots.forEach((r, i) => { $('robot-' + i).hidden = q !== '' && !r.name.toLowerCase().includes(q); });

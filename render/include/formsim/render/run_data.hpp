@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace formsim::render {
@@ -105,13 +106,13 @@ Scene ParseScene(const std::string& text, const std::string& file);
 // `file` names it in errors. Throws InputError naming the file and line. `growing`: the text of a file
 // still being written (a .partial of a run whose run.json says "running"), whose end may be cut anywhere:
 // an unterminated last line and a last tick without every robot's row are left out.
-std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene,
+std::vector<TickSample> ParseTrace(std::string_view text, const std::string& file, const Scene& scene,
                                    bool growing = false);
 
 // Parses formation.csv text into the edge samples of `samples` (from ParseTrace: every tick must be
 // there, every edge index within the scene's edges). Throws InputError naming the file and line.
 // `growing`: as for ParseTrace; rows beyond the last tick of `samples` are left out too.
-void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples,
+void ParseFormation(std::string_view text, const std::string& file, std::vector<TickSample>& samples,
                     bool growing = false);
 
 // Reads and checks DIR/run.json only (format_version, status). Throws InputError naming the file.
