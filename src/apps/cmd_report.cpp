@@ -1,7 +1,9 @@
 // formsim report DIR: the report of a sweep folder (runs.csv, cells.csv, report.md and its plots), made by
-// tools/sweep_report.py with Debian's python3-pandas, python3-scipy and python3-matplotlib.
+// tools/sweep_report.py with Debian's python3-pandas, python3-scipy and python3-matplotlib, after each complete
+// run's replay page (formsim view: runs/<id>/view.html, which report.md links).
 #include <spawn.h>
 #include <sys/wait.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,7 +17,6 @@
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/logging.hpp"
 #include "formsim/study/sweep_dir.hpp"
-#include <spdlog/spdlog.h>
 
 extern char** environ;
 
