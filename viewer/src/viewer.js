@@ -294,7 +294,9 @@
         if (S.lastTs !== null) {
           S.playT += (ts - S.lastTs) / 1000 * S.speed;
           const end = D.t[D.F - 1];
-          if (S.playT >= end) { S.playT = end; pause(); }
+          if (S.playT >= end) {
+            if (S.loop) { S.playT = D.t[0]; } else { S.playT = end; pause(); }
+          }
           const f = frameAt(D, S.playT);
           if (f !== S.frame) { S.frame = f; changed(); }
         }
@@ -683,6 +685,25 @@
       S.dirty = true;
     }
 
+    // The name and a figure of what is under the pointer (a robot, else an edge).
+    function hover(e) {
+      const r = canvas.getBoundingClientRect();
+      const px = e.clientX - r.left; const py = e.clientY - r.top;
+      const hit = pick(px, py);
+      const tip = $('tip');
+      if (hit.robot === undefined && hit.edge === undefined) { tip.hidden = true; return; }
+      if (hit.robot !== undefined) {
+        const i = hit.robot;
+        tip.textContent = D.scene.robots[i].name + (D.has.path_errors ? '  y_e ' + fmtSigned(at('y_e', i)) : '') +
+          (D.has.estimate ? '  estimate off by ' + fmtLen(D.estErr[S.frame * D.N + i]) : '');
+      } else {
+        tip.textContent = 'edge ' + edgeName(hit.edge) + (D.has.formation ? '  error ' + fmtSigned(D.a.error[S.frame * D.E + hit.edge]) : '');
+      }
+      tip.hidden = false;
+      tip.style.left = (px + 14) + 'px';
+      tip.style.top = (py + 12) + 'px';
+    }
+
     function bindCanvas() {
       let drag = null;
       canvas.addEventListener('pointerdown', (e) => {
@@ -690,7 +711,7 @@
         drag = { x: e.clientX, y: e.clientY, cx: S.cam.cx, cy: S.cam.cy, moved: false };
       });
       canvas.addEventListener('pointermove', (e) => {
-        if (!drag) return;
+        if (!drag) { hover(e); return; }
         const dx = e.clientX - drag.x; const dy = e.clientY - drag.y;
         if (!drag.moved && Math.hypot(dx, dy) < 4) return;
         if (!drag.moved) { drag.moved = true; canvas.classList.add('dragging'); }
@@ -715,6 +736,7 @@
         zoomAt(e.clientX - r.left, e.clientY - r.top, Math.exp(-delta * 0.0015));
       }, { passive: false });
       canvas.addEventListener('dblclick', () => fit());
+      canvas.addEventListener('pointerleave', () => { $('tip').hidden = true; });
       new ResizeObserver(resize).observe(canvas);
     }
 
@@ -1169,6 +1191,7 @@
       $('slider').addEventListener('input', () => { seekFrame(Number($('slider').value)); });
       $('play').addEventListener('click', () => (S.playing ? pause() : play()));
       $('speed').addEventListener('change', () => setSpeed(Number($('speed').value)));
+      $('loop').addEventListener('change', () => { S.loop = $('loop').checked; });
       $('fit').addEventListener('click', fit);
       $('follow').addEventListener('change', () => { S.follow = $('follow').checked; S.dirty = true; });
       $('trail').addEventListener('change', () => { S.trailS = Number($('trail').value); S.dirty = true; });

@@ -296,6 +296,9 @@ async function testPage(browser, run, readyLimitMs, shots) {
   const pickIndex = N > 24 ? N - 1 : Math.min(1, N - 1);
   const rec = run.byTick.get(s.tick);
   let p = await page.evaluate(([xx, yy]) => window.formsimView.worldToClient(xx, yy), [rec.x[pickIndex], rec.y[pickIndex]]);
+  await page.mouse.move(p.x, p.y);
+  const tip = await page.$eval('#tip', (e) => (e.hidden ? '' : e.textContent));
+  check(L + ': the pointer over robot ' + pickIndex + ' names it', tip.startsWith(run.scene.robots[pickIndex].name), tip);
   await page.mouse.click(p.x, p.y);
   s = await page.evaluate(() => window.formsimView.state());
   check(L + ': a click on robot ' + pickIndex + ' selects it', s.selectedRobot === pickIndex, s.selectedRobot);
