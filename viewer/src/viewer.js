@@ -244,7 +244,7 @@
       robot: -1, edge: -1,
       cam: { cx: 0, cy: 0, scale: 100 }, follow: false,
       errScale: 0.1, ellipseGain: 1, trailS: 5,
-      layers: { grid: true, paths: true, trails: true, edges: true, beliefs: true, labels: true },
+      layers: { grid: true, paths: true, trails: true, edges: true, beliefs: true, ellipses: true, labels: true },
       drawn: { robots: 0, edges: 0 }, dirty: true, hudFrame: -1,
     };
     const canvas = $('view');
@@ -509,34 +509,19 @@
       }
     }
 
-    function drawBeliefs(vis) {
+    // The estimated pose: a dashed outline of the chassis and a heading line (under the robots).
+    function drawGhosts(vis) {
       if (!D.has.estimate) return;
       const s = S.cam.scale;
       for (let i = 0; i < D.N; i++) {
         const ex = at('est_x', i); const ey = at('est_y', i); const eyaw = at('est_yaw', i);
         if (Number.isNaN(ex) || Number.isNaN(ey)) continue;
         const info = infoOf(i);
-        if (!inView(vis, ex, ey, info.radius)) continue;
-        const rgb = robotRgb(i);
-        const tiny = info.hl * s < TINY_ROBOT_PX;
-        if (D.has.covariance) {
-          const el = ellipse(at('est_cov_xx', i), at('est_cov_xy', i), at('est_cov_yy', i));
-          const a = el.a * S.ellipseGain * s; const b = el.b * S.ellipseGain * s;
-          if (a >= 1 && isFinite(a)) {
-            ctx.strokeStyle = css(darker(rgb, 0.7), 0.9);
-            ctx.fillStyle = css(rgb, 0.12);
-            ctx.lineWidth = 1.2;
-            ctx.beginPath();
-            ctx.ellipse(sx(ex), sy(ey), a, Math.max(b, 0.5), -el.angle, 0, 2 * Math.PI);
-            ctx.fill();
-            ctx.stroke();
-          }
-        }
-        if (tiny) continue;
+        if (!inView(vis, ex, ey, info.radius) || info.hl * s < TINY_ROBOT_PX) continue;
         robotTransform(ex, ey, eyaw);
         ctx.lineWidth = 1.3 / s;
         ctx.setLineDash([4 / s, 3 / s]);
-        ctx.strokeStyle = css(darker(rgb, 0.65));
+        ctx.strokeStyle = css(darker(robotRgb(i), 0.65));
         for (const sh of info.shapes) {
           if (sh.role !== 'chassis') continue;
           shapePath(sh);
@@ -548,6 +533,34 @@
         ctx.lineTo(info.cx + 1.3 * info.hl, info.cy);
         ctx.stroke();
         resetTransform();
+      }
+    }
+
+    // The 2-sigma ellipse of each estimate's position (over the robots: it is often smaller than they are).
+    function drawEllipses(vis) {
+      if (!D.has.covariance) return;
+      const s = S.cam.scale;
+      for (let i = 0; i < D.N; i++) {
+        const ex = at('est_x', i); const ey = at('est_y', i);
+        if (Number.isNaN(ex) || Number.isNaN(ey) || !inView(vis, ex, ey, infoOf(i).radius)) continue;
+        const el = ellipse(at('est_cov_xx', i), at('est_cov_xy', i), at('est_cov_yy', i));
+        const a = el.a * S.ellipseGain * s; const b = el.b * S.ellipseGain * s;
+        if (!(a >= 1) || !isFinite(a)) continue;
+        const rgb = robotRgb(i);
+        ctx.beginPath();
+        ctx.ellipse(sx(ex), sy(ey), a, Math.max(b, 0.5), -el.angle, 0, 2 * Math.PI);
+        ctx.fillStyle = css(rgb, 0.18);
+        ctx.fill();
+        ctx.lineWidth = 3;
+        ctx.strokeStyle = 'rgba(255,255,255,0.85)';
+        ctx.stroke();
+        ctx.lineWidth = 1.4;
+        ctx.strokeStyle = css(darker(rgb, 0.6));
+        ctx.stroke();
+        ctx.beginPath();  // its centre: the estimated position
+        ctx.arc(sx(ex), sy(ey), 2, 0, 2 * Math.PI);
+        ctx.fillStyle = css(darker(rgb, 0.6));
+        ctx.fill();
       }
     }
 
@@ -638,8 +651,9 @@
       { id: 'paths', label: 'reference paths', draw: drawPaths },
       { id: 'trails', label: 'trails', draw: drawTrails },
       { id: 'edges', label: 'formation edges', draw: drawEdges },
-      { id: 'beliefs', label: 'estimates (ghost, 2σ ellipse)', draw: drawBeliefs, needs: 'estimate' },
+      { id: 'beliefs', label: 'estimated poses (dashed)', draw: drawGhosts, needs: 'estimate' },
       { id: 'robots', label: 'robots', draw: drawRobots, fixed: true },
+      { id: 'ellipses', label: '2σ ellipses of the estimates', draw: drawEllipses, needs: 'covariance' },
       { id: 'labels', label: 'labels', draw: (vis) => { drawLabels(vis); drawEdgeLabels(vis); } },
       { id: 'selection', label: 'selection', draw: drawSelection, fixed: true },
     ];
