@@ -536,7 +536,7 @@
       }
     }
 
-    // The 2-sigma ellipse of each estimate's position (over the robots: it is often smaller than they are).
+    // The 2-sigma ellipse of each estimate's position, centred on it (over the robots: often smaller than they are).
     function drawEllipses(vis) {
       if (!D.has.covariance) return;
       const s = S.cam.scale;
@@ -547,20 +547,14 @@
         const a = el.a * S.ellipseGain * s; const b = el.b * S.ellipseGain * s;
         if (!(a >= 1) || !isFinite(a)) continue;
         const rgb = robotRgb(i);
-        ctx.beginPath();
+        ctx.beginPath();  // an outline only: the ellipses of a team overlap one another and the robots
         ctx.ellipse(sx(ex), sy(ey), a, Math.max(b, 0.5), -el.angle, 0, 2 * Math.PI);
-        ctx.fillStyle = css(rgb, 0.18);
-        ctx.fill();
         ctx.lineWidth = 3;
         ctx.strokeStyle = 'rgba(255,255,255,0.85)';
         ctx.stroke();
         ctx.lineWidth = 1.4;
         ctx.strokeStyle = css(darker(rgb, 0.6));
         ctx.stroke();
-        ctx.beginPath();  // its centre: the estimated position
-        ctx.arc(sx(ex), sy(ey), 2, 0, 2 * Math.PI);
-        ctx.fillStyle = css(darker(rgb, 0.6));
-        ctx.fill();
       }
     }
 

@@ -20,7 +20,9 @@ const ERROR_TOL_M = 1e-6;         // |error| < 1 m in these runs: float32 roundi
 const HUD_MM_TOL = 0.0051;        // the readout shows errors below 0.1 m in mm with 2 decimals: half a unit + 1 %
 const COLOUR_TOL = 12;            // an RGB distance within which a pixel is the robot's own fill (anti-aliasing
                                   // changes only edge pixels; the fill is drawn in the exact colour)
-const MIN_ROBOT_PIXELS = 4;       // of the 9 x 9 pixels around a robot's position (a 3 px dot has ~28)
+const WINDOW_PX = 11;             // the square of a screenshot around a robot's position that is checked
+const MIN_ROBOT_PIXELS = 4;       // of its 121 pixels in the robot's colour (a 3 px dot has ~28; the heading
+                                  // arrow and the ellipse's outline cover some of a larger robot's)
 const OVERDRAW_PX = 12;           // a robot with a later-drawn one closer than this on screen is not sampled
 const ZOOM_TOL = 0.01;            // relative: the wheel zoom factor is exp(0.0015 * 500) exactly
 const PLAY_MIN_ADVANCE_S = 0.2;   // 1x playback for 700 ms must advance at least this (a loaded 2-core machine)
@@ -126,10 +128,11 @@ function decodePng(buf) {
   return { width, height, data: out };
 }
 
-// Pixels of colour `rgb` (0..1) in the 9 x 9 window of the screenshot around client point (x, y).
+// Pixels of colour `rgb` (0..1) in the WINDOW_PX square of the screenshot around client point (x, y).
 async function colourPixels(page, x, y, rgb) {
   const want = rgb.map((v) => Math.round(255 * v));
-  const clip = { x: Math.round(x) - 4, y: Math.round(y) - 4, width: 9, height: 9 };
+  const h = (WINDOW_PX - 1) / 2;
+  const clip = { x: Math.round(x) - h, y: Math.round(y) - h, width: WINDOW_PX, height: WINDOW_PX };
   const img = decodePng(await page.screenshot({ clip }));
   let n = 0;
   for (let q = 0; q < img.width * img.height; q++) {
