@@ -752,6 +752,13 @@
     function seriesOpts(label, stroke, extra) {
       return Object.assign({ label, stroke, width: 1.4, points: { show: false }, spanGaps: false }, extra || {});
     }
+    // A y range that does not blow a flat series up to uPlot's default 0..100 (an ideal estimator's error is 0).
+    const yRange = (unit) => (u, min, max) => {
+      const least = unit === '' ? 2 : unit === '1/s' ? 1 : 1e-3;  // the smallest span shown [the panel's unit]
+      if (min === null || max === null || !isFinite(min) || !isFinite(max)) return [0, least];
+      if (max - min < least) return [(min + max) / 2 - least / 2, (min + max) / 2 + least / 2];
+      return uPlot.rangeNum(min, max, 0.1, true);
+    };
     const legendValue = (unit) => (u, v) => {
       if (v === null || v === undefined) return '–';
       if (unit === 'm') return fmtLen(v);
@@ -898,7 +905,7 @@
           const opts = {
             width: Math.max(200, host.clientWidth - 14), height: panelHeight(),
             series: [{ label: 't [s]', value: (u, v) => (v === null || v === undefined ? '–' : v.toFixed(3)) }].concat(this.series.map((s) => s.opts)),
-            scales: { x: { time: false } },
+            scales: { x: { time: false }, y: { range: yRange(spec.unit) } },
             axes: [{ size: 30 }, Object.assign({ size: 58, label: spec.unit ? '[' + spec.unit + ']' : '', labelSize: 14 },
               spec.unit === '' ? { incrs: [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000] } : {})],  // counts: whole ticks
             legend: { live: true },
