@@ -214,6 +214,90 @@ async function checkPixels(page, run, s, label) {
   }
 }
 
+// The scene's reference paths are drawn where scene.json puts them (circles and polylines): the pixels on
+// them change when the paths layer is hidden, pixels away from every path do not. Points near a robot, an
+// edge or another path are not sampled (what is drawn over a path hides it).
+const PATH_SAMPLES = 12;          // points per path
+const PATH_MIN_SEEN = 0.75;       // of the sampled points on a path must change (the base path is dashed)
+const PATH_CLEAR_PX = 8;          // distance from robots, edges (and for "off the paths" points, every path)
+function pathPoints(p, n) {
+  if (p.type === 'circle') {
+    return Array.from({ length: n }, (_, k) => [p.center[0] + p.radius * Math.cos(2 * Math.PI * (k + 0.5) / n), p.center[1] + p.radius * Math.sin(2 * Math.PI * (k + 0.5) / n)]);
+  }
+  const pts = p.points;
+  const seg = [];  // cumulative lengths
+  let total = 0;
+  for (let k = 1; k < pts.length + (p.closed ? 1 : 0); k++) {
+    const a = pts[k - 1]; const b = pts[k % pts.length];
+    total += Math.hypot(b[0] - a[0], b[1] - a[1]);
+    seg.push([a, b, total]);
+  }
+  return Array.from({ length: n }, (_, k) => {
+    const d = total * (k + 0.5) / n;
+    const [a, b, end] = seg.find((q) => q[2] >= d);
+    const len = Math.hypot(b[0] - a[0], b[1] - a[1]);
+    const u = len > 0 ? 1 - (end - d) / len : 0;
+    return [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])];
+  });
+}
+function distToSegment(q, a, b) {
+  const l2 = (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2;
+  const u = l2 > 0 ? Math.max(0, Math.min(1, ((q[0] - a[0]) * (b[0] - a[0]) + (q[1] - a[1]) * (b[1] - a[1])) / l2)) : 0;
+  return Math.hypot(a[0] + u * (b[0] - a[0]) - q[0], a[1] + u * (b[1] - a[1]) - q[1]);
+}
+function distToPath(q, p) {
+  if (p.type === 'circle') return Math.abs(Math.hypot(q[0] - p.center[0], q[1] - p.center[1]) - p.radius);
+  let d = Infinity;
+  for (let k = 1; k < p.points.length + (p.closed ? 1 : 0); k++) d = Math.min(d, distToSegment(q, p.points[k - 1], p.points[k % p.points.length]));
+  return d;
+}
+async function checkPaths(page, run, s, label) {
+  const paths = run.scene.paths || [];
+  if (!paths.length) return;
+  const rec = run.byTick.get(s.tick);
+  const scale = s.camera.scale;
+  const clear = (q, except) => rec.x.every((x, i) => Math.hypot(q[0] - x, q[1] - rec.y[i]) * scale > PATH_CLEAR_PX + 20) &&
+    run.scene.edges.every((e) => distToSegment(q, [rec.x[e.i], rec.y[e.i]], [rec.x[e.j], rec.y[e.j]]) * scale > PATH_CLEAR_PX) &&
+    paths.every((o) => o === except || distToPath(q, o) * scale > PATH_CLEAR_PX);
+  const canvas = await (await page.$('#view')).boundingBox();
+  const inside = (c) => c.x > canvas.x + 10 && c.x < canvas.x + canvas.width - 10 && c.y > canvas.y + 10 && c.y < canvas.y + canvas.height - 10;
+  const shot = async () => decodePng(await page.screenshot());
+  const toggle = () => page.evaluate(() => {
+    const box = [...document.querySelectorAll('#layer-list label')].find((l) => l.textContent.includes('reference paths')).querySelector('input');
+    box.click();
+  });
+  const on = await shot();
+  await toggle();
+  await drawn(page);
+  const off = await shot();
+  await toggle();
+  await drawn(page);
+  const changed = (c) => {
+    let n = 0;
+    for (let dy = -2; dy <= 2; dy++) {
+      for (let dx = -2; dx <= 2; dx++) {
+        const q = 4 * ((Math.round(c.y) + dy) * on.width + Math.round(c.x) + dx);
+        if (Math.abs(on.data[q] - off.data[q]) + Math.abs(on.data[q + 1] - off.data[q + 1]) + Math.abs(on.data[q + 2] - off.data[q + 2]) > 12) n++;
+      }
+    }
+    return n > 0;
+  };
+  for (const [k, p] of paths.entries()) {
+    const pts = pathPoints(p, PATH_SAMPLES).filter((q) => clear(q, p));
+    const cs = (await toClient(page, pts)).filter(inside);
+    if (cs.length < 3) continue;
+    const seen = cs.filter(changed).length;
+    check(label + ': path ' + k + ' (' + p.type + ', robot ' + p.robot + ') is drawn where scene.json puts it', seen >= PATH_MIN_SEEN * cs.length, seen + ' of ' + cs.length);
+  }
+  // Off every path (and robot and edge): unchanged.
+  const e = { x0: Math.min(...rec.x), x1: Math.max(...rec.x), y0: Math.min(...rec.y), y1: Math.max(...rec.y) };
+  const grid = [];
+  for (let a = 0; a <= 8; a++) for (let b = 0; b <= 8; b++) grid.push([e.x0 + (e.x1 - e.x0) * a / 8, e.y0 + (e.y1 - e.y0) * b / 8]);
+  const away = (await toClient(page, grid.filter((q) => clear(q, null) && paths.every((o) => distToPath(q, o) * scale > PATH_CLEAR_PX + 10)))).filter(inside);
+  const moved = away.filter(changed).length;
+  check(label + ': nothing changes off the paths when they are hidden', away.length === 0 || moved === 0, moved + ' of ' + away.length);
+}
+
 async function testPage(browser, run, readyLimitMs, shots) {
   const N = run.scene.robots.length;
   const E = run.scene.edges.length;
@@ -242,6 +326,7 @@ async function testPage(browser, run, readyLimitMs, shots) {
   let s = await checkFrame(page, run, L + ' at t0');
   check(L + ': every robot drawn when fitted', s.robotsDrawn === N, s.robotsDrawn + ' of ' + N);
   await checkPixels(page, run, s, L + ' at t0');
+  await checkPaths(page, run, s, L + ' at t0');
 
   // Scrubbing: to times between ticks (the page shows the last frame at or before t), by the slider, by keys.
   const t0 = run.byTick.get(run.ticks[0]).t;
