@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # formsim view's pages in a real browser (issue 23): Debian's headless Chromium driven by Playwright
 # (viewer/test/browser_test.mjs; playwright-core from npm, no browser download). The pages of the paper's
-# run (45 s), six robots on a ring, a scripted run (no formation, no estimator), a synthetic 1000-robot
+# run (45 s), six robots on a ring, three on a rounded square (polyline paths), a scripted run (no formation, no estimator), a synthetic 1000-robot
 # run and an interrupted run, each checked against its own trace.csv and formation.csv and against
 # screenshots. FORMSIM_VIEW_SCREENSHOTS=DIR keeps a screenshot of each page (docs/images/view_paper.png).
 # Exit 77 (SKIPPED) only when node or chromium is not installed; tools/install-deps.sh installs both (CI
@@ -23,6 +23,9 @@ kLargeReadyLimitMs=20000  # the 1000-robot page (about 6 MB): 10x the paper page
 
 expect_exit "paper run --view" 0 "$bin" --log-level warn run "$src/worlds/paper_three_robots.yaml" --out "$tmp/paper" --progress off --view
 expect_exit "ring run --view" 0 "$bin" --log-level warn run "$src/worlds/six_robots_ring.yaml" --set duration=15 --out "$tmp/ring" --progress off --view
+expect_exit "polyline paths run --view" 0 "$bin" --log-level warn run "$src/tests/data/worlds/view_square_track.yaml" --out "$tmp/square" --progress off --view
+/usr/bin/python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["paths"]; sys.exit(0 if len(p) == 4 and all(x["type"] == "polyline" for x in p) else 1)' "$tmp/square/scene.json"
+check "the square track's scene.json has 4 polyline paths (3 robots and the base path)" $?
 expect_exit "scripted run --view" 0 "$bin" --log-level warn run "$src/worlds/scripted_drive.yaml" --out "$tmp/scripted" --progress off --view
 expect_exit "synthetic 1000-robot run" 0 "$synth" "$tmp/swarm1000" 1000 10 24
 expect_exit "view of the 1000-robot run" 0 "$bin" --log-level warn view "$tmp/swarm1000"
@@ -47,7 +50,7 @@ kill -INT "$long_pid"; wait "$long_pid"; code=$?; long_pid=
 
 shots=()
 [ -n "${FORMSIM_VIEW_SCREENSHOTS:-}" ] && shots=(--screenshots "$FORMSIM_VIEW_SCREENSHOTS")
-node "$src/viewer/test/browser_test.mjs" "${shots[@]}" "$tmp/paper" "$tmp/ring" "$tmp/scripted" "$tmp/interrupted" \
+node "$src/viewer/test/browser_test.mjs" "${shots[@]}" "$tmp/paper" "$tmp/ring" "$tmp/square" "$tmp/scripted" "$tmp/interrupted" \
   "$tmp/swarm1000:$kLargeReadyLimitMs"
 check "the pages in Chromium (viewer/test/browser_test.mjs)" $?
 finish view_browser_test
