@@ -77,6 +77,7 @@ struct RunArgs {
   std::optional<long long> seed;
   int threads = 0;  // 0 = the cores available
 #ifdef FORMSIM_HAVE_RENDER
+  bool view = false;  // --view: write OUT/view.html at the end
   RenderArgs render;
 #endif
 };
@@ -171,6 +172,17 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   const runner::RunSummary& s = r.summary;
   formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({}x real time) -> {}", path, s.status, s.steps,
                s.sim_time, s.timing.wall_time, FormatSignificant(s.real_time_factor, kFactorDigits), dir);
+  [[maybe_unused]] bool view_failed = false;
+#ifdef FORMSIM_HAVE_RENDER
+  if (a.view) {  // also for a failed or interrupted run: its page shows what was recorded, and why it ended
+    try {
+      WriteRunView(dir, {}, /*allow_partial=*/true);
+    } catch (const std::exception& e) {
+      formsim::Logger()->error("--view: {}", e.what());
+      view_failed = true;
+    }
+  }
+#endif
   if (s.status == "failed") {
     formsim::Logger()->error("{}", s.error);
     return kExitFailure;
@@ -180,6 +192,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   const std::vector<std::string> failures = r.judgement.Failures();
   for (const std::string& f : failures) formsim::Logger()->error("{}", f);
   if (!failures.empty()) return kExitExpectationFailed;
+  if (view_failed) return kExitFailure;
   if (!r.judgement.expectations.empty()) formsim::Logger()->info("all {} expectations met", r.judgement.expectations.size());
   return kExitOk;
 }
@@ -203,6 +216,9 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--out", args->out, "Output folder (default: runs/<world name>)");
 #ifdef FORMSIM_HAVE_RENDER
   AddRenderOptions(cmd, args->render, /*with_progress=*/false);  // the run's own progress bar covers rendering
+  cmd->add_flag("--view", args->view,
+                "At the end, write the run's replay page OUT/view.html (as 'formsim view OUT': one HTML file, opens "
+                "from the file system)");
 #endif
   std::string metrics;  // the world file's `expect:` metrics (scenario::ExpectationMetrics)
   for (const auto& m : scenario::ExpectationMetrics())

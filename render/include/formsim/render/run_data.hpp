@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace formsim::render {
@@ -33,14 +34,16 @@ struct SceneRobot {
   std::vector<SceneVisual> visuals;
 };
 
-// A path of scene.json: a robot's (robot >= 0) or the team's base path (robot -1), as a circle or a polyline.
+// A reference path (scene.json -> paths[]): a circle, or a polyline through `points` (closed: its last
+// point joins its first). `robot` is the robot whose path it is, -1 for the team's base path.
 struct ScenePath {
+  enum class Kind { kCircle, kPolyline };
   int robot = 0;
-  bool is_circle = true;
-  std::array<double, 2> center{};  // circle [m]
-  double radius = 0.0;             // circle [m]
-  std::vector<std::array<double, 2>> points;  // polyline [m]
-  bool closed = false;                        // polyline: the last point joins the first
+  std::array<double, 2> center{};  // circle centre [m]
+  double radius = 0.0;             // circle radius [m]
+  Kind kind = Kind::kCircle;
+  std::vector<std::array<double, 2>> points;  // polyline vertices [m]
+  bool closed = false;                        // polyline: a closed loop
 };
 
 struct SceneEdge {
@@ -63,6 +66,9 @@ struct RobotSample {
   double est_x = kNotAvailable, est_y = kNotAvailable, est_yaw = kNotAvailable;  // estimate
   double x_e = kNotAvailable, y_e = kNotAvailable, alpha_e = kNotAvailable;      // path errors
   int ctrl_iter = -1;  // controller iterations (exchange rounds) of the latest control step; -1 when not available
+  // Covariance of the estimate's position (est_cov_xx, est_cov_xy, est_cov_yy) [m^2].
+  double est_cov_xx = kNotAvailable, est_cov_xy = kNotAvailable, est_cov_yy = kNotAvailable;
+  double msgs_sent = kNotAvailable;  // messages its controller has handed to the exchange since the start
 };
 
 // One formation edge at one recorded tick (a formation.csv row).
@@ -97,12 +103,17 @@ struct RunData {
 Scene ParseScene(const std::string& text, const std::string& file);
 
 // Parses trace.csv text into ascending per-tick samples of `scene`'s robots (edges left unavailable);
-// `file` names it in errors. Throws InputError naming the file and line.
-std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene);
+// `file` names it in errors. Throws InputError naming the file and line. `growing`: the text of a file
+// still being written (a .partial of a run whose run.json says "running"), whose end may be cut anywhere:
+// an unterminated last line and a last tick without every robot's row are left out.
+std::vector<TickSample> ParseTrace(std::string_view text, const std::string& file, const Scene& scene,
+                                   bool growing = false);
 
 // Parses formation.csv text into the edge samples of `samples` (from ParseTrace: every tick must be
 // there, every edge index within the scene's edges). Throws InputError naming the file and line.
-void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples);
+// `growing`: as for ParseTrace; rows beyond the last tick of `samples` are left out too.
+void ParseFormation(std::string_view text, const std::string& file, std::vector<TickSample>& samples,
+                    bool growing = false);
 
 // Reads and checks DIR/run.json only (format_version, status). Throws InputError naming the file.
 RunInfo ReadRunInfo(const std::string& dir);
