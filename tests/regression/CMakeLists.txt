@@ -11,3 +11,6 @@ set_tests_properties(ShippedWorlds.ResultsEqualStoredDigests PROPERTIES LABELS r
 # worlds/paper_constrained.yaml: the commanded wheel speeds stay within the limits (issue 11).
 formsim_add_gtest(test_constrained_world SOURCES test_constrained_world.cpp DEPS formsim::runner LABELS regression TIMEOUT 600)
 target_link_libraries(test_constrained_world PRIVATE nlohmann_json::nlohmann_json)
+# Formations along paths other than circles (docs/paths.md).
+formsim_add_gtest(test_paths_regression SOURCES test_paths.cpp DEPS formsim::runner LABELS regression TIMEOUT 600)
+target_link_libraries(test_paths_regression PRIVATE nlohmann_json::nlohmann_json)
