@@ -135,7 +135,7 @@ void BindTask(py::module_& m) {
       .def_readonly("team_size", &control::RobotTask::team_size)
       .def_readonly("path", &control::RobotTask::path, "its RobotPath (the parallel of the base path at its offset)")
       .def_readonly("reference", &control::RobotTask::reference, "the formation's ReferenceMotion along the base path")
-      .def_readonly("reference_sigma0", &control::RobotTask::reference_sigma0, "virtual_vehicle: trajectory - its virtual vehicle's progress at t = 0 [m]")
+      .def_readonly("reference_sigma0", &control::RobotTask::reference_sigma0, "with virtual_vehicle trajectory, its virtual vehicle's progress at t = 0 [m]")
       .def_readonly("trajectory", &control::RobotTask::trajectory, "the virtual vehicle moves on time")
       .def_readonly("edges", &control::RobotTask::edges, "list of EdgeTask, in the order of round()'s `heard`")
       .def_readonly("period", &control::RobotTask::period, "control period T [s]")

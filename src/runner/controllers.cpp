@@ -185,7 +185,10 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<con
     p.couplings.push_back({e.j, e.i, e.weight, -e.separation});
   }
   control::ParseTail(c.tail, &p.tail);
-  control::ParseArcProgress(c.arc_progress, &p.arc_progress);
+  // auto: the paper's eq. 12 where it holds (every robot on a circle), first order in the speed elsewhere.
+  const bool circles = sc.formation.paper_circle || (sc.formation.base && sc.formation.base->kind() == path::Kind::kCircle);
+  if (c.arc_progress == "auto") p.arc_progress = circles ? control::ArcProgress::kOmega : control::ArcProgress::kSpeed;
+  else control::ParseArcProgress(c.arc_progress, &p.arc_progress);
   p.eps = c.eps;
   p.max_iter = c.max_iter;
   if (const auto& k = c.constraints; k.enabled) {  // the same limits for every robot

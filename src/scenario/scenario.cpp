@@ -394,7 +394,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     if (auto q = ReadMatrix(c, "Q", 3)) cs.q = *q;
     if (auto sm = ReadMatrix(c, "S", 2)) cs.s = *sm;
     cs.tail = c.String("tail", cs.tail, {"hold", "zero"});
-    cs.arc_progress = c.String("arc_progress", cs.arc_progress, {"omega", "speed"});
+    cs.arc_progress = c.String("arc_progress", cs.arc_progress, {"auto", "omega", "speed"});
     cs.eps = c.Number("eps", cs.eps, Range::Positive(), "");
     cs.max_iter = static_cast<int>(c.Integer("max_iter", cs.max_iter, 1, 1000000));
     if (c.Has("constraints")) cs.constraints = ReadConstraints(c.Child("constraints"), path, diags);

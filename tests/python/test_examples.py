@@ -1,4 +1,5 @@
 """The examples in examples/python run and print what they promise; the README's Python example works."""
+import json
 import os
 import re
 import subprocess
@@ -45,3 +46,24 @@ def test_readme_example(tmp_path):
     assert len(code.strip().splitlines()) <= 10
     out = run(["-c", code], cwd=SOURCE_DIR)
     assert out.strip(), "the README example prints nothing"
+
+
+def test_readme_path_world(tmp_path, cli):
+    """The README's path world (section 'Formations along paths'), saved where its first line says, runs
+    and gives the figures the README states after it."""
+    text = (SOURCE_DIR / "README.md").read_text()
+    block = re.search(r"### Formations along paths\n.*?```yaml\n(# (worlds/\w+\.yaml)[^\n]*\n.*?)```", text, re.S)
+    assert block, "README.md's 'Formations along paths' has no yaml block starting '# worlds/NAME.yaml'"
+    world = tmp_path / block.group(2)  # beside a models/ folder, so that its ../models/ URDF paths resolve
+    world.parent.mkdir()
+    (tmp_path / "models").symlink_to(SOURCE_DIR / "models")
+    world.write_text(block.group(1))
+    p = subprocess.run([cli, "run", str(world), "--out", str(tmp_path / "run"), "--progress", "off"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    f = s["edges"][0]["formation_error_m"]
+    stated = re.search(r"converged, the edge\s+settled below 1 cm at ([\d.]+) s, ([\d.]+) mm RMS", text)
+    assert stated, "README.md no longer states the path world's figures"
+    assert s["verdict"]["status"] == "converged", s["verdict"]
+    assert f"{f['settle_time_s']:.1f}" == stated.group(1) and f"{1e3 * f['rms_last_10s']:.1f}" == stated.group(2), f

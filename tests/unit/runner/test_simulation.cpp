@@ -169,5 +169,26 @@ TEST(NashDmpc, ReportsItsGapToTheCentralizedOptimum) {
   EXPECT_EQ(s["controller"]["centralized"], false);
 }
 
+// controller.arc_progress defaults to auto: the paper's eq. 12 (omega) where every robot is on a circle, first
+// order in the speed on any other path, where omega would be refused; an explicit value is kept.
+TEST(NashDmpc, ArcProgressAutoIsOmegaOnCirclesAndSpeedOnOtherPaths) {
+  const auto kinds = [](const std::string& path, const std::string& controller) {
+    const std::string urdf = (fs::path(FORMSIM_SOURCE_DIR) / "models" / "formsim_diffbot.urdf").string();
+    const std::string text = "duration: 1.0\nformation:\n  path: " + path + "\n  speed: 0.5\n"
+                             "  edges: [{i: a, j: b, separation: 0.5}]\ncontroller: " + controller + "\nrobots:\n"
+                             "  - {name: a, urdf: " + urdf + ", offset: 0.0, start: {along: 1.0}}\n"
+                             "  - {name: b, urdf: " + urdf + ", offset: 0.3, start: {along: 0.5}}\n";
+    return ControllerParams(scenario::ParseScenario(text, "auto.yaml")).arc_progress;
+  };
+  const std::string line = "{kind: line, start: [0, 0], heading: 0, length: 20}";
+  const std::string circle = "{kind: circle, center: [0, 0], radius: 2}";
+  EXPECT_EQ(ControllerParams(Prepare((kWorlds / "paper_three_robots.yaml").string()).scenario).arc_progress,
+            control::ArcProgress::kOmega);
+  EXPECT_EQ(kinds(circle, "{period: 0.15}"), control::ArcProgress::kOmega);
+  EXPECT_EQ(kinds(line, "{period: 0.15}"), control::ArcProgress::kSpeed);
+  EXPECT_EQ(kinds(circle, "{period: 0.15, arc_progress: speed}"), control::ArcProgress::kSpeed);
+  EXPECT_EQ(kinds(line, "{period: 0.15, arc_progress: omega}"), control::ArcProgress::kOmega);  // refused later, by the checks
+}
+
 }  // namespace
 }  // namespace formsim::runner

@@ -148,7 +148,7 @@ struct ControllerSpec {
   MatrixSpec q{3, {1, 0, 0, 0, 1, 0, 0, 0, 1}};  // Q_i (3 x 3), default for every robot
   MatrixSpec s{2, {1, 0, 0, 1}};                 // S_i (2 x 2)
   std::string tail = "hold";           // "hold" | "zero"
-  std::string arc_progress = "omega";  // "omega" (the paper) | "speed"
+  std::string arc_progress = "auto";   // "auto" (omega on circles, speed on any other path) | "omega" (the paper) | "speed"
   double eps = 1e-6;                   // Nash iteration tolerance on max_i ||u_i^{p+1} - u_i^p||
   int max_iter = 100;
   ConstraintsSpec constraints;
