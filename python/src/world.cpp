@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bindings.hpp"
+#include "formsim/runner/controller_registry.hpp"
 #include "formsim/runner/controllers.hpp"
 #include "formsim/runner/runner.hpp"
 
@@ -70,7 +71,7 @@ std::shared_ptr<PyWorld> LoadWorld(const std::string& path, const py::dict& over
     auto w = std::make_shared<PyWorld>();
     w->prepared = std::make_shared<const runner::PreparedWorld>(runner::Prepare(path, Overrides(overrides)));
     const scenario::Scenario& sc = w->prepared->scenario;
-    w->controller_class = sc.controller.enabled && sc.controller.type == "python" ? ImportControllerClass(sc) : py::none();
+    w->controller_class = sc.controller.enabled && runner::ControllerTypeOf(sc).door == runner::ControllerDoor::kPython ? ImportControllerClass(sc) : py::none();
     return w;
   } catch (const InputError& e) {
     RaiseInputError(e);
@@ -133,7 +134,7 @@ void BindWorld(py::module_& m) {
       .def_property_readonly("seed", [](const PyWorld& w) { return w.prepared->scenario.seed; })
       .def_property_readonly("duration", [](const PyWorld& w) { return w.prepared->scenario.duration; }, "[s]")
       .def_property_readonly("dt", [](const PyWorld& w) { return w.prepared->scenario.physics.dt; }, "physics step [s]")
-      .def_property_readonly("plant", [](const PyWorld& w) { return w.prepared->scenario.plant; }, "'bullet' or 'unicycle'")
+      .def_property_readonly("plant", [](const PyWorld& w) { return std::string(scenario::ToString(w.prepared->scenario.plant)); }, "'bullet' or 'unicycle'")
       .def_property_readonly("robot_names", [](const PyWorld& w) {
         std::vector<std::string> n;
         for (const auto& r : w.prepared->scenario.robots) n.push_back(r.name);

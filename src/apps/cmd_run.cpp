@@ -14,6 +14,7 @@
 #include "command.hpp"
 #include "formsim/core/logging.hpp"
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/runner/controller_registry.hpp"
 #include "formsim/runner/runner.hpp"
 #include "formsim/runner/scene.hpp"
 #include "progress.hpp"
@@ -101,7 +102,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   const auto prepare0 = std::chrono::steady_clock::now();
   runner::PreparedWorld pw = runner::Prepare(path, overrides);
   const double prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare0).count();
-  if (pw.scenario.controller.enabled && pw.scenario.controller.type == "python")  // before any output
+  if (pw.scenario.controller.enabled && runner::ControllerTypeOf(pw.scenario).door == runner::ControllerDoor::kPython)  // before any output
     throw InputError(pw.scenario.controller.type_location, runner::PythonControllerError(pw.scenario));
   for (const std::string& e : a.expect) {  // flags add to (and for the same metric, replace) the world's `expect:`
     const scenario::Expectation x = scenario::ParseExpectation(e, {"", 0, 0, "--expect " + e});
@@ -137,7 +138,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     if (ws.trail && from_world("--trail")) a.render.trail_s = *ws.trail;
     if (ws.camera_width && from_world("--camera-width")) a.render.camera_width = *ws.camera_width;
     if (ws.camera_center && from_world("--camera-center")) a.render.camera_center = {(*ws.camera_center)[0], (*ws.camera_center)[1]};
-    if (ws.camera && from_world("--camera")) a.render.camera = *ws.camera;
+    if (ws.camera && from_world("--camera")) a.render.camera = scenario::ToString(*ws.camera);
     CheckRenderArgs(a.render, "formsim run");
     render::RenderSettings settings = SettingsFrom(a.render);
     settings.video_path = a.render.video;

@@ -14,7 +14,10 @@
 
 #include "command.hpp"
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/core/hash.hpp"
 #include "formsim/core/logging.hpp"
+#include "formsim/runner/controller_registry.hpp"
+#include "formsim/scenario/scenario.hpp"
 #include "formsim/study/emit.hpp"
 #include "formsim/study/pool.hpp"
 #include "formsim/study/sweep.hpp"
@@ -200,7 +203,16 @@ int SweepCommand(const SweepArgs& a) {
   const auto t0 = Clock::now();
   const study::SweepSpec spec = study::LoadSweep(a.sweep);
   const std::vector<study::RunSpec> runs = study::Expand(spec);
-  const study::SweepDir sd = study::PrepareSweepDir(spec, runs, a.out);
+  // Each expanded world as formsim run reads it: the schema, then the controller section against the
+  // table of controller types (runner/controller_registry.hpp).
+  const study::Validator validate = [](const std::string& path) {
+    const scenario::Scenario sc = scenario::LoadScenario(path);
+    Diagnostics diags;
+    runner::CheckControllerSection(sc, diags);
+    diags.ThrowIfErrors();
+    return study::ResolvedWorld{sc.seed, formsim::Fnv1a64Hex(sc.text)};
+  };
+  const study::SweepDir sd = study::PrepareSweepDir(spec, runs, a.out, validate);
   study::WriteTaskScript(sd, a.formsim_bin.empty() ? SelfExe() : a.formsim_bin);
   std::vector<const study::RunRecord*> todo;
   std::vector<std::string> todo_ids;

@@ -79,7 +79,7 @@ void ReadParams(const scenario::Scenario& sc, const std::vector<ParamSpec>& spec
 
 // The baselines follow paths: each robot's virtual vehicle is its own projection.
 void RequirePathFollowing(const scenario::Scenario& sc) {
-  if (sc.formation.virtual_vehicle != "path_following")
+  if (sc.formation.virtual_vehicle != scenario::VirtualVehicle::kPathFollowing)
     throw InputError(sc.controller.type_location, "controller type '" + sc.controller.type +
                                                       "' follows paths: it needs formation.virtual_vehicle: path_following");
 }

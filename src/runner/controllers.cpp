@@ -5,7 +5,7 @@
 
 #include "formsim/control/centralized.hpp"
 #include "formsim/control/nash_robot.hpp"
-#include "formsim/runner/baselines.hpp"
+#include "formsim/runner/controller_registry.hpp"
 #include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/plugin.hpp"
 #include "formsim/sim/diff_drive.hpp"
@@ -171,7 +171,7 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<con
   } else if (sc.formation.base) {  // any other path: each robot's reference where its controller starts
     const FormationGeometry g = MakeFormationGeometry(sc);
     for (std::size_t i = 0; i < sc.robots.size(); ++i) {
-      const bool traj = sc.formation.virtual_vehicle == "trajectory";
+      const bool traj = sc.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory;
       const double at = traj ? g.reference_sigma0[i] : g.start_sigma[i];
       control::StepReference step;
       control::ReferenceSchedule(g.paths[i], g.reference, at, 0.0, p.T, std::span<control::StepReference>(&step, 1));
@@ -184,11 +184,14 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<con
     p.couplings.push_back({e.i, e.j, e.weight, e.separation});
     p.couplings.push_back({e.j, e.i, e.weight, -e.separation});
   }
-  control::ParseTail(c.tail, &p.tail);
+  p.tail = c.tail == scenario::PredictionTail::kHold ? control::Tail::kHold : control::Tail::kZero;
   // auto: the paper's eq. 12 where it holds (every robot on a circle), first order in the speed elsewhere.
   const bool circles = sc.formation.paper_circle || (sc.formation.base && sc.formation.base->kind() == path::Kind::kCircle);
-  if (c.arc_progress == "auto") p.arc_progress = circles ? control::ArcProgress::kOmega : control::ArcProgress::kSpeed;
-  else control::ParseArcProgress(c.arc_progress, &p.arc_progress);
+  switch (c.arc_progress) {
+    case scenario::ArcProgressModel::kAuto: p.arc_progress = circles ? control::ArcProgress::kOmega : control::ArcProgress::kSpeed; break;
+    case scenario::ArcProgressModel::kOmega: p.arc_progress = control::ArcProgress::kOmega; break;
+    case scenario::ArcProgressModel::kSpeed: p.arc_progress = control::ArcProgress::kSpeed; break;
+  }
   p.eps = c.eps;
   p.max_iter = c.max_iter;
   if (const auto& k = c.constraints; k.enabled) {  // the same limits for every robot
@@ -227,7 +230,7 @@ std::vector<control::RobotTask> RobotTasks(const PreparedWorld& world, std::span
       t.reference = g.reference;
       t.reference_sigma0 = g.reference_sigma0[i];
     }
-    t.trajectory = sc.formation.virtual_vehicle == "trajectory";
+    t.trajectory = sc.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory;
     t.period = sc.controller.enabled ? sc.controller.period : sc.physics.dt;
     t.drive = {d.wheel_radius, d.track, d.max_speed, d.max_acceleration};
     t.initial_belief = initial[i];
@@ -264,31 +267,9 @@ ControllerSet MakeControllers(const PreparedWorld& world, std::span<const Pose2>
   set.formation = true;
   set.type = sc.controller.type;
   set.period = sc.controller.period;
-  const std::string& type = sc.controller.type;
-  if (type == "nash_dmpc" || type == "centralized_mpc") {
-    auto problem = std::make_shared<control::DmpcProblem>(ControllerParams(sc, world.models));
-    set.problem = problem;
-    if (type == "nash_dmpc") {
-      set.team = control::MakeNashTeam(problem, set.tasks);
-      set.nash_gap = std::make_unique<control::NashGapMonitor>(set.problem, set.team);
-    }
-    else {
-      if (problem->constrained() && problem->size() > control::kMaxJointQpInputs)
-        throw InputError(sc.controller.constraints.location,
-                         "centralized_mpc with constraints solves one dense QP over N * 2M = " +
-                             std::to_string(problem->size()) + " inputs; at most " +
-                             std::to_string(control::kMaxJointQpInputs) + " are supported");
-      set.team_controller = std::make_unique<control::CentralizedMpcController>(problem, set.tasks);
-    }
-  } else if (type == "consensus" || type == "leader_follower") {
-    MakeBaselineControllers(sc, set);
-  } else if (type == "plugin") {
-    LoadPluginControllers(sc, set);
-  } else if (type == "python") {
-    throw InputError(sc.controller.type_location, PythonControllerError(sc));
-  } else {
-    throw InputError(sc.controller.type_location, "controller type '" + type + "' is not built into this formsim");
-  }
+  const ControllerTypeDef* type = FindControllerType(sc.controller.type);
+  if (!type) throw InputError(sc.controller.type_location, "controller type '" + sc.controller.type + "' is not built into this formsim");
+  type->make(world, set);
   MeterControllers(set);
   return set;
 }

@@ -21,7 +21,7 @@ constexpr double kStartOverlapToleranceM = 1e-3;
 // every robot as a run would and asks Bullet's collision detection which robots intersect.
 void CheckStartOverlaps(const PreparedWorld& pw, const sim::PhysicsSettings& settings, Diagnostics& diags) {
   const scenario::Scenario& sc = pw.scenario;
-  if (sc.plant != "bullet" || pw.models.size() != sc.robots.size()) return;
+  if (sc.plant != scenario::Plant::kBullet || pw.models.size() != sc.robots.size()) return;
   sim::PhysicsWorld check(settings, sim::GroundSettings{});  // materials do not change what intersects
   for (std::size_t i = 0; i < sc.robots.size(); ++i) check.AddRobot(pw.models[i], sc.robots[i].start, {});
   for (const auto& [a, b] : check.OverlappingRobots(kStartOverlapToleranceM)) {

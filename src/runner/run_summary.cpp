@@ -319,7 +319,7 @@ Json HeaderJson(const RunHeader& h, const std::string& status) {
     run["overrides"] = overrides;
   }
   run["seed"] = h.seed;
-  run["plant"] = h.plant;
+  run["plant"] = scenario::ToString(h.plant);
   run["dt_s"] = h.dt;
   run["controller"] = {{"type", h.controller_type}, {"centralized", h.centralized}};
   return run;
@@ -449,7 +449,7 @@ std::string ToSummaryJson(const RunSummary& s) {
   j["format_version"] = kRunFormatVersion;
   j["status"] = s.status;
   j["world"] = s.world;
-  j["plant"] = s.header.plant;
+  j["plant"] = scenario::ToString(s.header.plant);
   j["sim_time_s"] = s.sim_time;
   j["real_time_factor"] = s.real_time_factor;
   j["settle_tolerance_m"] = kSettleToleranceM;
@@ -466,7 +466,7 @@ std::string ToSummaryJson(const RunSummary& s) {
   j["robots"] = robots;
   if (const auto& c = s.controller) {
     j["controller"] = ControllerJson(*c);
-    j["estimator"] = c->estimator;
+    j["estimator"] = scenario::ToString(c->estimator);
     if (c->links) {
       Json links = Json::array();
       for (const LinkSummary& l : *c->links)

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cstdlib>
 
-#include "formsim/runner/baselines.hpp"
+#include "formsim/runner/controller_registry.hpp"
 #include "formsim/runner/run_writer.hpp"
 #include "health_hook.hpp"
 #include "formsim/runner/settings.hpp"
@@ -52,9 +52,9 @@ PreparedWorld Prepare(const std::string& world_path, const std::vector<scenario:
   const auto& sc = pw.scenario;
   if (!diags.HasErrors()) CheckStartOverlaps(pw, ToPhysics(sc.physics), diags);
   if (sc.controller.enabled) {
-    if (sc.comms.enabled && sc.formation.virtual_vehicle == "trajectory")
+    if (sc.comms.enabled && sc.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory)
       diags.Error(sc.comms_location, "the message-based Nash rounds ('comms') support virtual_vehicle: path_following only");
-    if (sc.estimator == "ekf") {
+    if (sc.estimator == scenario::EstimatorKind::kEkf) {
       try {
         sim::ValidateSensorDef(ToSensorDef(sc.sensors), sc.physics.dt, "sensors");
       } catch (const InputError& e) {
@@ -86,11 +86,11 @@ PreparedWorld Prepare(const std::string& world_path, const std::vector<scenario:
       }
       diags.Error(where, "controller: " + d.message);
     }
-    CheckBaselineController(sc, diags);  // consensus / leader_follower: their params and graph
   }
+  CheckControllerSection(sc, diags);  // the type, the keys it takes, its own checks (controller_registry.hpp)
   // A plug-in is opened and its controllers built once here, so that a bad library, a missing entry symbol,
   // an ABI mismatch or a refused parameter is an input error before anything runs or is written.
-  if (!diags.HasErrors() && sc.controller.enabled && sc.controller.type == "plugin") {
+  if (!diags.HasErrors() && sc.controller.enabled && ControllerTypeOf(sc).build_to_check) {
     std::vector<Pose2> starts;
     for (const auto& r : sc.robots) starts.push_back(r.start);
     try {

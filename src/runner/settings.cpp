@@ -11,7 +11,7 @@ sim::PhysicsSettings ToPhysics(const scenario::PhysicsSpec& p) {
   sim::PhysicsSettings s;
   s.dt = p.dt;
   s.gravity = Eigen::Vector3d(p.gravity[0], p.gravity[1], p.gravity[2]);
-  s.solver = p.solver == "pgs" ? sim::SolverKind::kPgs : sim::SolverKind::kMlcpDantzig;
+  s.solver = p.solver == scenario::PhysicsSolver::kPgs ? sim::SolverKind::kPgs : sim::SolverKind::kMlcpDantzig;
   s.solver_iterations = p.solver_iterations;
   s.global_cfm = p.global_cfm;
   s.erp = p.erp;

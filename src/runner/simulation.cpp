@@ -31,7 +31,7 @@ std::unique_ptr<Plant> MakePlant(const PreparedWorld& world) {
   std::vector<PlantRobot> robots;
   for (std::size_t i = 0; i < sc.robots.size(); ++i)
     robots.push_back({&world.models[i], sc.robots[i].start, ToSurfaces(sc.robots[i])});
-  if (sc.plant == "bullet")
+  if (sc.plant == scenario::Plant::kBullet)
     return MakePhysicsPlant(ToPhysics(sc.physics), {ToMaterial(sc.ground.surface), sc.ground.contact_stiffness, sc.ground.contact_damping},
                             robots);
   return MakeUnicyclePlant(sc.physics.dt, robots);
@@ -95,7 +95,7 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
   }
   // Sensors and estimators: each robot believes what its encoders, gyro and pose fixes tell its EKF.
   for (std::size_t i = 0; ctl_.formation && i < n_; ++i) {
-    if (sc.estimator == "ekf") {
+    if (sc.estimator == scenario::EstimatorKind::kEkf) {
       sensors_.push_back(std::make_unique<sim::RobotSensors>(ToSensorDef(sc.sensors), world.models[i].drive, sc.seed,
                                                              "robot" + std::to_string(i), dt_));
       estimators_.push_back(std::make_unique<estimation::Ekf>(ToEkfConfig(sc.sensors, world.models[i].drive), 0,
@@ -148,7 +148,7 @@ void Simulation::ReadTruth() {
 
 void Simulation::UpdateTruthErrors() {
   if (paths_.empty()) return;
-  const bool trajectory = world_.scenario.formation.virtual_vehicle == "trajectory";
+  const bool trajectory = world_.scenario.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory;
   // [this, trajectory]: small enough for std::function's own storage (no allocation per step).
   parallel_->For(n_, [this, trajectory](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {

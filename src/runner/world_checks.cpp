@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "formsim/control/stability.hpp"
+#include "formsim/runner/controller_registry.hpp"
 #include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/runner.hpp"
 
@@ -94,7 +95,7 @@ void CheckRobot(const scenario::Scenario& sc, std::size_t i, const sim::RobotMod
   const scenario::RobotSpec& r = sc.robots[i];
   const std::vector<Demand> demands = Demands(sc, i);
   const std::string key = sc.formation.paper_circle ? "path_radius" : "offset";
-  const bool physical = sc.plant == "bullet";
+  const bool physical = sc.plant == scenario::Plant::kBullet;
   // The worst place for each check.
   auto worst = [&](auto figure) {
     const Demand* w = &demands.front();
@@ -188,8 +189,9 @@ control::DmpcParams StretchParams(const scenario::Scenario& sc, double k) {
 void CheckClosedLoop(const scenario::Scenario& sc, std::vector<CheckWarning>& out) {
   // The linearization is of the Nash DMPC's feedback (and the centralized MPC shares its cost); other
   // controller types have their own dynamics.
-  if (sc.controller.type != "nash_dmpc" && sc.controller.type != "centralized_mpc") return;
-  const auto def = sc.formation.virtual_vehicle == "trajectory" ? control::ErrorDefinition::kTrajectory
+  const ControllerTypeDef* type = FindControllerType(sc.controller.type);
+  if (!type || !type->dmpc) return;
+  const auto def = sc.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory ? control::ErrorDefinition::kTrajectory
                                                                  : control::ErrorDefinition::kPathFollowing;
   control::DmpcParams p = ControllerParams(sc);
   std::string stretch;

@@ -107,7 +107,7 @@ class RangeChecker {
     else if (norm > kAccurateGravityMps2)
       Warn("physics.gravity", "gravity of " + Fmt(norm) + " m/s^2 is above " + Fmt(kAccurateGravityMps2) +
                                   " m/s^2, outside the range formsim is tested in (worlds/README.md, 'Ranges')");
-    if (sc_.plant == "bullet" && !(g[2] < 0))
+    if (sc_.plant == Plant::kBullet && !(g[2] < 0))
       Error("physics.gravity", "gravity must pull down (its z component " + Fmt(g[2]) +
                                    " m/s^2 must be negative): robots drive by pressing their wheels onto the ground");
   }

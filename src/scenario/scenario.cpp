@@ -159,32 +159,25 @@ void ReadExpectations(YamlMap& top, Scenario& sc, const std::string& path, Diagn
 // controller.class of `type: python`: "module:Class", imported by formsim's Python package (python/).
 void ReadPythonClass(YamlMap& c, ControllerSpec& cs) {
   cs.class_location = c.Location("class");
-  if (!c.Has("class")) {
-    if (cs.type == "python") c.Error("type", "controller type 'python' needs 'class': the Python class as 'module:Class'");
-    return;
-  }
+  if (!c.Has("class")) return;  // whether the type needs or takes it: runner::CheckControllerSection
   const auto cls = c.RequiredString("class");
   if (!cls) return;
   cs.python_class = *cls;
   const auto colon = cls->find(':');
-  if (cs.type != "python")
-    c.Error("class", "'class' belongs to controller type 'python'");
-  else if (colon == std::string::npos || colon == 0 || colon + 1 == cls->size() || cls->find(':', colon + 1) != std::string::npos)
+  if (colon == std::string::npos || colon == 0 || colon + 1 == cls->size() || cls->find(':', colon + 1) != std::string::npos)
     c.Error("class", "expected 'module:Class' (e.g. mycontrollers:ArcFollower), got '" + *cls + "'");
 }
 
-// controller.type, and the keys of controller types other than the paper's: `library` (plugin) and
-// `params` (a map of numbers, checked by the controller itself).
+// controller.type, and the keys of controller types other than the paper's: `library` (plugin), `class`
+// (python) and `params` (a map of numbers, checked by the controller itself). The type is a name in the
+// runner's table of controller types (runner/controller_registry.hpp), which checks it and which of
+// these keys it takes when the world is prepared.
 void ReadControllerType(YamlMap& c, ControllerSpec& cs, const fs::path& base) {
   cs.type_location = c.Location("type");
-  cs.type = c.String("type", cs.type, {"nash_dmpc", "centralized_mpc", "leader_follower", "consensus", "plugin", "python"});
+  cs.type = c.String("type", cs.type);
   cs.library_location = c.Location("library");
-  if (c.Has("library")) {
+  if (c.Has("library"))
     if (auto lib = c.RequiredString("library")) cs.library = ResolvePath(*lib, base);
-    if (cs.type != "plugin") c.Error("library", "'library' belongs to controller type 'plugin'");
-  } else if (cs.type == "plugin") {
-    c.Error("type", "controller type 'plugin' needs 'library': the path of the shared library");
-  }
   ReadPythonClass(c, cs);
   cs.params_location = c.Location("params");
   if (c.Has("params")) {
@@ -329,7 +322,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     PhysicsSpec& p = sc.physics;
     p.dt = ph.Number("dt", p.dt, Range::Closed(kMinDtS, kMaxDtS), "s");
     if (auto g = ph.NumberList("gravity", 3, {}, "m/s^2")) p.gravity = {(*g)[0], (*g)[1], (*g)[2]};
-    p.solver = ph.String("solver", p.solver, {"mlcp_dantzig", "pgs"});
+    p.solver = ph.Enum("solver", p.solver, kSolverNames);
     p.solver_iterations = static_cast<int>(ph.Integer("solver_iterations", p.solver_iterations, 1, 10000));
     p.global_cfm = ph.Number("global_cfm", p.global_cfm, Range::Closed(0, 1), "");
     p.erp = ph.Number("erp", p.erp, Range::Closed(0, 1), "");
@@ -356,7 +349,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
       gr.Error("contact_damping", "'contact_damping' needs 'contact_stiffness' (compliant contact)");
     gr.Finish();
   }
-  sc.plant = top.String("plant", sc.plant, {"bullet", "unicycle"});
+  sc.plant = top.Enum("plant", sc.plant, kPlantNames);
   YAML::Node edges_node;
   if (top.Has("formation")) {
     YamlMap f(top.Child("formation"), "formation", path, diags);
@@ -364,7 +357,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     fs.enabled = true;
     fs.location = f.MapLocation();
     detail::ReadFormationPath(f, fs);  // formation.cpp: the base path and the reference speed
-    fs.virtual_vehicle = f.String("virtual_vehicle", fs.virtual_vehicle, {"path_following", "trajectory"});
+    fs.virtual_vehicle = f.Enum("virtual_vehicle", fs.virtual_vehicle, kVirtualVehicleNames);
     edges_node = f.Child("edges");
     if (top.Has("team") && edges_node.IsDefined())  // team.cpp generates the edges
       f.Error("edges", "a generated 'team' makes its own edges ('team.graph'): leave out 'formation.edges'");
@@ -393,8 +386,8 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
                                      ") must not exceed 'prediction_horizon' (P = " + std::to_string(cs.prediction_horizon) + ")");
     if (auto q = ReadMatrix(c, "Q", 3)) cs.q = *q;
     if (auto sm = ReadMatrix(c, "S", 2)) cs.s = *sm;
-    cs.tail = c.String("tail", cs.tail, {"hold", "zero"});
-    cs.arc_progress = c.String("arc_progress", cs.arc_progress, {"auto", "omega", "speed"});
+    cs.tail = c.Enum("tail", cs.tail, kTailNames);
+    cs.arc_progress = c.Enum("arc_progress", cs.arc_progress, kArcProgressNames);
     cs.eps = c.Number("eps", cs.eps, Range::Positive(), "");
     cs.max_iter = static_cast<int>(c.Integer("max_iter", cs.max_iter, 1, 1000000));
     if (c.Has("constraints")) cs.constraints = ReadConstraints(c.Child("constraints"), path, diags);
@@ -443,7 +436,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     ss.wheel_slip_var_per_m = se.Number("odometry_slip_variance", ss.wheel_slip_var_per_m, Range::NonNegative(), "m^2/m");
     se.Finish();
   }
-  sc.estimator = top.String("estimator", sc.estimator, {"ekf", "ground_truth"});
+  sc.estimator = top.Enum("estimator", sc.estimator, kEstimatorNames);
   if (top.Has("comms")) {
     YamlMap co(top.Child("comms"), "comms", path, diags);
     sc.comms.enabled = true;
@@ -501,13 +494,13 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     }
   }
   detail::CheckFormation(sc, diags);  // formation.cpp: cusps, starts far from their paths
-  if (sc.plant == "unicycle" && sc.estimator == "ekf" && top.Has("estimator"))
+  if (sc.plant == Plant::kUnicycle && sc.estimator == EstimatorKind::kEkf && top.Has("estimator"))
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
-  if (sc.plant == "unicycle") sc.estimator = "ground_truth";
+  if (sc.plant == Plant::kUnicycle) sc.estimator = EstimatorKind::kGroundTruth;
   if (sc.comms.enabled && !sc.controller.enabled) diags.Error(top.Location("comms"), "'comms' carries the controller's messages: it needs a 'controller'");
   if (sc.formation.enabled && !sc.controller.enabled)
     diags.Error(top.Location("formation"), "a 'formation' needs a 'controller' to drive its robots (they take no scripted commands)");
-  if (sc.plant == "unicycle" && !sc.controller.enabled) {
+  if (sc.plant == Plant::kUnicycle && !sc.controller.enabled) {
     for (const auto& r : sc.robots)
       if (r.script.kind == Script::Kind::kNone && !sc.formation.enabled)
         diags.Error(r.location, "robot '" + r.name + "' has nothing to drive it (no command, no controller)");
@@ -531,8 +524,8 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     rs.camera_width = r.OptionalNumber("camera_width", Range::Positive(), "m");
     if (auto c = r.NumberList("camera_center", 2, {}, "m")) rs.camera_center = std::array<double, 2>{(*c)[0], (*c)[1]};
     if (rs.camera_center && !rs.camera_width) r.Error("camera_center", "'camera_center' needs 'camera_width'");
-    if (r.Has("camera")) rs.camera = r.String("camera", "auto", {"auto", "fit", "follow"});
-    if (rs.camera == "follow" && rs.camera_center)
+    if (r.Has("camera")) rs.camera = r.Enum("camera", CameraChoice::kAuto, kCameraNames);
+    if (rs.camera == CameraChoice::kFollow && rs.camera_center)
       r.Error("camera_center", "'camera: follow' moves the camera with the team: leave out 'camera_center'");
     r.Finish();
   }

@@ -58,7 +58,7 @@ TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
     const PreparedWorld w = Prepare(f.path().string());
     for (const auto& x : w.warnings) std::printf("[warning] %s\n", x.Format().c_str());
     if (w.scenario.controller.enabled) {
-      const auto def = w.scenario.formation.virtual_vehicle == "trajectory" ? control::ErrorDefinition::kTrajectory
+      const auto def = w.scenario.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory ? control::ErrorDefinition::kTrajectory
                                                                           : control::ErrorDefinition::kPathFollowing;
       std::printf("[measured] %s: closed-loop spectral radius %.10f per step\n", f.path().filename().c_str(),
                   control::CheckClosedLoop(ControllerParams(w.scenario), def).spectral_radius);

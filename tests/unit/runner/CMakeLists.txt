@@ -7,3 +7,5 @@ formsim_add_gtest(test_threads SOURCES test_threads.cpp DEPS formsim::runner LAB
 if(NOT FORMSIM_SANITIZE)
   formsim_add_gtest(test_runner_alloc SOURCES test_alloc.cpp DEPS formsim::runner LABELS unit)
 endif()
+# The table of controller types against the docs' tables and the controller section's keys.
+formsim_add_gtest(test_controller_registry SOURCES test_controller_registry.cpp DEPS formsim::runner LABELS unit)

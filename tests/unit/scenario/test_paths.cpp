@@ -101,7 +101,7 @@ TEST(FormationPath, AStartFarFromItsPathIsWarnedWithTheDistance) {
 
 TEST(FormationPath, RenderCameraModes) {
   const std::string base = World("  speed: 0.5\n  path: {kind: line, length: 40}\n  edges: []\n", Robot("a", "start: {along: 0.5}"));
-  EXPECT_EQ(*ParseScenario(base + "render: {camera: follow, camera_width: 8}\n", "r.yaml").render.camera, "follow");
+  EXPECT_EQ(*ParseScenario(base + "render: {camera: follow, camera_width: 8}\n", "r.yaml").render.camera, CameraChoice::kFollow);
   EXPECT_THROW(ParseScenario(base + "render: {camera: orbit}\n", "r.yaml"), InputError);
   EXPECT_THROW(ParseScenario(base + "render: {camera: follow, camera_width: 8, camera_center: [0, 0]}\n", "r.yaml"), InputError);
 }

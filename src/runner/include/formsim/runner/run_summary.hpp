@@ -42,7 +42,7 @@ struct RunHeader {
   std::string base_world;           // only when overrides changed the world
   std::vector<Override> overrides;  // in the order applied
   std::uint64_t seed = 0;
-  std::string plant;
+  scenario::Plant plant = scenario::Plant::kBullet;
   double dt = 0.0;  // [s]
   std::string controller_type;
   bool centralized = false;
@@ -122,7 +122,7 @@ struct ControllerSummary {
   long long iterations_max = 0, not_converged_steps = 0;
   std::optional<MeterSummary> meter;
   control::Figures figures;  // its own, made over the team (control::AggregateOverTeam)
-  std::string estimator;     // the world's estimator
+  scenario::EstimatorKind estimator = scenario::EstimatorKind::kEkf;  // the world's estimator
   // With comms: the simulated radio's links and rounds per control period
   std::optional<std::vector<LinkSummary>> links;
   int rounds_per_period = 0;

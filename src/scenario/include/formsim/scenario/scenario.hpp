@@ -13,8 +13,41 @@
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/types.hpp"
 #include "formsim/path/path.hpp"
+#include "formsim/scenario/choice.hpp"
 
 namespace formsim::scenario {
+
+// The world's choices, as values: each enum with the names the world file spells it by (one table, read by
+// the parser, ToString and the docs' tests). Past the parser nothing compares strings.
+
+enum class Plant { kBullet, kUnicycle };                       // physics | the paper's ideal model (eq. 1)
+enum class EstimatorKind { kEkf, kGroundTruth };
+enum class VirtualVehicle { kPathFollowing, kTrajectory };     // the robot's projection | moving on time
+enum class PredictionTail { kHold, kZero };                    // the DMPC's inputs beyond M
+enum class ArcProgressModel { kAuto, kOmega, kSpeed };         // auto: omega on circles, speed elsewhere
+enum class PhysicsSolver { kMlcpDantzig, kPgs };
+enum class CameraChoice { kAuto, kFit, kFollow };
+
+inline constexpr std::array<Choice<Plant>, 2> kPlantNames{{{Plant::kBullet, "bullet"}, {Plant::kUnicycle, "unicycle"}}};
+inline constexpr std::array<Choice<EstimatorKind>, 2> kEstimatorNames{
+    {{EstimatorKind::kEkf, "ekf"}, {EstimatorKind::kGroundTruth, "ground_truth"}}};
+inline constexpr std::array<Choice<VirtualVehicle>, 2> kVirtualVehicleNames{
+    {{VirtualVehicle::kPathFollowing, "path_following"}, {VirtualVehicle::kTrajectory, "trajectory"}}};
+inline constexpr std::array<Choice<PredictionTail>, 2> kTailNames{{{PredictionTail::kHold, "hold"}, {PredictionTail::kZero, "zero"}}};
+inline constexpr std::array<Choice<ArcProgressModel>, 3> kArcProgressNames{
+    {{ArcProgressModel::kAuto, "auto"}, {ArcProgressModel::kOmega, "omega"}, {ArcProgressModel::kSpeed, "speed"}}};
+inline constexpr std::array<Choice<PhysicsSolver>, 2> kSolverNames{
+    {{PhysicsSolver::kMlcpDantzig, "mlcp_dantzig"}, {PhysicsSolver::kPgs, "pgs"}}};
+inline constexpr std::array<Choice<CameraChoice>, 3> kCameraNames{
+    {{CameraChoice::kAuto, "auto"}, {CameraChoice::kFit, "fit"}, {CameraChoice::kFollow, "follow"}}};
+
+inline const char* ToString(Plant v) { return NameOf(v, kPlantNames); }
+inline const char* ToString(EstimatorKind v) { return NameOf(v, kEstimatorNames); }
+inline const char* ToString(VirtualVehicle v) { return NameOf(v, kVirtualVehicleNames); }
+inline const char* ToString(PredictionTail v) { return NameOf(v, kTailNames); }
+inline const char* ToString(ArcProgressModel v) { return NameOf(v, kArcProgressNames); }
+inline const char* ToString(PhysicsSolver v) { return NameOf(v, kSolverNames); }
+inline const char* ToString(CameraChoice v) { return NameOf(v, kCameraNames); }
 
 // One change to a world before it is validated: the value (YAML text) at a dotted key path such as
 // `comms.loss`, `robots[1].start.yaw` or `seed` (the grammar of `--set` and of a world file's `set:`).
@@ -29,7 +62,7 @@ struct Override {
 struct PhysicsSpec {
   double dt = 1.0 / 240.0;                        // [s]
   std::array<double, 3> gravity{0.0, 0.0, -9.81};  // [m/s^2]
-  std::string solver = "mlcp_dantzig";            // "mlcp_dantzig" | "pgs"
+  PhysicsSolver solver = PhysicsSolver::kMlcpDantzig;
   int solver_iterations = 10;
   double global_cfm = 1e-6;
   double erp = 0.2;
@@ -112,7 +145,7 @@ struct FormationSpec {
   double base_radius = 1.0;                   // the paper's circle: R [m]
   double speed = 0.0;                         // v_r along the base path [m/s] (|omega_r| R on the paper's circle)
   double deceleration = 0.25;                 // open paths: how the reference comes to rest at the end [m/s^2]
-  std::string virtual_vehicle = "path_following";  // "path_following" | "trajectory"
+  VirtualVehicle virtual_vehicle = VirtualVehicle::kPathFollowing;
   std::vector<FormationEdge> edges;
   SourceLocation location;                 // the 'formation' section
   SourceLocation speed_location;           // its 'speed' (or 'omega_r') key
@@ -147,8 +180,8 @@ struct ControllerSpec {
   int control_horizon = 1;      // M
   MatrixSpec q{3, {1, 0, 0, 0, 1, 0, 0, 0, 1}};  // Q_i (3 x 3), default for every robot
   MatrixSpec s{2, {1, 0, 0, 1}};                 // S_i (2 x 2)
-  std::string tail = "hold";           // "hold" | "zero"
-  std::string arc_progress = "auto";   // "auto" (omega on circles, speed on any other path) | "omega" (the paper) | "speed"
+  PredictionTail tail = PredictionTail::kHold;
+  ArcProgressModel arc_progress = ArcProgressModel::kAuto;  // auto: omega (the paper) on circles, speed on any other path
   double eps = 1e-6;                   // Nash iteration tolerance on max_i ||u_i^{p+1} - u_i^p||
   int max_iter = 100;
   ConstraintsSpec constraints;
@@ -219,7 +252,7 @@ struct RenderSpec {
   std::optional<double> trail;                // [s]
   std::optional<double> camera_width;         // [m]
   std::optional<std::array<double, 2>> camera_center;  // [m]
-  std::optional<std::string> camera;          // auto | fit | follow (the team)
+  std::optional<CameraChoice> camera;         // fit, follow (the team) or auto
 };
 
 // A threshold on one of a run's summary metrics (`expect:` in the world file, `--expect` on the command
@@ -247,11 +280,11 @@ struct Scenario {
   std::vector<RobotSpec> robots;
   OutputSpec output;
   RenderSpec render;
-  std::string plant = "bullet";        // "bullet" (physics) | "unicycle" (the paper's ideal model, eq. 1)
+  Plant plant = Plant::kBullet;
   FormationSpec formation;
   ControllerSpec controller;
   SensorSpec sensors;
-  std::string estimator = "ekf";       // "ekf" | "ground_truth"
+  EstimatorKind estimator = EstimatorKind::kEkf;
   CommsSpec comms;
   std::vector<Expectation> expect;
   // Where sections were given, so that checks made after parsing (controller parameters, sensor

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/scenario/choice.hpp"
 
 namespace formsim::scenario {
 
@@ -43,6 +44,16 @@ class YamlMap {
   bool Bool(const std::string& key, bool def);
   std::string String(const std::string& key, const std::string& def, const std::vector<std::string>& allowed = {});
   std::optional<std::string> RequiredString(const std::string& key);
+  // One of `table`'s names, as its value (an error naming the names otherwise; `def` when absent or wrong).
+  template <class E, std::size_t N>
+  E Enum(const std::string& key, E def, const std::array<Choice<E>, N>& table) {
+    std::vector<std::string> names;
+    for (const Choice<E>& c : table) names.emplace_back(c.name);
+    const std::string got = String(key, NameOf(def, table), names);
+    for (const Choice<E>& c : table)
+      if (got == c.name) return c.value;
+    return def;
+  }
   std::vector<std::string> StringList(const std::string& key);  // a string or a list of strings
   // A list of exactly n numbers, or nullopt (error recorded if present and malformed).
   std::optional<std::vector<double>> NumberList(const std::string& key, std::size_t n, Range range, const char* unit);
