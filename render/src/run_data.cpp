@@ -231,7 +231,9 @@ Csv ParseCsv(std::string_view all, const std::string& path) {
         if (!csv.columns.emplace(std::string(cells[i]), static_cast<int>(i)).second)
           Fail(path, line_no, "column '" + std::string(cells[i]) + "' is named twice in the header");
       csv.slot_of.assign(csv.columns.size(), -1);
-      csv.row_at.reserve(static_cast<std::size_t>(std::count(all.begin() + static_cast<std::ptrdiff_t>(pos), all.end(), '\n')) + 1);
+      // A header without a final newline leaves pos one past the end.
+      const std::string_view rest = all.substr(std::min(pos, all.size()));
+      csv.row_at.reserve(static_cast<std::size_t>(std::count(rest.begin(), rest.end(), '\n')) + 1);
       continue;
     }
     const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;

@@ -38,7 +38,7 @@ robots:
     command: {type: twist, segments: [{until: 3600, v: 1.0, omega: 0.5}]}
   - name: r2
     urdf: $src/models/formsim_diffbot.urdf
-    start: {x: 0, y: 1.5, yaw: 0}
+    start: {x: 0, y: 10, yaw: 0}  # its circle (radius 2 about y = 8) clear of r1's (radius 2 about y = 2)
     command: {type: twist, segments: [{until: 3600, v: 0.8, omega: -0.4}]}
 YAML
 "$bin" --log-level warn run "$tmp/long.yaml" --out "$tmp/interrupted" --progress off --view >/dev/null 2>&1 &

@@ -190,15 +190,18 @@ async function checkPixels(page, run, s, label) {
   const screen = await toClient(page, rec.x.map((x, i) => [x, rec.y[i]]));
   // A robot drawn over by a later one (robots are drawn in id order) cannot be seen whole: not sampled.
   const covered = (i) => screen.some((q, k) => k > i && Math.hypot(q.x - screen[i].x, q.y - screen[i].y) < OVERDRAW_PX);
+  // Small teams too: two robots in contact hide the first.
   let bad = [];
   let seen = 0;
+  let hidden = 0;
   for (const i of sampleRobots(N)) {
-    if (N > 24 && covered(i)) continue;
+    if (covered(i)) { hidden++; continue; }
     seen++;
     const n = await colourPixels(page, screen[i].x, screen[i].y, run.scene.robots[i].color);
     if (n < MIN_ROBOT_PIXELS) bad.push(i + ':' + n);
   }
-  check(label + ': robots sampled in the screenshot', seen >= Math.min(N, 10), seen);
+  check(label + ': robots sampled in the screenshot', seen >= 1 && (N <= 24 ? seen + hidden === N : seen >= 10),
+        seen + ' seen, ' + hidden + ' hidden by a later one');
   check(label + ': each robot is drawn at its trace.csv position (screenshot)', bad.length === 0, 'robot:pixels ' + bad.join(' '));
   // The same check where no robot is must fail: the middle of the view's scene, if no robot is near it.
   const ext = await page.evaluate(() => { const c = window.formsimView.state().camera; return { cx: c.cx, cy: c.cy, scale: c.scale }; });

@@ -135,6 +135,9 @@ TEST(RunDataText, TraceRowsAreCheckedWithTheirLines) {
             std::string::npos);
   EXPECT_NE(err("0,0,0,1,2,3,4\n").find("trace.csv:2: error: tick 0 has no row for robot 1"), std::string::npos);
   EXPECT_NE(err("").find("trace.csv:1: error: no rows after the header"), std::string::npos);
+  // A header with no newline after it (a file cut after its first line) read one past the text (fuzz_run_data).
+  EXPECT_NE(TextErrorOf([&] { ParseTrace("tick,t,robot,x,y,yaw", "trace.csv", scene); })
+                .find("trace.csv:1: error: no rows after the header"), std::string::npos);
   // A NaN position is a value (a run that went wrong), not a missing row.
   EXPECT_EQ(err("0,0,0,nan,2,3,4\n0,0,1,1,2,3,\n"), "");
 }
