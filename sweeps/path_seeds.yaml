@@ -6,3 +6,5 @@ axes:
   world: [../worlds/lane_wedge.yaml, ../worlds/corner_column.yaml, ../worlds/lane_change.yaml,
           ../worlds/track_loop.yaml, ../worlds/figure_eight.yaml]
   seed: {range: [1, 20]}
+expect:
+  passed_fraction: 1.0   # every seed of every path world meets that world's own expect:

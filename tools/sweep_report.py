@@ -145,6 +145,7 @@ def load_sweep(d):
                     raise BadInput("%s:%d:1: error: bad manifest line: %s" % (manifest, n, e))
     except OSError as e:
         raise BadInput("%s: error: %s" % (manifest, e.strerror))
+    info["_dir"] = d
     return info, runs
 
 
@@ -363,6 +364,31 @@ def g(v):
     return "" if v is None else ("%.4g" % v if isinstance(v, float) else str(v))
 
 
+def expectations_md(d):
+    """The sweep file's expect: as formsim judged it (expectations.json, written before this script runs)."""
+    path = os.path.join(d, "expectations.json") if d else None
+    if not path or not os.path.exists(path):
+        return []
+    j = read_json(path)
+    items = j.get("expectations", [])
+    failed = [e for e in items if not e.get("passed")]
+    out = ["## Expectations", "",
+           "The sweep file's `expect:`, judged on each cell's runs: %d of %d held%s." %
+           (len(items) - len(failed), len(items), "" if not failed else " - **%d failed**" % len(failed)), "",
+           "| cell | metric | statistic | bound | measured | runs | held |", "|---|---|---|---|---|---|---|"]
+    for e in items:
+        bound = ("<= " if e.get("bound") == "at most" else ">= ") + g(e.get("limit"))
+        m = e.get("measured")
+        out.append("| %s | %s | %s | %s | %s | %s/%s | %s |" % (
+            e.get("label", ""), e.get("metric", ""), e.get("statistic") or "fraction", bound,
+            g(m) if m is not None else "not judged", g(e.get("judged")), g(e.get("runs")), "yes" if e.get("passed") else "**no**"))
+    for e in failed:
+        out.append("")
+        out.append("- " + e.get("message", "").replace("|", "\\|"))
+    out.append("")
+    return out
+
+
 def report_md(info, rows, cell_rows, cell_axes, metrics, plots):
     counts = {}
     for r in rows:
@@ -378,6 +404,7 @@ def report_md(info, rows, cell_rows, cell_axes, metrics, plots):
         out += ["| %s | %s | %s | %s |" % (r["id"], r["status"], g(r.get("exit_code")), (r.get("message") or "").replace("|", "\\|"))
                 for r in bad]
         out.append("")
+    out += expectations_md(info.get("_dir"))
     out += ["## Cells", "", "Mean [95 % CI] over the complete runs of each cell; converged: the fraction whose verdict is "
             "converged.", ""]
     head = cell_axes + ["runs", "converged"] + metrics

@@ -35,9 +35,9 @@ robots:
   - {name: r5, urdf: ../models/formsim_diffbot.urdf, start: {along: 1.0, lateral: 0.2, heading_error: 0.1}}
 output:
   trace_rate: 60
-# What this world's regression test holds it to, from 20 seeds (sweeps/path_seeds.yaml, docs/paths.md): worst
-# seed's formation RMS over the last 10 s 2.13 mm, settle 2.03 s, y_e RMS 1.86 mm; thresholds about twice the
-# worst figure (settle: + 5 s). `formsim run` exits 3 if a run misses one.
+# What this world's regression test holds it to: about twice the worst of seeds 1-20 (settle: + 5 s);
+# sweeps/path_seeds.yaml checks that every seed passes, docs/paths.md has the distribution. `formsim run`
+# exits 3 if a run misses one.
 expect:
   formation_rms_max: 0.0045
   settle_time_max: 7.0

@@ -31,9 +31,9 @@ robots:
   - {name: r3, urdf: ../models/formsim_diffbot.urdf, offset: -0.6, start: {along: 1.6, lateral: -0.8, heading_error: 0.0}}
 output:
   trace_rate: 60
-# What this world's regression test holds it to, from 20 seeds (sweeps/path_seeds.yaml, docs/paths.md): worst
-# seed's formation RMS over the last 10 s 2.47 mm, settle 2.07 s, y_e RMS 2.18 mm; thresholds about twice the
-# worst figure (settle: + 5 s). `formsim run` exits 3 if a run misses one.
+# What this world's regression test holds it to: about twice the worst of seeds 1-20 (settle: + 5 s);
+# sweeps/path_seeds.yaml checks that every seed passes, docs/paths.md has the distribution. `formsim run`
+# exits 3 if a run misses one.
 expect:
   formation_rms_max: 0.0050
   settle_time_max: 7.0

@@ -4,6 +4,6 @@ extends: lane_change.yaml
 set:
   name: lane_change_kinematic
   plant: unicycle
-  # The ideal model converges further (measured: formation RMS over the last 10 s at most 0.42 mm, on
-  # track_loop; the straight and single-corner worlds reach 1e-9 m): 1 mm holds every twin with a margin.
+  # The ideal model converges further than the Bullet world: 1 mm holds every path world's twin with a
+  # margin (tests/regression/test_paths.cpp holds the straight and single-corner twins to rounding).
   expect: {formation_rms_max: 0.001, settle_time_max: 5.0, y_e_rms_max: 0.001, verdict: converged}

@@ -44,7 +44,9 @@ comms:
   command_deadline: 0.03
 output:
   trace_rate: 60
-# What this world's regression test holds it to (measured 8.6 / 6.6 mm, settled at 40.8 / 40.0 s).
+# What this world's regression test holds it to, set from seeds 1-20 (sweeps/world_seeds.yaml checks that
+# every one passes): the errors at about 2x the worst seed's. No settle time: with one message in five lost,
+# some seeds do not stay within 1 cm for good in 45 s.
 expect:
-  formation_rms_max: 0.015
-  settle_time_max: 43.0
+  formation_rms_max: 0.022
+  formation_max: 0.035

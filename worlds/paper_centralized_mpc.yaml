@@ -41,8 +41,9 @@ robots:
     start: {angle: -1.0, distance: 1.6, heading_error: -0.25}
 output:
   trace_rate: 60
-# Measured 1.75 / 1.68 mm, settled at 15.8 / 11.1 s (tests/unit/runner/test_simulation.cpp holds the same).
+# Set from seeds 1-20 (sweeps/world_seeds.yaml checks that every one passes): the RMS error and the settle
+# time at about 2x the worst seed's; every seed converges.
 expect:
-  formation_rms_max: 0.006
-  settle_time_max: 26.0
+  formation_rms_max: 0.009
+  settle_time_max: 28.0
   verdict: converged

@@ -49,11 +49,12 @@ robots:
     start: {angle: -1.0, distance: 1.6, heading_error: -0.25}
 output:
   trace_rate: 60
-# What this world's regression test holds it to (measured 2.6 / 2.2 mm, settled at 12.4 / 17.3 s, y_e RMS
-# <= 1.9 mm, 5 control steps with an active limit, no saturated tick; bounds x3 and +8 s as for the paper's
-# world). Without `constraints` the same world saturates r1's motor for 72 ticks (docs/controller.md).
+# What this world's regression test holds it to, set from seeds 1-20 as for the paper's world
+# (sweeps/world_seeds.yaml): errors about 2x the worst seed's, the settle time 10 % above it, no verdict,
+# no saturated tick. Without `constraints` the same world saturates r1's motor (docs/controller.md).
 expect:
-  formation_rms_max: 0.008
-  settle_time_max: 25.0
-  y_e_rms_max: 0.006
-  verdict: converged
+  formation_rms_max: 0.013
+  formation_max: 0.025
+  settle_time_max: 40.0
+  y_e_rms_max: 0.0065
+  saturated_ticks_max: 0

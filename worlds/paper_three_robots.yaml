@@ -43,10 +43,13 @@ robots:
     start: {angle: -1.0, distance: 1.6, heading_error: -0.25}
 output:
   trace_rate: 60
-# What this world's regression test holds it to (measured 2.0 / 5.2 mm, settled at 17.0 / 20.6 s, y_e RMS
-# <= 2.4 mm, docs/estimation.md); `formsim run` exits 3 if a run misses one (see `expect` in worlds/README.md).
+# What this world's regression test holds it to; `formsim run` exits 3 if a run misses one (`expect` in
+# worlds/README.md). Set from seeds 1-20 (sweeps/world_seeds.yaml checks that every one of them passes;
+# sweeps/paper_seeds.yaml bounds the distribution): the errors at about 2x the worst seed's; the settle time,
+# which the EKF's noise makes late on some seeds (the last excursion above 1 cm), 10 % above the worst seed's
+# and short of the run's end. No verdict: on one seed in 20 an excursion above 1 cm falls in the last 10 s.
 expect:
-  formation_rms_max: 0.010
-  settle_time_max: 25.0
-  y_e_rms_max: 0.008
-  verdict: converged
+  formation_rms_max: 0.012
+  formation_max: 0.025
+  settle_time_max: 40.0
+  y_e_rms_max: 0.007

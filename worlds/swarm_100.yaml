@@ -33,8 +33,8 @@ controller:
   max_iter: 1000
 output:
   trace_rate: 10
-# What the regression run holds it to. Measured (seed 100): the largest formation error of any edge over the
-# run 0.170 m (at the start: offsets), mean |error| over the edges 0.039 m at t = 0 and 0.014 m at 10 s;
-# the chain of 100 is slow (closed-loop spectral radius 0.99998 per step), so 10 s do not settle it.
+# What the regression run holds it to: the largest formation error of any edge over the run, which is the
+# start's offsets, at about 1.5x the worst of seeds 1-20 (sweeps/world_seeds.yaml checks every one); the
+# chain of 100 is slow (closed-loop spectral radius 0.99998 per step), so 10 s do not settle it.
 expect:
   formation_run_max: 0.25

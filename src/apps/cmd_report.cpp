@@ -17,6 +17,7 @@
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/logging.hpp"
 #include "formsim/study/sweep_dir.hpp"
+#include "formsim/study/sweep_expect.hpp"
 
 extern char** environ;
 
@@ -91,6 +92,7 @@ void WriteRunViews(const study::SweepDir& sweep) {
 int Report(const ReportArgs& a) {
   const study::SweepDir sweep = study::ReadSweepDir(a.dir);  // a bad or unprepared folder is an input error here, with its place
   if (!a.no_views) WriteRunViews(sweep);
+  const bool expectations_met = JudgeSweepExpectations(sweep);  // expectations.json, which report.md shows
   std::vector<std::string> args = {a.python, FindReportScript(a.script), a.dir};
   for (const std::string& m : a.metrics) {
     args.push_back("--metric");
@@ -110,7 +112,8 @@ int Report(const ReportArgs& a) {
   }
   if (!WIFEXITED(status)) return kExitFailure;
   const int code = WEXITSTATUS(status);
-  return code == 0 ? kExitOk : code == kExitBadInput ? kExitBadInput : kExitFailure;
+  if (code == 0) return expectations_met ? kExitOk : kExitExpectationFailed;
+  return code == kExitBadInput ? kExitBadInput : kExitFailure;
 }
 
 }  // namespace
@@ -128,7 +131,8 @@ void AddReportCommand(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--python", a->python, "Python with pandas, scipy and matplotlib")->capture_default_str();
   cmd->add_option("--script", a->script, "Report script (default: the installed tools/sweep_report.py)");
   cmd->footer("Outputs are written atomically into DIR/report/; rerunning on the same runs gives the same bytes.\n"
-              "Exit codes: 0 written, 1 the script failed, 2 not a sweep folder.");
+              "Exit codes: 0 written, 1 the script failed, 2 not a sweep folder, 3 written but the sweep file's expect:\n"
+              "statistics failed on a cell (expectations.json, report.md).");
   cmd->callback([a, &ctx] { ctx.exit_code = Report(*a); });
 }
 

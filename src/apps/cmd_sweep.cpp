@@ -13,6 +13,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "formsim/core/atomic_file.hpp"
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/hash.hpp"
 #include "formsim/core/logging.hpp"
@@ -22,6 +23,7 @@
 #include "formsim/study/pool.hpp"
 #include "formsim/study/sweep.hpp"
 #include "formsim/study/sweep_dir.hpp"
+#include "formsim/study/sweep_expect.hpp"
 #include "progress.hpp"
 
 namespace formsim::apps {
@@ -196,7 +198,8 @@ int RunLocally(const SweepArgs& a, const study::SweepDir& sd, const std::vector<
                           "report: formsim report {}", tally.complete + skipped, tally.expectation_missed, tally.failed,
                           tally.interrupted, g_sweep_stop.load() ? not_started : 0, sd.dir.string());
   if (g_sweep_stop.load()) return 128 + (g_sweep_signal.load() ? g_sweep_signal.load() : SIGINT);
-  return tally.failed ? kExitFailure : kExitOk;
+  const bool expectations_met = JudgeSweepExpectations(sd);
+  return tally.failed ? kExitFailure : expectations_met ? kExitOk : kExitExpectationFailed;
 }
 
 int SweepCommand(const SweepArgs& a) {
@@ -265,6 +268,20 @@ void AddSweepCommand(CLI::App& app, CommandContext& ctx) {
       "2 bad sweep file or a run's world refused (nothing was run), 130/143 stopped by SIGINT/SIGTERM\n"
       "(running children are terminated; their run.json says \"interrupted\").");
   cmd->callback([&ctx, a] { ctx.exit_code = SweepCommand(*a); });
+}
+
+bool JudgeSweepExpectations(const study::SweepDir& sweep) {
+  if (sweep.expect.empty()) {  // none (any more): no judgement of an earlier sweep file is left to read
+    std::error_code ec;
+    std::filesystem::remove(sweep.dir / "expectations.json", ec);
+    return true;
+  }
+  const study::StudyJudgement j = study::JudgeStudy(sweep.expect, sweep);
+  WriteFileAtomically((sweep.dir / "expectations.json").string(), study::ToJson(j));
+  for (const std::string& f : j.Failures()) formsim::Logger()->error("{}", f);
+  if (j.Passed())
+    formsim::Logger()->info("expect: all {} statistics held on their cells (expectations.json)", j.results.size());
+  return j.Passed();
 }
 
 }  // namespace formsim::apps

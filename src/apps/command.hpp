@@ -8,12 +8,17 @@
 #include <string>
 #include <vector>
 
+namespace formsim::study {
+struct SweepDir;
+}
+
 namespace formsim::apps {
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitExpectationFailed = 3;  // the run completed but violated an `expect:` threshold
+                                                  // (a sweep: its expect: statistics over a cell failed)
 inline constexpr int kExitInterrupted = 130;
 
 // The world run when `formsim run` is given none (in worlds/).
@@ -48,6 +53,11 @@ void AddPlotCommand(CLI::App& app, CommandContext& ctx);
 void AddSweepCommand(CLI::App& app, CommandContext& ctx);
 void AddReportCommand(CLI::App& app, CommandContext& ctx);
 void AddViewCommand(CLI::App& app, CommandContext& ctx);
+
+// A sweep folder's expect: judged over its cells (study::JudgeStudy): writes DIR/expectations.json and logs
+// each failed one (error) or that all held (info). True when every one held, or there are none. The same
+// for formsim sweep and formsim report, so that they agree.
+bool JudgeSweepExpectations(const study::SweepDir& sweep);
 
 // `formsim view`'s work (cmd_view.cpp; builds with render/ only): checks RUN_DIR, writes its page to
 // `out_file` (default RUN_DIR/view.html) atomically and returns the path. Throws InputError for bad input

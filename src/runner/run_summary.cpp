@@ -464,6 +464,14 @@ std::string ToSummaryJson(const RunSummary& s) {
   Json robots = Json::array();
   for (const RobotSummary& r : s.robots) robots.push_back(RobotSummaryJson(r));
   j["robots"] = robots;
+  // Every metric of the table as an expectation would measure it (the worst value and whose it is; null:
+  // nothing to measure it on; "never": a settle time that never came), so that a study can judge
+  // statistics over its runs without deriving them again (sweeps' expect:).
+  Json& metrics = j["metrics"] = Json::object();
+  for (const ExpectationMeasure& m : ExpectationMeasures()) {
+    const std::optional<Measured> v = m.measure(s);
+    metrics[m.metric] = v ? Json{{"value", std::isfinite(v->value) ? Json(v->value) : Json("never")}, {"whose", v->whose}} : Json(nullptr);
+  }
   if (const auto& c = s.controller) {
     j["controller"] = ControllerJson(*c);
     j["estimator"] = scenario::ToString(c->estimator);

@@ -1,6 +1,7 @@
 // Sweep file parsing (every problem with file:line:col, all at once) and the deterministic expansion of
 // its product into runs with stable ids.
 #include "formsim/study/sweep.hpp"
+#include "formsim/study/sweep_expect.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -23,19 +24,6 @@ using scenario::YamlMap;
 
 constexpr long long kMaxRangeValues = 100000;  // a range longer than this is surely a typo
 constexpr std::size_t kMaxRuns = 1000000;      // the product of the axes must stay below this
-
-// The YAML text of a value node, as `--set KEY=VALUE` would take it: plain scalars verbatim, quoted
-// ones double-quoted, lists and maps in flow style.
-std::string ValueText(const YAML::Node& n) {
-  if (n.IsNull()) return "null";
-  if (n.IsScalar() && n.Tag() != "!") return n.Scalar();
-  YAML::Emitter out;
-  out.SetSeqFormat(YAML::Flow);
-  out.SetMapFormat(YAML::Flow);
-  if (n.IsScalar()) out << YAML::DoubleQuoted << n.Scalar();
-  else out << n;
-  return out.c_str();
-}
 
 bool ParseInteger(const YAML::Node& n, long long& out) {
   if (!n.IsScalar()) return false;
@@ -153,6 +141,18 @@ std::string Canonical(const std::string& world_written, const std::vector<Assign
 
 }  // namespace
 
+// Plain scalars verbatim, quoted ones double-quoted, lists and maps in flow style.
+std::string ValueText(const YAML::Node& n) {
+  if (n.IsNull()) return "null";
+  if (n.IsScalar() && n.Tag() != "!") return n.Scalar();
+  YAML::Emitter out;
+  out.SetSeqFormat(YAML::Flow);
+  out.SetMapFormat(YAML::Flow);
+  if (n.IsScalar()) out << YAML::DoubleQuoted << n.Scalar();
+  else out << n;
+  return out.c_str();
+}
+
 bool IsDottedKey(const std::string& key) {
   std::size_t i = 0;
   auto name = [&] {
@@ -209,6 +209,10 @@ SweepSpec ParseSweep(const std::string& text, const std::string& path) {
       }
   }
   ReadDimensions(top, spec, diags);
+  std::vector<std::string> axis_keys;
+  for (const Dimension& d : spec.dims)
+    for (const Axis& ax : d.axes) axis_keys.push_back(ax.key);
+  ReadSweepExpectations(top, axis_keys, spec.expect, diags);
   top.Finish();
   bool world_axis = false;
   for (const Dimension& d : spec.dims)

@@ -40,6 +40,23 @@ std::vector<Assignment> AssignmentsFrom(const Json& o) {
   return list;
 }
 
+// The sweep file's expect: as sweep.json keeps it, for formsim report (which reads the folder, not the file).
+Json ExpectationsJson(const std::vector<SweepExpectation>& list) {
+  Json out = Json::array();
+  for (const SweepExpectation& e : list)
+    out.push_back({{"metric", e.metric}, {"statistic", e.statistic}, {"limit", e.limit}, {"where", AssignmentsJson(e.where)},
+                   {"file", e.location.file}, {"line", e.location.line}, {"column", e.location.column}});
+  return out;
+}
+std::vector<SweepExpectation> ExpectationsFrom(const Json& list) {
+  std::vector<SweepExpectation> out;
+  for (const Json& e : list)
+    out.push_back({e.at("metric").get<std::string>(), e.at("statistic").get<std::string>(), e.at("limit").get<double>(),
+                   AssignmentsFrom(e.at("where")),
+                   {e.at("file").get<std::string>(), e.at("line").get<int>(), e.at("column").get<int>(), ""}});
+  return out;
+}
+
 // Where in the sweep file a diagnostic of run `r`'s expanded world comes from: the override on the
 // diagnostic's line of the expanded world, or the one whose key the diagnostic names.
 const Assignment* Culprit(const Diagnostic& d, const RunSpec& r, const std::string& world_path) {
@@ -117,7 +134,7 @@ SweepDir PrepareSweepDir(const SweepSpec& spec, const std::vector<RunSpec>& runs
   fs::create_directories(dir / kExitsDir, ec);
   if (ec) throw InputError(SourceLocation{dir.string()}, "cannot create the sweep folder: " + ec.message());
   std::map<std::string, std::string> base_texts;
-  SweepDir out{dir, {}, {}};
+  SweepDir out{dir, {}, {}, spec.expect};
   for (const Dimension& d : spec.dims)
     for (const Axis& ax : d.axes) out.axis_keys.push_back(ax.key);
   Diagnostics errors;
@@ -147,18 +164,19 @@ SweepDir PrepareSweepDir(const SweepSpec& spec, const std::vector<RunSpec>& runs
   WriteFileAtomically((dir / "sweep.yaml").string(), spec.text);
   Json info{{"format_version", kSweepFormatVersion}, {"name", spec.name}, {"sweep_file", spec.file},
             {"sweep_hash_fnv1a64", Fnv1a64Hex(spec.text)}, {"runs", out.runs.size()}, {"axes", out.axis_keys},
-            {"fixed", AssignmentsJson(spec.fixed)}};
+            {"fixed", AssignmentsJson(spec.fixed)}, {"expect", ExpectationsJson(spec.expect)}};
   WriteFileAtomically((dir / kSweepInfoFile).string(), info.dump(2) + "\n");
   WriteFileAtomically((dir / kManifestFile).string(), manifest);
   return out;
 }
 
 SweepDir ReadSweepDir(const fs::path& dir) {
-  SweepDir out{dir, {}, {}};
+  SweepDir out{dir, {}, {}, {}};
   const std::string info_path = (dir / kSweepInfoFile).string(), manifest_path = (dir / kManifestFile).string();
   try {
     const Json info = Json::parse(ReadFile(info_path));
     for (const auto& k : info.at("axes")) out.axis_keys.push_back(k.get<std::string>());
+    if (info.contains("expect")) out.expect = ExpectationsFrom(info.at("expect"));
   } catch (const std::exception& e) {
     throw InputError(SourceLocation{info_path}, std::string("not a prepared sweep folder (run 'formsim sweep' first): ") + e.what());
   }

@@ -36,8 +36,14 @@ grep -q "bad_value.yaml:6:21: error: run [0-9a-f]\{12\} (index [23]), comms.loss
 [ "$(grep -c 'comms.loss = 1.5' "$tmp/err")" -eq 2 ]; check "both refused runs listed" $?
 [ ! -e "$tmp/badv/jobs.jsonl" ] && [ ! -e "$tmp/badv/runs" ]; check "nothing ran for a refused sweep" $?
 
+# A bad expect: (an unknown statistic) is refused with its place before anything runs.
+printf 'base: %s\naxes:\n  seed: [1, 2]\nexpect:\n  formation_rms_max: {p90: 0.01}\n' "$src/worlds/paper_three_robots.yaml" >"$tmp/bad_expect.yaml"
+expect_exit "bad expect: statistic" 2 "$bin" sweep "$tmp/bad_expect.yaml" --out "$tmp/bade"
+grep -q "bad_expect.yaml:5:23: error: unknown statistic 'p90'" "$tmp/err"; check "bad expect: statistic named with line:col" $?
+[ ! -e "$tmp/bade/jobs.jsonl" ]; check "nothing prepared for a bad expect:" $?
+
 # The shipped studies expand and validate (run counts as documented in their files and docs/sweeps.md).
-for s in loss_latency:150 controllers:160 paper_seeds:20; do
+for s in loss_latency:150 controllers:160 paper_seeds:20 world_seeds:100 path_seeds:100; do
   expect_exit "shipped sweep ${s%%:*} validates" 0 "$bin" sweep "$src/sweeps/${s%%:*}.yaml" --out "$tmp/dry_${s%%:*}" --dry-run
   [ "$(wc -l <"$tmp/dry_${s%%:*}/jobs.jsonl")" -eq "${s##*:}" ]; check "${s%%:*}: ${s##*:} runs" $?
 done

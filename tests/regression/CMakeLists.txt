@@ -14,3 +14,13 @@ target_link_libraries(test_constrained_world PRIVATE nlohmann_json::nlohmann_jso
 # Formations along paths other than circles (docs/paths.md).
 formsim_add_gtest(test_paths_regression SOURCES test_paths.cpp DEPS formsim::runner LABELS regression TIMEOUT 600)
 target_link_libraries(test_paths_regression PRIVATE nlohmann_json::nlohmann_json)
+# sweeps/paper_seeds.yaml: the paper's world over seeds 1-20 against its expect: statistics (sweeps/README.md).
+add_test(NAME PaperSeeds.StatisticsOverTwentySeeds
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_seeds_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(PaperSeeds.StatisticsOverTwentySeeds PROPERTIES LABELS regression TIMEOUT 600 COST 500 PROCESSORS 2)
+# Figures quoted in README.md and docs/ (tools/doc_figures.py blocks made from fresh runs) say what the
+# program gives; the blocks made from sweeps/paper_seeds.yaml are checked by paper_seeds_test.sh.
+add_test(NAME DocFigures.FromFreshRuns
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/doc_figures.py --formsim $<TARGET_FILE:formsim>
+                 --only paper_seed1 --only constrained_table ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/docs)
+set_tests_properties(DocFigures.FromFreshRuns PROPERTIES LABELS regression TIMEOUT 300)

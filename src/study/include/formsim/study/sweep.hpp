@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "formsim/core/diagnostics.hpp"
 
 namespace formsim::study {
@@ -39,6 +41,18 @@ struct Assignment {
   AxisValue value;
 };
 
+// The fractions that are not metrics of the table.
+inline constexpr const char* kConvergedFraction = "converged_fraction";  // runs whose verdict is converged
+inline constexpr const char* kPassedFraction = "passed_fraction";        // runs that met their world's expect:
+
+struct SweepExpectation {
+  std::string metric;     // a numeric metric of scenario::ExpectationMetrics(), or one of the fractions above
+  std::string statistic;  // "median", "mean", "min", "max" or "qNN" (NN in 1..99); empty for the fractions
+  double limit = 0.0;     // numeric metrics: an upper bound on the statistic (the metric's unit); fractions: a lower bound
+  std::vector<Assignment> where;  // the cells it applies to (each key's value as the axis gives it); empty: every cell
+  SourceLocation location;        // the statistic's place in the sweep file
+};
+
 struct SweepSpec {
   std::string file;            // the sweep file as given
   std::string text;            // its bytes
@@ -48,6 +62,7 @@ struct SweepSpec {
   SourceLocation base_where;
   std::vector<Assignment> fixed;   // `set:` overrides shared by every run, in file order
   std::vector<Dimension> dims;     // product order: zip groups first, then `axes:` in file order; last varies fastest
+  std::vector<SweepExpectation> expect;  // `expect:`: statistics over each cell's runs (sweep_expect.hpp)
 };
 
 struct RunSpec {
@@ -70,6 +85,10 @@ std::vector<RunSpec> Expand(const SweepSpec& spec);
 // 12 hex digits of FNV-1a over "world=<as written>\n" and the sorted "key=value\n" lines of `overrides`.
 std::string RunId(const std::string& world_written, const std::vector<Assignment>& overrides);
 std::string CellId(const std::string& world_written, const std::vector<Assignment>& overrides);
+
+// A YAML value as the text a run gets (`--set KEY=VALUE`): a plain scalar as written, anything else in
+// flow style.
+std::string ValueText(const YAML::Node& n);
 
 // True if `key` is a dotted world key: name ('.' name | '[' digits ']')*, names of [A-Za-z0-9_].
 bool IsDottedKey(const std::string& key);

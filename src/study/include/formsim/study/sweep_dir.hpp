@@ -46,6 +46,7 @@ struct SweepDir {
   std::filesystem::path dir;
   std::vector<RunRecord> runs;
   std::vector<std::string> axis_keys;  // in dimension order
+  std::vector<SweepExpectation> expect;  // the sweep file's expect: (kept in sweep.json)
 };
 
 // The expanded world of `run`, to be written into `worlds_dir` (its `extends:` is relative to that folder).
