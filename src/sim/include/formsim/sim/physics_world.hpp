@@ -5,7 +5,8 @@
 // Why btMultiBody (Featherstone, reduced coordinates) and not rigid bodies + hinge constraints: joints
 // cannot drift apart (fast-spinning wheels on hinges drift off their axes under PGS), link frames and
 // joint motors map directly to URDF joints, and with the exact MLCP contact solver it reaches a circle
-// radius error of ~0.01 % at about the same cost as the rigid-body version (see BENCHMARKS.md).
+// radius error of -0.0017 % at 240 Hz at about the same cost as the rigid-body version (BENCHMARKS.md,
+// "Accuracy against speed").
 #pragma once
 #include <Eigen/Geometry>
 #include <map>
