@@ -17,6 +17,8 @@ rewrites them (--write). Generators (NAME):
                       centralized_mpc (needs --formsim)
   paper_seeds_summary README: sweeps/paper_seeds.yaml's distribution in one paragraph (needs --sweep)
   paper_seeds_table   docs/sweeps.md: the same as a table (needs --sweep)
+  sweep_table SWEEP   a study's table, one row per cell (needs --sweep SWEEP=DIR; the columns of each shipped
+                      study are in SWEEP_TABLES)
 
 Usage:
   doc_figures.py [--write] [--formsim BIN] [--sweep paper_seeds=DIR] [--only NAME]... FILE|DIR...
@@ -35,7 +37,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BLOCK = re.compile(r"<!-- figures: ([a-z0-9_]+) -->\n(.*?)<!-- /figures -->", re.S)
+BLOCK = re.compile(r"<!-- figures: ([a-z0-9_]+)(?: ([a-z0-9_]+))? -->\n(.*?)<!-- /figures -->", re.S)
 
 
 class BadInput(Exception):
@@ -201,11 +203,99 @@ def gen_paper_seeds_table(ctx):
     return "\n".join(rows) + "\n"
 
 
+def world_stem(v):
+    return "`%s`" % os.path.splitext(os.path.basename(v))[0]
+
+
+# Each shipped study's table: the cell's label columns (axis key, heading, formatter) and its figure columns
+# (heading, metric, statistic, scale, decimals); statistics over the cell's runs of summary.json's `metrics`.
+SWEEP_TABLES = {
+    "path_seeds": {
+        "labels": [("world", "world", world_stem)],
+        "columns": [("formation RMS [mm]", "formation_rms_max", "median_range", 1000, 2),
+                    ("settle below 1 cm [s]", "settle_time_max", "median_range", 1, 1),
+                    ("y_e RMS [mm]", "y_e_rms_max", "median_range", 1000, 2),
+                    ("estimation RMS [mm]", "estimation_error_rms_max", "median_range", 1000, 2)]},
+    "loss_latency": {
+        "labels": [("comms.loss", "loss", str), ("comms.latency", "latency [ms]", lambda v: "%g" % (1000 * float(v)))],
+        "columns": [("formation_rms_max [mm]: mean [95 % CI] (range)", "formation_rms_max", "mean_ci_range", 1000, 1),
+                    ("settle_time_max [s]: mean (range), runs in which every edge settles", "settle_time_max", "settled", 1, 1)]},
+    "controllers": {
+        "labels": [("comms.loss", "links", lambda v: "ideal" if float(v) == 0 else "lossy"), ("world", "world", world_stem),
+                   ("controller.type", "controller", str)],
+        "columns": [("formation_rms_max [mm]: mean [95 % CI] (range)", "formation_rms_max", "mean_ci_range", 1000, 1),
+                    ("settle_time_max [s]: mean (range), runs in which every edge settles", "settle_time_max", "settled", 1, 1)]},
+}
+
+
+def sweep_cells(ctx, name):
+    d = ctx.sweeps.get(name)
+    if not d:
+        raise BadInput("this block needs --sweep %s=DIR (a folder of `formsim sweep sweeps/%s.yaml`)" % (name, name))
+    cells = {}
+    with open(os.path.join(d, "jobs.jsonl")) as f:
+        for line in f:
+            j = json.loads(line)
+            try:
+                with open(os.path.join(d, j["out"], "run.json")) as g:
+                    r = json.load(g)
+                with open(os.path.join(d, j["out"], "summary.json")) as g:
+                    s = json.load(g)
+            except OSError:
+                raise BadInput("%s: run %s is not complete" % (d, j["id"]))
+            if r.get("status") != "complete":
+                raise BadInput("%s: run %s is %s" % (d, j["id"], r.get("status")))
+            cells.setdefault(j["cell"], {"axes": j["axes"], "runs": []})["runs"].append(s)
+    return list(cells.values())
+
+
+def fmt_n(x, scale, decimals):
+    return "%.*f" % (decimals, x * scale)
+
+
+def gen_sweep_table(ctx, sweep):
+    if sweep not in SWEEP_TABLES:
+        raise BadInput("sweep_table: no table for '%s' (known: %s)" % (sweep, ", ".join(SWEEP_TABLES)))
+    t = SWEEP_TABLES[sweep]
+    head = [h for _, h, _ in t["labels"]] + ["converged"] + [c[0] for c in t["columns"]]
+    rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for cell in sweep_cells(ctx, sweep):
+        runs = cell["runs"]
+        n = len(runs)
+        cols = [fmtr(str(cell["axes"][key])) for key, _, fmtr in t["labels"]]
+        cols.append("%d/%d" % (sum(1 for s in runs if s["verdict"]["status"] == "converged"), n))
+        for _, metric, stat, scale, dec in t["columns"]:
+            vals = []
+            for s in runs:
+                m = (s.get("metrics") or {}).get(metric)
+                if m is not None:
+                    vals.append(None if m["value"] == "never" else m["value"])
+            finite = [v for v in vals if v is not None]
+            f = lambda x: fmt_n(x, scale, dec)
+            if stat == "median_range":
+                cols.append("%s (%s–%s)" % (f(median(finite)), f(min(finite)), f(max(finite))) if len(finite) == len(vals) and vals
+                            else "%s (%s–%s), %d of %d" % (f(median(finite)), f(min(finite)), f(max(finite)), len(finite), len(vals))
+                            if finite else "never")
+            elif stat == "mean_ci_range":
+                m, lo, hi = ci95(finite)
+                cols.append("%s [%s, %s] (%s–%s)" % (f(m), f(lo), f(hi), f(min(finite)), f(max(finite))))
+            elif stat == "settled":
+                if not finite:
+                    cols.append("never")
+                elif len(finite) == 1:
+                    cols.append("%s, 1/%d" % (f(finite[0]), n))
+                else:
+                    cols.append("%s (%s–%s), %d/%d" % (f(sum(finite) / len(finite)), f(min(finite)), f(max(finite)), len(finite), n))
+        rows.append("| " + " | ".join(cols) + " |")
+    return "\n".join(rows) + "\n"
+
+
 GENERATORS = {
     "paper_seed1": gen_paper_seed1,
     "constrained_table": gen_constrained_table,
     "paper_seeds_summary": gen_paper_seeds_summary,
     "paper_seeds_table": gen_paper_seeds_table,
+    "sweep_table": gen_sweep_table,
 }
 
 
@@ -214,12 +304,15 @@ class Context:
         self.formsim, self.sweeps = formsim, sweeps
         self.cache = {}
 
-    def generate(self, name):
-        if name not in self.cache:
+    def generate(self, name, arg):
+        key = (name, arg)
+        if key not in self.cache:
             if name in ("paper_seed1", "constrained_table") and not self.formsim:
                 raise BadInput("block '%s' needs --formsim BIN" % name)
-            self.cache[name] = GENERATORS[name](self)
-        return self.cache[name]
+            if (name == "sweep_table") != (arg is not None):
+                raise BadInput("block '%s' %s" % (name, "needs a study's name: sweep_table SWEEP" if name == "sweep_table" else "takes no argument"))
+            self.cache[key] = GENERATORS[name](self, arg) if arg is not None else GENERATORS[name](self)
+        return self.cache[key]
 
 
 def process(path, ctx, only, write):
@@ -232,19 +325,23 @@ def process(path, ctx, only, write):
             path, opened, len(blocks)))
     differ, out, at = [], [], 0
     for m in blocks:
-        name = m.group(1)
+        name, arg, body = m.group(1), m.group(2), m.group(3)
         line = text.count("\n", 0, m.start()) + 1
         if name not in GENERATORS:
             raise BadInput("%s:%d: unknown figures block '%s' (known: %s)" % (path, line, name, ", ".join(GENERATORS)))
-        out.append(text[at:m.start(2)])
-        if only and name not in only:
-            out.append(m.group(2))
+        label = name if arg is None else name + " " + arg
+        out.append(text[at:m.start(3)])
+        if only and name not in only and label not in only:
+            out.append(body)
         else:
-            want = ctx.generate(name)
-            if want != m.group(2):
-                differ.append((name, line, m.group(2), want))
+            try:
+                want = ctx.generate(name, arg)
+            except BadInput as e:
+                raise BadInput("%s:%d: %s" % (path, line, e))
+            if want != body:
+                differ.append((label, line, body, want))
             out.append(want)
-        at = m.end(2)
+        at = m.end(3)
     out.append(text[at:])
     if write and differ:
         with open(path, "w", encoding="utf-8") as f:
@@ -268,7 +365,7 @@ def main():
             k, v = s.split("=", 1)
             sweeps[k] = v
         for n in a.only or []:
-            if n not in GENERATORS:
+            if n.split(" ")[0] not in GENERATORS or (n.startswith("sweep_table") and n.split(" ")[-1] not in SWEEP_TABLES):
                 raise BadInput("--only: unknown block '%s' (known: %s)" % (n, ", ".join(GENERATORS)))
         ctx = Context(a.formsim, sweeps)
         files = []
