@@ -4,7 +4,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <unistd.h>
+
 #include <atomic>
+#include <filesystem>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -14,6 +17,7 @@
 #include "bindings.hpp"
 #include "controller_adapter.hpp"
 #include "formsim/comms/network.hpp"
+#include "formsim/runner/controller_guard.hpp"
 #include "formsim/runner/exchange.hpp"
 #include "formsim/runner/runner.hpp"
 #include "formsim/runner/simulation.hpp"
@@ -51,6 +55,28 @@ py::object ProgressCallable(py::object progress) {
   return progress;
 }
 
+// A controller's exception raised again in Python: a Python controller's own (a Python exception, or the
+// adapter's TypeError/ValueError for a return value of the wrong kind) with formsim's `message` as a note
+// (PEP 678; the robot, control step, time and call), any other as a RuntimeError with the message.
+[[noreturn]] void RaiseWithNote(const std::exception_ptr& original, const std::string& message) {
+  auto with_note = [&](py::error_already_set& e) {
+    if (py::hasattr(e.value(), "add_note")) e.value().attr("add_note")("formsim: " + message);
+  };
+  try {
+    std::rethrow_exception(original);
+  } catch (py::error_already_set& e) {
+    with_note(e);
+    throw;
+  } catch (const py::builtin_exception& b) {
+    b.set_error();
+    py::error_already_set e;
+    with_note(e);
+    throw e;
+  } catch (...) {
+    throw std::runtime_error(message);
+  }
+}
+
 class PySimulation {
  public:
   PySimulation(std::shared_ptr<PyWorld> world, py::object controller, const std::string& name) : world_(std::move(world)) {
@@ -80,15 +106,18 @@ class PySimulation {
   void Step() {
     CheckCanStep();
     Stepping([this] { sim_->Step(); });
+    RaiseControllerException();
   }
   void StepUntil(double t_end, const py::object& progress = py::none()) {
     const long long chunk = std::max<long long>(1, sim_->total_ticks() / kChecksPerRun);
+    CheckNotFailed();  // stepping after a failure raises, whether or not there is time left to step
     while (!sim_->Done() && !sim_->failed() && sim_->time() < t_end) {
       CheckCanStep();
       const long long until = sim_->tick() + chunk;
       Stepping([&] {
         while (!sim_->Done() && !sim_->failed() && sim_->time() < t_end && sim_->tick() < until) sim_->Step();
       });
+      RaiseControllerException();
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C: KeyboardInterrupt, between steps
       if (!progress.is_none()) progress(static_cast<double>(sim_->tick()) / static_cast<double>(sim_->total_ticks()));
     }
@@ -190,15 +219,28 @@ class PySimulation {
   const std::shared_ptr<PyWorld>& world() const { return world_; }
   bool python_controllers() const { return python_controllers_; }
   const std::optional<std::string>& stopped() const { return stopped_; }
+  // After a step in which a controller raised (runner::Simulation::controller_exception): a Python
+  // controller's own exception is raised again, with formsim's message (robot, control step, time, callback)
+  // added as a note; a C++ controller's is a RuntimeError with that message. Once: later steps are refused.
+  void RaiseControllerException() {
+    if (raised_ || !sim_->failed() || !sim_->controller_exception()) return;
+    raised_ = true;
+    stopped_ = sim_->failure();
+    RaiseWithNote(sim_->controller_exception(), sim_->failure());
+  }
+
 
  private:
   void CheckIdle() const {
     if (busy_.load()) throw std::runtime_error("this Simulation is stepping in another thread");
   }
-  void CheckCanStep() const {
+  void CheckNotFailed() const {
     CheckIdle();
     if (stopped_) throw std::runtime_error("this Simulation stopped: " + *stopped_);
     if (sim_->failed()) throw std::runtime_error("this Simulation failed: " + sim_->failure());
+  }
+  void CheckCanStep() const {
+    CheckNotFailed();
     if (sim_->Done()) throw std::runtime_error("the run is over (tick " + std::to_string(sim_->tick()) + " of " + std::to_string(sim_->total_ticks()) + ")");
   }
   // Runs `f` with the GIL released. An exception from inside a step (a Python controller's) leaves the
@@ -222,6 +264,7 @@ class PySimulation {
   }
 
   std::shared_ptr<PyWorld> world_;
+  bool raised_ = false;
   std::unique_ptr<runner::Simulation> sim_;
   bool python_controllers_ = false;
   std::atomic<bool> busy_{false};
@@ -250,9 +293,23 @@ py::dict ResultDict(const runner::RunResult& r, const std::string& out) {
   return d;
 }
 
+// formsim.run's `out`: a folder, created if missing and writable, as `formsim run --out` wants it; anything
+// else is an InputError at `out` before anything runs (an empty string would write into the current folder).
+void CheckOutputFolder(const std::string& out) {
+  namespace fs = std::filesystem;
+  auto refuse = [&](const std::string& why) { RaiseInputError(InputError(SourceLocation{"", 0, 0, "out"}, why)); };
+  if (out.empty()) refuse("out is empty: give the output folder of the run");
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) refuse("out '" + out + "' exists and is not a folder");
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) refuse("cannot create the output folder '" + out + "'" + (ec ? ": " + ec.message() : ""));
+  if (::access(out.c_str(), W_OK | X_OK) != 0) refuse("cannot write into the output folder '" + out + "'");
+}
+
 // formsim.run's core: the CLI's run (runner::Run with its RunWriter) on a Simulation built here.
 py::dict RunToDir(std::shared_ptr<PyWorld> world, const std::string& out, py::object controller, const std::string& name,
                   py::object progress) {
+  CheckOutputFolder(out);
   PySimulation ps(std::move(world), std::move(controller), name);
   progress = ProgressCallable(std::move(progress));
   std::atomic<bool> stop{false};
@@ -278,6 +335,9 @@ py::dict RunToDir(std::shared_ptr<PyWorld> world, const std::string& out, py::ob
   } catch (py::error_already_set& e) {
     runner::MarkRunFailed(out, std::string("a Python controller raised ") + e.what());
     throw;
+  } catch (const runner::ControllerError& e) {  // report() raised at the end of the run
+    runner::MarkRunFailed(out, e.what());
+    RaiseWithNote(e.original(), e.what());  // the GIL is held again here (nogil's scope has ended)
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
@@ -285,6 +345,7 @@ py::dict RunToDir(std::shared_ptr<PyWorld> world, const std::string& out, py::ob
     throw;
   }
   if (pending) throw *pending;
+  ps.RaiseControllerException();  // run.json says "failed" with the message; the controller's exception goes on
   return ResultDict(r, out);
 }
 
@@ -366,7 +427,14 @@ void BindSimulationClass(py::module_& m) {
       .def("link_counter_matrix", &S::LinkMatrix, py::arg("counter") = "sent",
            "N x N counts of one radio counter per directed link (row = sender), None in process")
       .def_property_readonly("control", &S::Control, "the exchange's counters: steps, rounds, convergence")
-      .def_property_readonly("controller_figures", [](const S& s) { return ToDict(s.Read().ControllerFigures()); },
+      .def_property_readonly("controller_figures",
+                             [](const S& s) {
+                               try {
+                                 return ToDict(s.Read().ControllerFigures());
+                               } catch (const runner::ControllerError& e) {  // report() raised: its own exception
+                                 RaiseWithNote(e.original(), e.what());
+                               }
+                             },
                              "the controller's own figures (summary.json's controller section)")
       .def_property_readonly("stage_times", [](const S& s) {
         py::dict d;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 namespace formsim::control {
@@ -283,15 +284,39 @@ LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double sigma, std::
   info.constrained = true;
   QpResult r = qp_.Solve(g_, A_, b_, u_out);
   if (r.status == QpStatus::kInfeasible) {
-    // The per-step limits are feasible by validation; only the acceleration rows can make the problem
-    // infeasible (a previous command far outside the limits). Keep the per-step limits, drop the rates.
-    for (std::size_t k = 0; k < rows_.size(); ++k)
-      if (rows_[k].kind >= LimitKind::kAccelVUp) b_(static_cast<Eigen::Index>(k)) = std::numeric_limits<double>::infinity();
-    rhs_dirty_ = true;  // b_ no longer holds the rate rows
-    const QpResult r2 = qp_.Solve(g_, A_, b_, u_out);
+    // The per-step limits are feasible by validation; only the rate rows can make the problem infeasible (a
+    // previous command far outside the limits), and of those only step 0's, which bind the first command to
+    // the previous one (a constant plan within the per-step limits keeps every later rate row). Keep the
+    // per-step limits and drop as few rate rows as possible, trying in this order (docs/controller.md,
+    // "Infeasible rate limits"): step 0's v rows; step 0's omega rows; both; every rate row.
+    const Eigen::VectorXd b0 = b_;
+    using K = LimitKind;
+    const auto v_rate = [](const ConstraintRow& w) { return w.step == 0 && (w.kind == K::kAccelVUp || w.kind == K::kAccelVDown); };
+    const auto w_rate = [](const ConstraintRow& w) {
+      return w.step == 0 && (w.kind == K::kAccelOmegaUp || w.kind == K::kAccelOmegaDown);
+    };
+    const std::function<bool(const ConstraintRow&)> tries[] = {
+        v_rate, w_rate, [&](const ConstraintRow& w) { return v_rate(w) || w_rate(w); },
+        [](const ConstraintRow& w) { return w.kind >= K::kAccelVUp; }};
+    rhs_dirty_ = true;  // b_ no longer holds every rate row
+    int iterations = r.iterations;
+    QpResult r2;
+    for (const auto& drop : tries) {
+      b_ = b0;
+      int dropped = 0;
+      for (std::size_t k = 0; k < rows_.size(); ++k)
+        if (drop(rows_[k]) && std::isfinite(b_(static_cast<Eigen::Index>(k)))) {
+          b_(static_cast<Eigen::Index>(k)) = std::numeric_limits<double>::infinity();
+          ++dropped;
+        }
+      if (dropped == 0) continue;
+      r2 = qp_.Solve(g_, A_, b_, u_out);
+      iterations += r2.iterations;
+      info.dropped_rows = dropped;
+      if (r2.status != QpStatus::kInfeasible) break;
+    }
     info.relaxed = true;
-    info.iterations = r.iterations;
-    r = {QpStatus::kInfeasible, r.iterations + r2.iterations, r2.active_count, r2.objective};
+    r = {QpStatus::kInfeasible, iterations, r2.active_count, r2.objective};
     if (r2.status == QpStatus::kMaxIterations) r.status = QpStatus::kMaxIterations;
   }
   info.status = r.status;

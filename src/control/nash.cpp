@@ -7,6 +7,7 @@
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymEigsSolver.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -90,19 +91,26 @@ double IterativeRho(const Eigen::VectorXd& d, const std::map<std::pair<RobotId, 
     t.emplace_back(ij.first, ij.second, symmetric ? std::sqrt(d(ij.first)) * v * std::sqrt(d(ij.second)) : v * d(ij.second));
   Eigen::SparseMatrix<double> K(n, n);
   K.setFromTriplets(t.begin(), t.end());
+  // Couplings that all weigh 0 (team.weight: 0): nothing couples the robots, rho = 0. Lanczos on the zero
+  // matrix breaks down at once (Spectra threw "TridiagEigen: eigen decomposition failed" at N >= 300).
+  if (std::all_of(t.begin(), t.end(), [](const Eigen::Triplet<double>& x) { return x.value() == 0.0; })) return 0.0;
   const Eigen::Index ncv = std::min<Eigen::Index>(n, kIterativeRhoSubspace);
-  if (symmetric) {
-    Spectra::SparseSymMatProd<double> op(K);
-    Spectra::SymEigsSolver<Spectra::SparseSymMatProd<double>> eigs(op, 1, ncv);
+  try {  // Spectra throws when its factorization breaks down: the caller falls back to the dense problem
+    if (symmetric) {
+      Spectra::SparseSymMatProd<double> op(K);
+      Spectra::SymEigsSolver<Spectra::SparseSymMatProd<double>> eigs(op, 1, ncv);
+      eigs.init();
+      eigs.compute(Spectra::SortRule::LargestMagn, kIterativeRhoMaxRestarts, kIterativeRhoTol);
+      return eigs.info() == Spectra::CompInfo::Successful ? std::abs(eigs.eigenvalues()(0)) : -1.0;
+    }
+    Spectra::SparseGenMatProd<double> op(K);
+    Spectra::GenEigsSolver<Spectra::SparseGenMatProd<double>> eigs(op, 1, std::max<Eigen::Index>(ncv, 3));
     eigs.init();
     eigs.compute(Spectra::SortRule::LargestMagn, kIterativeRhoMaxRestarts, kIterativeRhoTol);
     return eigs.info() == Spectra::CompInfo::Successful ? std::abs(eigs.eigenvalues()(0)) : -1.0;
+  } catch (const std::exception&) {
+    return -1.0;
   }
-  Spectra::SparseGenMatProd<double> op(K);
-  Spectra::GenEigsSolver<Spectra::SparseGenMatProd<double>> eigs(op, 1, std::max<Eigen::Index>(ncv, 3));
-  eigs.init();
-  eigs.compute(Spectra::SortRule::LargestMagn, kIterativeRhoMaxRestarts, kIterativeRhoTol);
-  return eigs.info() == Spectra::CompInfo::Successful ? std::abs(eigs.eigenvalues()(0)) : -1.0;
 }
 
 }  // namespace

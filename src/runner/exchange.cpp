@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/runner/controller_guard.hpp"
 #include "formsim/runner/parallel.hpp"
 
 namespace formsim::runner {
@@ -16,7 +17,16 @@ Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> te
   const std::size_t n = team.size();
   FORMSIM_ASSERT(tasks.size() == n, "Exchange: one task per controller");
   int max_rounds = 1;
-  for (const auto& c : team) max_rounds = std::max(max_rounds, c->MaxRounds());
+  faults_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {  // the contract: at least one round (a refusal ends the run before step 0)
+    GuardCall(faults_[i], i, 0, 0.0, "MaxRounds", 0, [&]() -> std::optional<std::string> {
+      const int r = team[i]->MaxRounds();
+      if (r < 1) return "it returned " + std::to_string(r) + "; a controller runs at least 1 round per step";
+      max_rounds = std::max(max_rounds, r);
+      return std::nullopt;
+    });
+  }
+  Faulted();
   for (const auto& t : tasks) {
     std::vector<RobotId> ids;
     for (const auto& e : t.edges) ids.push_back(e.j);
@@ -40,6 +50,16 @@ Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> te
     heard_.emplace_back(nbr_ids_[i].size());
     heard_msgs_.emplace_back(nbr_ids_[i].size());
   }
+}
+
+bool Exchange::Faulted() {
+  if (fault_) return true;
+  for (auto& f : faults_)  // the lowest-numbered robot's, whatever the threads did
+    if (f) {
+      fault_ = std::move(f);
+      return true;
+    }
+  return false;
 }
 
 void Exchange::Send(Tick tick, int round, bool last, std::span<const Pose2> positions) {
@@ -104,8 +124,12 @@ void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
   }
   ForEachRobot([&](std::size_t i) {  // each robot reads what it heard and writes only its own slots
     if (!net_) GatherIdeal(i);
-    outs_[i] = team_[i]->Round(round_, heard_[i], next_[i]);
+    GuardCall(faults_[i], i, step_, now_, "Round", round_, [&] {
+      outs_[i] = team_[i]->Round(round_, heard_[i], next_[i]);
+      return outs_[i].send ? CheckMessage(next_[i]) : std::nullopt;
+    });
   });
+  if (Faulted()) return;
   double change = 0.0;
   bool converged = true;
   for (std::size_t i = 0; i < team_.size(); ++i) {
@@ -123,10 +147,18 @@ void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
 
 bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs, std::span<const Pose2> positions,
                        std::span<control::Command> commands) {
+  if (fault_) return false;
+  now_ = inputs.empty() ? 0.0 : inputs.front().t;
   if (tick % period_ticks_ == 0) {
     ++step_;
     step_start_ = tick;
-    ForEachRobot([&](std::size_t i) { begun_[i] = team_[i]->Begin(inputs[i], sent_[i]); });
+    ForEachRobot([&](std::size_t i) {
+      GuardCall(faults_[i], i, step_, now_, "Begin", 0, [&] {
+        begun_[i] = team_[i]->Begin(inputs[i], sent_[i]);
+        return begun_[i] ? CheckMessage(sent_[i]) : std::nullopt;
+      });
+    });
+    if (Faulted()) return false;
     for (std::size_t i = 0; i < team_.size(); ++i) sends_[i] = begun_[i] != 0;
     Send(tick, 0, false, positions);
     round_ = 1;
@@ -135,10 +167,17 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
   // Without latency every round runs now; otherwise the round whose offset is due.
   while (round_ > 0 && tick - step_start_ == schedule_.RoundOffset(round_)) {
     Round(tick, positions);
+    if (fault_) return false;
     if (round_ == 0) finished = true;
   }
-  if (finished) ForEachRobot([&](std::size_t i) { commands[i] = team_[i]->Decide(); });
-  return finished;
+  if (!finished) return false;
+  ForEachRobot([&](std::size_t i) {
+    GuardCall(faults_[i], i, step_, now_, "Decide", 0, [&] {
+      commands[i] = team_[i]->Decide();
+      return CheckCommand(commands[i]);
+    });
+  });
+  return !Faulted();
 }
 
 }  // namespace formsim::runner

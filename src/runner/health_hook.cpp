@@ -4,8 +4,10 @@
 #include "health_hook.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
+#include "formsim/scenario/ranges.hpp"
 #include "formsim/sim/physics_world.hpp"
 
 namespace formsim::runner {
@@ -47,6 +49,46 @@ std::unique_ptr<sim::WorldHealth> MakeHealth(const PreparedWorld& world, const s
   return std::make_unique<sim::WorldHealth>(models, settings, max_friction);
 }
 
+namespace {
+
+// Floor on the kinematic plant's top speed [m/s] and spin rate [rad/s], for drives without speed limits.
+constexpr double kMinKinematicSpeedMps = 1.0;
+constexpr double kMinKinematicYawRateRadps = 10.0;
+
+std::string FailureMessage(const scenario::Scenario& sc, int robot, long long tick, const sim::HealthFailure& f,
+                           const char* what) {
+  char t[32];
+  std::snprintf(t, sizeof t, "%.6g", static_cast<double>(tick) * sc.physics.dt);
+  return std::string(what) + ": robot '" + sc.robots[static_cast<std::size_t>(robot)].name + "' at tick " + std::to_string(tick) +
+         " (t = " + t + " s): " + f.Describe() +
+         " (the simulation has blown up or left the range where it is meaningful; see worlds/README.md, 'Ranges')";
+}
+
+}  // namespace
+
+std::vector<sim::KinematicLimits> MakeKinematicLimits(const PreparedWorld& world) {
+  std::vector<sim::KinematicLimits> out;
+  for (const sim::RobotModel& m : world.models) {
+    const sim::DriveModel& d = m.drive;
+    const double top = d.max_speed * d.wheel_radius;
+    const double v = std::isfinite(top) && top > 0.0 ? std::max(top, kMinKinematicSpeedMps) : kMinKinematicSpeedMps;
+    const double spin = d.track > 0.0 ? 2.0 * v / d.track : 0.0;
+    const double w = std::isfinite(spin) ? std::max(spin, kMinKinematicYawRateRadps) : kMinKinematicYawRateRadps;
+    out.push_back({sim::kHealthMargin * scenario::kMaxCoordinateM, sim::kHealthMargin * v, sim::kHealthMargin * w});
+  }
+  return out;
+}
+
+std::optional<std::string> CheckKinematicHealth(const Plant& plant, const std::vector<sim::KinematicLimits>& limits,
+                                                const scenario::Scenario& sc, long long tick) {
+  for (std::size_t i = 0; i < limits.size(); ++i) {
+    const TruthState s = plant.Truth(i);
+    if (auto f = sim::CheckKinematicState(s.pose, s.twist, limits[i]))
+      return FailureMessage(sc, static_cast<int>(i), tick, *f, "kinematic plant failure");
+  }
+  return std::nullopt;
+}
+
 // Physics health hook: checks every robot after the step that reached `tick`; a message naming the robot,
 // the tick, the time and the quantity when one has blown up.
 std::optional<std::string> CheckHealth(sim::WorldHealth& health, const sim::PhysicsWorld& physics,
@@ -55,11 +97,7 @@ std::optional<std::string> CheckHealth(sim::WorldHealth& health, const sim::Phys
                [&](std::size_t begin, std::size_t end) { health.CheckRange(physics, begin, end); });
   const auto f = health.FirstFailure();
   if (!f) return std::nullopt;
-  char t[32];
-  std::snprintf(t, sizeof t, "%.6g", static_cast<double>(tick) * sc.physics.dt);
-  return "physics failure: robot '" + sc.robots[static_cast<std::size_t>(f->robot)].name + "' at tick " +
-         std::to_string(tick) + " (t = " + t + " s): " + f->failure.Describe() +
-         " (the simulation has blown up or left the range where it is meaningful; see worlds/README.md, 'Ranges')";
+  return FailureMessage(sc, f->robot, tick, f->failure, "physics failure");
 }
 
 }  // namespace formsim::runner

@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/runner/parallel.hpp"
@@ -23,5 +24,14 @@ std::unique_ptr<sim::WorldHealth> MakeHealth(const PreparedWorld& world, const s
 // failure message (robot, tick, time, quantity) of the lowest-numbered robot that has blown up.
 std::optional<std::string> CheckHealth(sim::WorldHealth& health, const sim::PhysicsWorld& physics,
                                        const scenario::Scenario& sc, long long tick, const Parallel& parallel);
+
+// The kinematic plant's limits per robot (sim::CheckKinematicState): kHealthMargin times the world's
+// coordinate range (scenario::kMaxCoordinateM) and the drive's top rim speed and spin rate.
+std::vector<sim::KinematicLimits> MakeKinematicLimits(const PreparedWorld& world);
+
+// Checks every robot of a kinematic plant after the step that reached `tick`: the same failure message
+// as CheckHealth's for the lowest-numbered robot outside its limits.
+std::optional<std::string> CheckKinematicHealth(const Plant& plant, const std::vector<sim::KinematicLimits>& limits,
+                                                const scenario::Scenario& sc, long long tick);
 
 }  // namespace formsim::runner

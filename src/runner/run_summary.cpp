@@ -280,6 +280,7 @@ Json RobotSummaryJson(const RobotSummary& r) {
   j["slip_max_abs"] = r.slip_max_abs;
   j["tipped"] = r.tipped;
   if (r.stalled_steps > 0) j["stalled_steps"] = r.stalled_steps;  // only when a motor stalled (docs/run-directory.md)
+  if (r.qp_relaxed) j["qp_relaxed"] = *r.qp_relaxed;
   return j;
 }
 
@@ -414,6 +415,19 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
   for (std::size_t i = 0; i < sim.state().robots.size(); ++i) s.robots.push_back(SummarizeRobot(sim, i));
   s.controller = SummarizeController(sim);
   s.warnings = std::move(warnings);
+  if (sim.has_controller() && !sim.centralized()) {  // rate limits relaxed: per robot, and a warning each
+    const std::vector<control::Figures> figures = sim.RobotFigures();
+    for (std::size_t i = 0; i < figures.size() && i < s.robots.size(); ++i)
+      for (const control::Figure& f : figures[i]) {
+        if (f.name != "qp_relaxed") continue;
+        s.robots[i].qp_relaxed = f.value;
+        if (f.value > 0)
+          s.warnings.push_back("robot '" + s.robots[i].name + "': its local QP was infeasible with the rate limits in " +
+                               std::to_string(std::llround(f.value)) +
+                               " solves and was relaxed by dropping the fewest rate rows (docs/controller.md, "
+                               "'Infeasible rate limits'; summary.json robots[].qp_relaxed)");
+      }
+  }
   return s;
 }
 
@@ -443,6 +457,11 @@ const ExpectationMeasure* FindExpectationMeasure(const std::string& metric) {
     if (metric == m.metric) return &m;
   return nullptr;
 }
+
+// Both files print strings that came from the user's files (names, paths): the readers refuse text that is not
+// UTF-8, and a string that is not (from a program's own world) is printed with U+FFFD rather than throwing
+// halfway between the two files.
+static std::string Dump(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n"; }
 
 std::string ToSummaryJson(const RunSummary& s) {
   Json j;
@@ -476,10 +495,10 @@ std::string ToSummaryJson(const RunSummary& s) {
       j["rounds_per_period"] = c->rounds_per_period;
     }
   }
-  return j.dump(2) + "\n";
+  return Dump(j);
 }
 
-std::string ToRunJson(const RunHeader& header) { return HeaderJson(header, "running").dump(2) + "\n"; }
+std::string ToRunJson(const RunHeader& header) { return Dump(HeaderJson(header, "running")); }
 
 std::string ToRunJson(const RunSummary& s, const RunJudgement& judgement) {
   const bool complete = s.status == "complete";
@@ -509,7 +528,7 @@ std::string ToRunJson(const RunSummary& s, const RunJudgement& judgement) {
   Json expectations = Json::array();
   for (const ExpectationResult& e : judgement.expectations) expectations.push_back(ExpectationJson(e));
   run["expectations"] = expectations;
-  return run.dump(2) + "\n";
+  return Dump(run);
 }
 
 }  // namespace formsim::runner

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "formsim/runner/baselines.hpp"
+#include "formsim/runner/controller_guard.hpp"
 #include "formsim/runner/run_writer.hpp"
 #include "health_hook.hpp"
 #include "formsim/runner/settings.hpp"
@@ -94,7 +95,18 @@ PreparedWorld Prepare(const std::string& world_path, const std::vector<scenario:
     std::vector<Pose2> starts;
     for (const auto& r : sc.robots) starts.push_back(r.start);
     try {
-      MakeControllers(pw, starts);
+      const ControllerSet set = MakeControllers(pw, starts);
+      for (std::size_t i = 0; i < set.team.size(); ++i) {  // the contract: at least one round per step
+        std::optional<ControllerFault> fault;
+        GuardCall(fault, i, 0, 0.0, "MaxRounds", 0, [&]() -> std::optional<std::string> {
+          const int r = set.team[i]->MaxRounds();
+          if (r >= 1) return std::nullopt;
+          return "it returned " + std::to_string(r) + "; a controller runs at least 1 round per step";
+        });
+        if (fault)
+          diags.Error(sc.controller.library_location, "controller plug-in '" + sc.controller.library + "' robot " +
+                                                          sc.robots[i].name + ": MaxRounds() " + fault->what);
+      }
     } catch (const InputError& e) {
       for (const auto& d : e.diagnostics()) diags.Error(d.where, d.message);
     }

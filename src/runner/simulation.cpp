@@ -9,6 +9,7 @@
 #include <map>
 
 #include "formsim/estimation/ekf.hpp"
+#include "formsim/runner/controller_guard.hpp"
 #include "formsim/runner/exchange.hpp"
 #include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/parallel.hpp"
@@ -49,6 +50,7 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
   const scenario::Scenario& sc = world.scenario;
   plant_ = MakePlant(world);
   if (plant_->physics_world()) health_ = MakeHealth(world, ToPhysics(sc.physics));
+  else kinematic_limits_ = MakeKinematicLimits(world);
   state_.robots.resize(n_);
   ReadTruth();
   std::vector<Pose2> initial(n_);
@@ -92,6 +94,7 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
       radio->deadline_ticks = std::llround(sc.comms.command_deadline / dt_);
     }
     exchange_ = std::make_unique<Exchange>(ctl_.team, ctl_.tasks, control_every_, radio, parallel_.get());
+    if (exchange_->fault()) Fail(*exchange_->fault());  // MaxRounds() < 1: the run fails before step 0
   }
   // Sensors and estimators: each robot believes what its encoders, gyro and pose fixes tell its EKF.
   for (std::size_t i = 0; ctl_.formation && i < n_; ++i) {
@@ -200,12 +203,13 @@ void Simulation::Control() {
   control::StepInfo info;
   if (ctl_.team_controller) {
     if (tick % control_every_ == 0) {
-      ctl_.team_controller->Step(inputs_, commands_);
+      if (auto fault = GuardTeamStep(*ctl_.team_controller, inputs_, commands_)) return Fail(*fault);
       stepped = true;
       info = {1, true, 0.0};
     }
   } else {
     stepped = exchange_->Advance(tick, inputs_, positions_, commands_);
+    if (exchange_->fault()) return Fail(*exchange_->fault());
     info = exchange_->last();
   }
   if (!stepped) return;
@@ -316,6 +320,7 @@ void Simulation::Step() {
   StageTimes& st = stage_times_;
   Control();
   lap(st.control);
+  if (failure_) return;  // a controller broke the contract (controller_guard.hpp)
   Actuate();
   lap(st.actuate);
   if (state_.tick % record_every_ == 0) {
@@ -324,11 +329,10 @@ void Simulation::Step() {
   }
   Advance();
   lap(st.physics);
-  if (health_) {
-    failure_ = CheckHealth(*health_, *plant_->physics_world(), world_.scenario, state_.tick, *parallel_);
-    lap(st.health);
-    if (failure_) return;
-  }
+  failure_ = health_ ? CheckHealth(*health_, *plant_->physics_world(), world_.scenario, state_.tick, *parallel_)
+                     : CheckKinematicHealth(*plant_, kinematic_limits_, world_.scenario, state_.tick);
+  lap(st.health);
+  if (failure_) return;
   UpdateTruthErrors();
   lap(st.errors);
   Sense();
@@ -356,19 +360,30 @@ void Simulation::Finish(bool complete) {
   for (Observer* o : observers_) o->OnFinish(*this, complete);
 }
 
+void Simulation::Fail(const ControllerFault& fault) {
+  failure_ = FormatFault(fault, world_.scenario.robots[fault.robot].name);
+  controller_exception_ = fault.exception;
+}
+
 control::Figures Simulation::ControllerFigures() const {
   control::Figures f;
   if (ctl_.problem && !ctl_.team_controller) f.push_back({"spectral_radius", ctl_.problem->convergence().spectral_radius});
   if (ctl_.nash_gap)
     for (auto& x : ctl_.nash_gap->Report()) f.push_back(x);
   if (ctl_.team_controller) {
-    for (auto& x : ctl_.team_controller->Report()) f.push_back(x);
+    for (auto& x : GuardReport(*ctl_.team_controller, state_.control.steps, state_.t)) f.push_back(x);
     return f;
   }
-  std::vector<control::Figures> reports;  // the robot controllers' figures, made into the team's (figures.hpp)
-  for (const auto& c : ctl_.team) reports.push_back(c->Report());
-  for (auto& x : control::AggregateOverTeam(reports)) f.push_back(std::move(x));
+  // the robot controllers' figures, made into the team's (figures.hpp)
+  for (auto& x : control::AggregateOverTeam(RobotFigures())) f.push_back(std::move(x));
   return f;
+}
+
+std::vector<control::Figures> Simulation::RobotFigures() const {
+  std::vector<control::Figures> reports;
+  for (std::size_t i = 0; i < ctl_.team.size(); ++i)
+    reports.push_back(GuardReport(*ctl_.team[i], i, state_.control.steps, state_.t, world_.scenario.robots[i].name));
+  return reports;
 }
 
 }  // namespace formsim::runner

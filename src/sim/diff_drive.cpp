@@ -36,6 +36,19 @@ WheelTargets SideSpeedsToWheelTargets(const DriveModel& d, double left, double r
 void TwistToWheelTargets(const DriveModel& d, const Twist2& t, WheelTargets& out) {
   double l, r;
   TwistToSideSpeeds(d, t, l, r);
+  if (std::isfinite(t.v) && std::isfinite(t.omega) && !(std::isfinite(l) && std::isfinite(r))) {
+    // A finite twist so large that its wheel speeds overflow (v = 1e308): saturate it by its direction,
+    // computed on the twist scaled down, instead of letting inf * 0 make NaN targets.
+    const double m = std::max(std::abs(t.v), std::abs(t.omega));
+    TwistToSideSpeeds(d, {t.v / m, t.omega / m}, l, r);
+    const double peak = std::max(std::abs(l), std::abs(r));
+    if (peak > 0.0) {
+      SideSpeedsToWheelTargets(d, l / peak * d.max_speed, r / peak * d.max_speed, out);
+      out.saturated = true;
+      out.scale = d.max_speed / peak / m;
+      return;
+    }
+  }
   SideSpeedsToWheelTargets(d, l, r, out);
 }
 

@@ -102,6 +102,21 @@ std::optional<HealthFailure> HealthMonitor::Check(const RobotState& s) {
   return std::nullopt;
 }
 
+std::optional<HealthFailure> CheckKinematicState(const Pose2& pose, const Twist2& twist, const KinematicLimits& limits) {
+  using K = HealthFailure::Kind;
+  // The twist first: it is the cause when the pose has gone (a 1e308 speed makes y inf within one step).
+  for (const auto& [q, v] : {std::pair<const char*, double>{"v", twist.v}, {"omega", twist.omega}})
+    if (!std::isfinite(v)) return HealthFailure{K::kNotFinite, q, v, 0.0, ""};
+  if (std::abs(twist.v) > limits.max_speed) return HealthFailure{K::kSpeed, "speed", twist.v, limits.max_speed, "m/s"};
+  if (std::abs(twist.omega) > limits.max_yaw_rate)
+    return HealthFailure{K::kYawRate, "yaw rate", twist.omega, limits.max_yaw_rate, "rad/s"};
+  for (const auto& [q, v] : {std::pair<const char*, double>{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}})
+    if (!std::isfinite(v)) return HealthFailure{K::kNotFinite, q, v, 0.0, ""};
+  for (const auto& [q, v] : {std::pair<const char*, double>{"x", pose.x}, {"y", pose.y}})
+    if (std::abs(v) > limits.max_coordinate) return HealthFailure{K::kPosition, q, v, limits.max_coordinate, "m"};
+  return std::nullopt;
+}
+
 bool StallCounter::Observe(const RobotState& s) {
   bool stalled = false;
   for (std::size_t k = 0; k < s.wheel_torque.size() && k < s.wheel_target.size(); ++k) {

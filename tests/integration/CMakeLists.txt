@@ -33,3 +33,12 @@ set_tests_properties(sweep PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME sweep_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sweep_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 formsim_add_gtest(test_estimation_targets SOURCES test_estimation_targets.cpp DEPS formsim::runner LABELS integration TIMEOUT 600)
+# The controller boundary (runner/controller_guard.hpp): a controller that breaks the contract, as a
+# program's factory (gtest) and as a plug-in through `formsim run` (shell test).
+formsim_add_gtest(test_controller_boundary SOURCES test_controller_boundary.cpp DEPS formsim::runner LABELS integration)
+target_link_libraries(test_controller_boundary PRIVATE nlohmann_json::nlohmann_json)
+add_library(test_plugin_faulty MODULE ${PROJECT_SOURCE_DIR}/tests/data/plugins/faulty_plugin.cpp)
+target_link_libraries(test_plugin_faulty PRIVATE formsim::control)
+add_test(NAME controller_boundary COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/controller_boundary_test.sh $<TARGET_FILE:formsim>
+         ${PROJECT_SOURCE_DIR} $<TARGET_FILE:test_plugin_faulty>)
+set_tests_properties(controller_boundary PROPERTIES LABELS integration TIMEOUT 300)

@@ -258,6 +258,36 @@ TEST(Constraints, InfeasibleRatesAreReportedAndDropped) {
   ExpectWithinLimits(no_rates, Commands(u, ReferenceSpeed(1.0, 1.5), 1.5, 0.1), nullptr, p.T);
 }
 
+// The reproduction of issue 24: v's rate limit cannot be kept (v must rise from -2 m/s to at least 0.5 m/s
+// within 0.3 m/s), omega's can. The relaxation drops as few rate rows as it can (step 0's v rows, first): the
+// command still holds omega's rate limit from the previous command, and every per-step limit. It dropped
+// every rate row at every step before, omega's too.
+TEST(Constraints, InfeasibleRatesDropTheFewestRows) {
+  for (int m : {1, 3}) {
+    DmpcParams p = WithLimits(testing::PaperParams({}), PaperLimits());
+    p.M = m;
+    p.P = std::max(p.P, m);
+    p.constraints[1].v_min = 0.5;
+    const DmpcProblem pb0(p);
+    LocalProblem lp = pb0.local(1);
+    const Twist2 prev{-2.0, 1.2};  // omega_r = 1.5 is within omega's rate (3 rad/s^2 x 0.15 s) of 1.2
+    lp.SetPreviousCommand(prev);
+    std::vector<double> z(static_cast<std::size_t>(2 * m), 0.0);
+    std::vector<NeighbourPlan> nbrs;
+    for (RobotId j : lp.neighbours()) nbrs.push_back({j, 0.0, z});
+    Eigen::VectorXd u(2 * m);
+    const LocalSolveInfo info = lp.Solve(Eigen::Vector3d(0.1, 0.1, 0.1), 0.0, nbrs, u);
+    EXPECT_EQ(info.status, QpStatus::kInfeasible);
+    EXPECT_TRUE(info.relaxed);
+    EXPECT_EQ(info.dropped_rows, 2) << "step 0's accel_v_up and accel_v_down only";
+    const std::vector<Cmd> cmds = Commands(u, ReferenceSpeed(1.0, 1.5), 1.5, 0.1);
+    EXPECT_LE(std::abs(cmds[0].w - prev.omega), p.constraints[1].accel_omega * p.T + kLimitTol) << "omega's rate held";
+    InputConstraints no_v_rate = p.constraints[1];
+    no_v_rate.accel_v = InputConstraints::kNone;
+    ExpectWithinLimits(no_v_rate, cmds, &prev, p.T);
+  }
+}
+
 // The paper's scenario under wheel-speed and acceleration limits: every command the controller issues is
 // within them, every QP is solved and every Nash iteration converges. The same run without limits breaks
 // them (so they bind).

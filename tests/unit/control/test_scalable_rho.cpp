@@ -133,3 +133,22 @@ TEST(ScalableRho, ClosedLoopIterativeEqualsDenseOnRandomTeams) {
 
 }  // namespace
 }  // namespace formsim::control
+
+namespace formsim::control {
+namespace {
+
+// team.weight: 0 with 300 robots or more (issue 24): every coupling weighs 0, so nothing couples the robots and
+// rho = 0; the Lanczos iteration on the zero matrix broke down ("TridiagEigen: eigen decomposition failed",
+// a run ending in exit 1) where the dense solve below 200 robots gave 0.
+TEST(ScalableRho, ZeroWeightsGiveZeroAtEverySize) {
+  for (const int n : {50, 300, 1000}) {
+    DmpcParams p = Swarm(n, false);
+    for (Coupling& c : p.couplings) c.w = 0.0;
+    const Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
+    EXPECT_EQ(JacobiRho(d, p.couplings, RhoMethod::kIterative), 0.0) << n;
+    EXPECT_EQ(JacobiRho(d, p.couplings, RhoMethod::kAuto), 0.0) << n;
+  }
+}
+
+}  // namespace
+}  // namespace formsim::control

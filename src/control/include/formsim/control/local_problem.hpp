@@ -43,7 +43,8 @@ struct LocalSolveInfo {
   QpStatus status = QpStatus::kSolved;
   int iterations = 0;    // QP add/drop steps
   int active = 0;        // active rows at the solution
-  bool relaxed = false;  // infeasible: solved again without the acceleration rows (status stays kInfeasible)
+  bool relaxed = false;  // infeasible: solved again with rate rows dropped (status stays kInfeasible)
+  int dropped_rows = 0;  // relaxed: how many rate rows were dropped (LocalProblem::Solve: as few as possible)
 };
 
 // Which limit a constraint row is, at which step of the control horizon (for reports).

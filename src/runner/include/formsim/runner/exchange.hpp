@@ -19,6 +19,7 @@
 #include "formsim/comms/mailbox.hpp"
 #include "formsim/comms/network.hpp"
 #include "formsim/control/robot_controller.hpp"
+#include "formsim/runner/controller_guard.hpp"
 
 namespace formsim::runner {
 
@@ -42,10 +43,14 @@ class Exchange {
 
   // Runs what falls on tick `tick`: on a control tick, Begin from `inputs` (N); then the rounds due now.
   // `positions` are the true poses (radio distances). When the step ends, writes `commands` (N) and returns true.
+  // Every controller call is checked (controller_guard.hpp): after a fault Advance does nothing more and
+  // returns false, and fault() says what went wrong (the lowest-numbered robot's).
   bool Advance(Tick tick, std::span<const control::ControlInput> inputs, std::span<const Pose2> positions,
                std::span<control::Command> commands);
 
   const control::StepInfo& last() const { return last_; }
+  // A controller call that broke the contract (also MaxRounds() < 1, found at construction), or none.
+  const std::optional<ControllerFault>& fault() const { return fault_; }
   const comms::Network* network() const { return net_ ? &*net_ : nullptr; }
   const comms::RoundSchedule& schedule() const { return schedule_; }
   std::span<const RobotId> neighbours(RobotId i) const { return nbr_ids_[static_cast<std::size_t>(i)]; }
@@ -56,6 +61,7 @@ class Exchange {
   void GatherIdeal(std::size_t i);
   void GatherRadio(std::size_t i);
   void ForEachRobot(const std::function<void(std::size_t)>& f) const;  // on parallel_'s threads, if any
+  bool Faulted();  // moves the first robot's fault (if any) to fault_
 
   std::span<const std::unique_ptr<control::RobotController>> team_;
   const Parallel* parallel_;
@@ -75,6 +81,9 @@ class Exchange {
   int round_ = 0;  // next round to run (0 = no step in progress)
   Tick step_start_ = 0;
   control::StepInfo last_;
+  double now_ = 0.0;  // time of the tick being advanced [s]
+  std::vector<std::optional<ControllerFault>> faults_;  // per robot (written in parallel)
+  std::optional<ControllerFault> fault_;
 };
 
 }  // namespace formsim::runner

@@ -100,6 +100,9 @@ struct RobotSummary {
   bool tipped = false;
   std::optional<double> tipped_at;  // [s], when tipped
   long long stalled_steps = 0;      // physics steps with a stalled drive motor (sim/health.hpp)
+  // Local QP solves made feasible by dropping rate limits (its controller's `qp_relaxed` figure: nash_dmpc
+  // with controller.constraints), when the controller reports it.
+  std::optional<double> qp_relaxed;
   std::optional<HealthSummary> health;  // physical plants
 };
 

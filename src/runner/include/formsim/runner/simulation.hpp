@@ -19,6 +19,7 @@
 
 #include <array>
 #include <atomic>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -33,6 +34,7 @@
 #include "formsim/runner/metrics.hpp"
 #include "formsim/runner/plant.hpp"
 #include "formsim/runner/world.hpp"
+#include "formsim/sim/health.hpp"
 
 namespace formsim::sim { class RobotSensors; class WorldHealth; }
 namespace formsim::estimation { class Estimator; }
@@ -41,6 +43,7 @@ namespace formsim::control { class DmpcProblem; }
 namespace formsim::runner {
 
 class Exchange;
+struct ControllerFault;
 class Parallel;
 
 // One robot's part of the state.
@@ -140,10 +143,15 @@ class Simulation {
   void Finish(bool complete = true);
 
   bool Done() const { return state_.tick >= total_ticks_; }
-  // A physics health failure (sim/health.hpp) ended the run: a robot's state became NaN/Inf or far beyond
-  // what the world allows. failure() names the robot, tick, time and quantity. Step() is then refused.
+  // A runtime failure ended the run: a physics health failure (sim/health.hpp: a robot's state became
+  // NaN/Inf or far beyond what the world allows; failure() names the robot, tick, time and quantity) or a
+  // controller that broke the contract (controller_guard.hpp: failure() names the robot, control step,
+  // time and callback). Step() is then refused.
   bool failed() const { return failure_.has_value(); }
   const std::string& failure() const { return *failure_; }
+  // What the controller threw when a controller failure was an exception (else null): the Python package
+  // re-raises a Python controller's own exception.
+  std::exception_ptr controller_exception() const { return controller_exception_; }
   const sim::WorldHealth* health() const { return health_.get(); }
   long long tick() const { return state_.tick; }
   double time() const { return state_.t; }
@@ -164,6 +172,8 @@ class Simulation {
   const control::DmpcProblem* dmpc_problem() const { return ctl_.problem.get(); }
   const std::vector<control::RobotTask>& tasks() const { return ctl_.tasks; }
   control::Figures ControllerFigures() const;
+  // Each robot controller's own Report() (empty for a team controller), before they are made the team's.
+  std::vector<control::Figures> RobotFigures() const;
   const ControllerMeter* controller_meter() const { return ctl_.meter.get(); }  // messages sent, time per step
   const Exchange* exchange() const { return exchange_.get(); }
   const sim::RobotSensors* sensors(std::size_t i) const;
@@ -188,6 +198,7 @@ class Simulation {
   void SenseRobot(std::size_t i);
   void ReadTruth();
   void UpdateTruthErrors();
+  void Fail(const ControllerFault& fault);
 
   const PreparedWorld& world_;
   std::size_t n_;
@@ -212,7 +223,9 @@ class Simulation {
   std::vector<Observer*> observers_;
   bool finished_ = false;
   std::unique_ptr<sim::WorldHealth> health_;  // physical plants: the per-step health check
+  std::vector<sim::KinematicLimits> kinematic_limits_;  // the kinematic plant's (health_hook.hpp)
   std::optional<std::string> failure_;
+  std::exception_ptr controller_exception_;
 };
 
 }  // namespace formsim::runner

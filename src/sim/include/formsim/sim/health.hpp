@@ -47,7 +47,7 @@ HealthLimits HealthLimitsFor(const RobotModel& model, const PhysicsSettings& set
 
 // What went wrong with a robot's state.
 struct HealthFailure {
-  enum class Kind { kNotFinite, kSpeed, kHeight, kAcceleration, kYawRate };
+  enum class Kind { kNotFinite, kSpeed, kHeight, kAcceleration, kYawRate, kPosition };
   Kind kind = Kind::kNotFinite;
   std::string quantity;  // e.g. "speed", "z", "wheel_speed[1]"
   double value = 0.0;    // its value (NaN/Inf for kNotFinite)
@@ -109,6 +109,18 @@ struct RobotHealthFailure {
   int robot = 0;
   HealthFailure failure;
 };
+
+// The kinematic plant's health (the unicycle of eq. 1: no physics to blow up, but an unsaturated finite
+// command can drive it anywhere, and NaN passes through the integration): every coordinate finite, the
+// position within max_coordinate of the origin, the executed twist within the speed and yaw-rate limits.
+// The runner sets the limits (health_hook.cpp): kHealthMargin times the world's coordinate range and the
+// drive's top rim speed and spin rate.
+struct KinematicLimits {
+  double max_coordinate = 0.0;  // |x|, |y| [m]
+  double max_speed = 0.0;       // |v| [m/s]
+  double max_yaw_rate = 0.0;    // |omega| [rad/s]
+};
+std::optional<HealthFailure> CheckKinematicState(const Pose2& pose, const Twist2& twist, const KinematicLimits& limits);
 
 class WorldHealth {
  public:
