@@ -1,5 +1,7 @@
 #include "formsim/scenario/yaml_reader.hpp"
 
+#include "formsim/core/text_location.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -57,6 +59,7 @@ SourceLocation NodeLocation(const YAML::Node& node, const std::string& file, std
 }
 
 void CheckYamlText(const std::string& text, const std::string& file) {
+  RequireUtf8(file, text, "a world or sweep file");  // text_location.hpp: with the place of the first bad byte
   int line = 1, column = 1, depth = 0, max_depth = 0, deep_line = 0, deep_column = 0;
   char quote = 0;
   for (std::size_t i = 0; i < text.size(); ++i) {

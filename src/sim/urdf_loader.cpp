@@ -2,6 +2,8 @@
 // meshes through the model search path, and finds the differential drive.
 #include "formsim/sim/urdf_loader.hpp"
 
+#include "formsim/core/text_location.hpp"
+
 #include <console_bridge/console.h>
 
 #include <LinearMath/btConvexHullComputer.h>
@@ -51,6 +53,13 @@ constexpr double kMinWheelRadiusM = 1e-3, kMaxWheelRadiusM = 10.0;
 // Total robot mass [kg]: accurate range (no message), and the range outside which it is an error.
 constexpr double kAccurateMinTotalMassKg = 0.05, kAccurateMaxTotalMassKg = 1000.0;
 constexpr double kMinTotalMassKg = 0.01, kMaxTotalMassKg = 1e5;
+// Collision geometry (worlds/README.md, 'Ranges'): every size of a box, cylinder or sphere and every extent
+// of a mesh hull [m], and how far a collision shape or a joint sits from its link's or parent's frame [m].
+// Below 0.1 mm a shape is all collision margin (Bullet's is 1 mm); a robot part beyond 100 m (the world's
+// position range is 10 km) is a units mistake, and it lifted a robot to z = 5e8 m that then barely moved
+// while the health limits, made from its size, grew with it.
+constexpr double kMinShapeSizeM = 1e-4, kMaxShapeSizeM = 100.0;
+constexpr double kMaxShapeOffsetM = 100.0;
 // Defaults when neither the URDF nor the world gives a motor limit (see worlds/README.md).
 constexpr double kDefaultRimSpeedMps = 5.0;
 constexpr double kGravityMps2 = 9.81;
@@ -318,6 +327,7 @@ class Loader {
       throw InputError(opt_.location.file.empty() ? SourceLocation{path_} : opt_.location,
                        "cannot read URDF file '" + path_ + "'");
     }
+    RequireUtf8(path_, text, "a URDF");  // names and strings go into run.json and summary.json
     text_ = text;
     model_.file = path_;
     urdf::ModelInterfaceSharedPtr urdf = Parse();
@@ -428,7 +438,42 @@ class Loader {
         break;
       }
     }
+    if (for_collision) CheckShapeRange(ps, link);
     out.push_back(std::move(ps));
+  }
+
+  // A collision shape's sizes and place within the ranges above (an input error at the link's line).
+  void CheckShapeRange(const PlacedShape& ps, const std::string& link) const {
+    const SourceLocation where = LocateElement(path_, text_, "link", link);
+    auto size_ok = [](double v) { return std::isfinite(v) && v >= kMinShapeSizeM && v <= kMaxShapeSizeM; };
+    auto refuse = [&](const std::string& what, const std::string& value, double lo, double hi) {
+      throw InputError(where, "link '" + link + "': collision " + what + " " + value + " m is outside [" + Fmt(lo) + ", " + Fmt(hi) +
+                                  "] m (worlds/README.md, 'Ranges')");
+    };
+    const Shape& sh = ps.shape;
+    switch (sh.type) {
+      case ShapeType::kBox:
+        for (int k = 0; k < 3; ++k)
+          if (!size_ok(sh.box_size(k)))
+            refuse("box size", "[" + Fmt(sh.box_size(0)) + ", " + Fmt(sh.box_size(1)) + ", " + Fmt(sh.box_size(2)) + "]",
+                   kMinShapeSizeM, kMaxShapeSizeM);
+        break;
+      case ShapeType::kCylinder:
+        if (!size_ok(sh.radius)) refuse("cylinder radius", Fmt(sh.radius), kMinShapeSizeM, kMaxShapeSizeM);
+        if (!size_ok(sh.length)) refuse("cylinder length", Fmt(sh.length), kMinShapeSizeM, kMaxShapeSizeM);
+        break;
+      case ShapeType::kSphere:
+        if (!size_ok(sh.radius)) refuse("sphere radius", Fmt(sh.radius), kMinShapeSizeM, kMaxShapeSizeM);
+        break;
+      case ShapeType::kConvexHull:
+        for (const Eigen::Vector3d& p : sh.points)
+          if (!p.allFinite() || p.cwiseAbs().maxCoeff() > kMaxShapeSizeM)
+            refuse("mesh '" + sh.source + "' reaches", Fmt(p.cwiseAbs().maxCoeff()), 0.0, kMaxShapeSizeM);
+        break;
+    }
+    const Eigen::Vector3d t = ps.pose.translation();
+    if (!ps.pose.matrix().allFinite() || t.norm() > kMaxShapeOffsetM)
+      refuse("origin (in its body, fixed joints merged) at distance", Fmt(t.norm()), 0.0, kMaxShapeOffsetM);
   }
 
   void Build(const urdf::ModelInterface& urdf) {
@@ -460,6 +505,10 @@ class Loader {
         urdf::LinkSharedPtr child;
         urdf.getLink(joint.child_link_name, child);
         const Eigen::Isometry3d origin = ToIsometry(joint.parent_to_joint_origin_transform);
+        if (!origin.matrix().allFinite() || origin.translation().norm() > kMaxShapeOffsetM)
+          throw InputError(LocateElement(path_, text_, "joint", joint.name),
+                           "joint '" + joint.name + "': its origin at distance " + Fmt(origin.translation().norm()) +
+                               " m from its parent is outside [0, " + Fmt(kMaxShapeOffsetM) + "] m (worlds/README.md, 'Ranges')");
         if (joint.type == urdf::Joint::FIXED) {
           stack.push_back({child, it.body, it.in_body * origin});
           continue;

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- expect: zero_radius_wheel.urdf:12:3: error: wheel joint 'left_wheel_joint': the wheel's radius 0 m (from link 'left_wheel') is outside [0.001, 10] m, the wheel sizes single-precision Bullet simulates accurately (a wheel of zero radius cannot roll) -->
+<!-- expect: zero_radius_wheel.urdf:8:3: error: link 'left_wheel': collision sphere radius 0 m is outside [0.0001, 100] m -->
 <robot name="zero_radius">
   <link name="base_link">
     <collision><geometry><box size="0.3 0.2 0.1"/></geometry></collision>
