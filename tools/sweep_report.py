@@ -75,7 +75,7 @@ def fmt(v):
     if isinstance(v, float):
         if math.isnan(v):
             return ""
-        return repr(v)
+        return repr(v)  # inf: a std or CI that overflowed
     return str(v)
 
 
@@ -139,36 +139,167 @@ def load_sweep(d):
         with open(manifest) as f:
             for n, line in enumerate(f, 1):
                 try:
-                    runs.append(json.loads(line))
+                    job = json.loads(line)
+                    if not isinstance(job, dict):
+                        raise ValueError("not a JSON object")
+                    for key, kind in MANIFEST_KEYS:
+                        if not isinstance(job.get(key), kind) or isinstance(job.get(key), bool):
+                            raise ValueError("'%s' is missing or not a %s" % (key, kind.__name__))
                 except ValueError as e:
                     raise BadInput("%s:%d:1: error: bad manifest line: %s" % (manifest, n, e))
+                job["_line"] = n
+                runs.append(job)
+    except UnicodeDecodeError as e:
+        raise BadInput("%s: error: not UTF-8 text (byte %d)" % (manifest, e.start))
     except OSError as e:
         raise BadInput("%s: error: %s" % (manifest, e.strerror))
+    check_manifest(manifest, info, runs)
     return info, runs
+
+
+MANIFEST_KEYS = [("index", int), ("id", str), ("cell", str), ("world", str), ("out", str), ("seed", int),
+                 ("world_hash", str), ("axes", dict), ("overrides", dict)]
+
+
+def check_manifest(manifest, info, runs):
+    """The rule of study::ReadSweepDir: every index 0..N-1 once, every id once, N = sweep.json's runs."""
+    first = {}
+    for job in runs:
+        for key in ("index", "id"):
+            seen = first.setdefault((key, job[key]), job["_line"])
+            if seen != job["_line"]:
+                raise BadInput("%s:%d:1: error: run %s %s is listed twice (first at line %d): the manifest is damaged; "
+                               "rerun 'formsim sweep' to write it again" % (manifest, job["_line"], key, job[key], seen))
+    expected = info.get("runs")
+    if not isinstance(expected, int) or isinstance(expected, bool):
+        expected = len(runs)
+    have = {job["index"] for job in runs}
+    missing = [i for i in range(expected) if i not in have]
+    extra = sorted(i for i in have if not 0 <= i < expected)
+    if missing or extra or len(runs) != expected:
+        what = ("index %s missing" % ", ".join(map(str, missing[:10]))) if missing else (
+            "index %s beyond the sweep's runs" % ", ".join(map(str, extra[:10])))
+        raise BadInput("%s: error: sweep.json says %d runs; the manifest lists %d (%s): the manifest is damaged; "
+                       "rerun 'formsim sweep' to write it again" % (manifest, expected, len(runs), what))
+
+
+EXIT_COMPLETE, EXIT_EXPECTATION, EXIT_SIGINT, EXIT_SIGTERM = 0, 3, 130, 143
+
+
+def read_object(path):
+    """(the JSON object at path, None) or (None, why not)."""
+    name = os.path.basename(path)
+    try:
+        with open(path, encoding="utf-8") as f:
+            j = json.load(f)
+    except FileNotFoundError:
+        return None, name + " is missing"
+    except (OSError, ValueError) as e:
+        return None, "%s does not parse: %s" % (name, e)
+    if not isinstance(j, dict):
+        return None, name + " is not a JSON object"
+    return j, None
+
+
+def check_run_files(rd):
+    """What is wrong with a complete run's files, or None: the rule of study::CheckRunFiles (sweeps/README.md,
+    "Run states")."""
+    run, why = read_object(os.path.join(rd, "run.json"))
+    if run is None:
+        return why
+    if run.get("format_version") != 1 or isinstance(run.get("format_version"), bool):
+        return "run.json's format_version is not 1"
+    if run.get("status") != "complete":
+        return 'run.json\'s status is not "complete"'
+    summary, why = read_object(os.path.join(rd, "summary.json"))
+    if summary is None:
+        return why
+    if summary.get("status") != "complete":
+        return 'summary.json\'s status is not "complete"'
+    for key in ("robots", "edges"):
+        if not isinstance(summary.get(key), list):
+            return "summary.json's '%s' is not a list" % key
+        if not all(isinstance(item, dict) for item in summary[key]):
+            return "summary.json's '%s' holds an entry that is not an object" % key
+    for key in ("controller", "verdict"):
+        if key in summary and summary[key] is not None and not isinstance(summary[key], dict):
+            return "summary.json's '%s' is not an object" % key
+    files = run.get("files")
+    if isinstance(files, dict) and isinstance(files.get("formation"), str) and files["formation"]:
+        if not os.path.exists(os.path.join(rd, files["formation"])):
+            return files["formation"] + " is missing"
+    try:
+        with open(os.path.join(rd, "trace.csv"), encoding="utf-8", errors="replace") as f:
+            header = f.readline()
+    except OSError:
+        return "trace.csv is missing"
+    if not header.startswith("tick,t,robot"):
+        return "trace.csv has no header"
+    return None
+
+
+def run_state(d, job):
+    """(state, exit code, message) by the rule of study::CheckRun (sweeps/README.md, "Run states"), which
+    `formsim sweep` uses for what it keeps and what it reports."""
+    rd = os.path.join(d, job["out"])
+    run, _ = read_object(os.path.join(rd, "run.json"))
+    ex, _ = read_object(os.path.join(d, "exits", job["id"] + ".json"))
+    error = run.get("error") if run is not None and isinstance(run.get("error"), str) else ""
+
+    def complete_or_damaged():
+        bad = check_run_files(rd)
+        if bad:
+            return "damaged", bad
+        return ("complete" if run.get("world_hash_fnv1a64") == job["world_hash"] else "stale"), ""
+
+    code = ex.get("exit_code") if ex is not None else None
+    if isinstance(code, int) and not isinstance(code, bool):
+        message = ex.get("message") if isinstance(ex.get("message"), str) else ""
+        if ex.get("state") == "interrupted" or code in (EXIT_SIGINT, EXIT_SIGTERM):
+            return "interrupted", code, message or error
+        if code in (EXIT_COMPLETE, EXIT_EXPECTATION):
+            if run is None:
+                return "damaged", code, "run.json is missing or does not parse"
+            state, why = complete_or_damaged()
+            return state, code, why
+        if not message:
+            message = error or ("killed by signal %d" % (code - 128) if code > 128 else "exit code %d" % code)
+        return "failed", code, message
+    if run is None:
+        return "missing", None, ""
+    status = run.get("status")
+    if status == "complete":
+        state, why = complete_or_damaged()
+        return state, None, why
+    if status == "failed":
+        return "failed", None, error
+    if status in ("running", "interrupted"):
+        return status, None, ""
+    return "damaged", None, "run.json's status is not one of complete, failed, interrupted, running"
 
 
 def run_row(d, job):
     rd = os.path.join(d, job["out"])
-    run = read_json(os.path.join(rd, "run.json"))
-    ex = read_json(os.path.join(d, "exits", job["id"] + ".json")) or {}
-    status = "missing"
-    if run:
-        status = run.get("status", "missing")
-        if status == "complete" and run.get("world_hash_fnv1a64") != job["world_hash"]:
-            status = "stale"
+    status, code, message = run_state(d, job)
     row = {"index": job["index"], "id": job["id"], "cell": job["cell"]}
     row.update(job["axes"])
     for k, v in job["overrides"].items():
         row.setdefault(k, v)
-    row.update({"status": status, "exit_code": ex.get("exit_code"), "message": ex.get("message") or (run or {}).get("error"),
-                "run_seed": job["seed"]})
     metrics = {}
     if status == "complete":
-        summary = read_json(os.path.join(rd, "summary.json")) or {}
-        metrics = summary_metrics(summary)
-        metrics["wall_time_s"] = run.get("wall_time_s")
-        metrics["real_time_factor"] = run.get("real_time_factor")
-        metrics["time_per_step_us"] = (summary.get("controller") or {}).get("time_per_step_us")
+        run, _ = read_object(os.path.join(rd, "run.json"))
+        summary, _ = read_object(os.path.join(rd, "summary.json"))
+        try:
+            metrics = summary_metrics(summary)
+            metrics["wall_time_s"] = run.get("wall_time_s")
+            metrics["real_time_factor"] = run.get("real_time_factor")
+            metrics["time_per_step_us"] = (summary.get("controller") or {}).get("time_per_step_us")
+        except (AttributeError, TypeError, ValueError, KeyError) as e:  # a section of the wrong shape
+            status, message, metrics = "damaged", "summary.json has an unexpected structure (%s)" % e, {}
+        for k, v in list(metrics.items()):
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and not math.isfinite(v):
+                metrics[k] = None
+    row.update({"status": status, "exit_code": code, "message": message, "run_seed": job["seed"]})
     return row, metrics
 
 
@@ -179,16 +310,34 @@ def t_quantile(n):
     return float(stdtrit(n - 1, 0.975))
 
 
+# Beyond this magnitude a metric's square overflows a double: stats() works on scaled values.
+OVERFLOW_SAFE = 1e150
+
+
 def stats(values):
     v = sorted(values)
     n = len(v)
     if n == 0:
         return {"n": 0}
-    mean = math.fsum(v) / n
-    s = {"n": n, "mean": mean, "median": (v[(n - 1) // 2] + v[n // 2]) / 2, "min": v[0], "max": v[-1]}
+    scale = max(abs(v[0]), abs(v[-1]))
+    if scale <= OVERFLOW_SAFE:
+        mean = math.fsum(v) / n
+        s = {"n": n, "mean": mean, "median": (v[(n - 1) // 2] + v[n // 2]) / 2, "min": v[0], "max": v[-1]}
+        if n > 1:
+            std = math.sqrt(math.fsum((x - mean) ** 2 for x in v) / (n - 1))
+            half = t_quantile(n) * std / math.sqrt(n)
+            s.update({"std": std, "ci95_low": mean - half, "ci95_high": mean + half})
+        return s
+    # Metrics near the largest double (a blown-up run that completed): on values scaled to at most 1, so that
+    # the mean exists and a std too large for a double is inf rather than an OverflowError.
+    u = [x / scale for x in v]
+    mean_u = math.fsum(u) / n
+    s = {"n": n, "mean": mean_u * scale, "median": v[(n - 1) // 2] / 2 + v[n // 2] / 2, "min": v[0], "max": v[-1]}
     if n > 1:
-        std = math.sqrt(math.fsum((x - mean) ** 2 for x in v) / (n - 1))
+        std_u = math.sqrt(math.fsum((x - mean_u) * (x - mean_u) for x in u) / (n - 1))
+        std = std_u * scale if std_u < sys.float_info.max / scale else math.inf
         half = t_quantile(n) * std / math.sqrt(n)
+        mean = s["mean"]
         s.update({"std": std, "ci95_low": mean - half, "ci95_high": mean + half})
     return s
 
@@ -414,6 +563,15 @@ def main():
     except BadInput as e:
         print(e, file=sys.stderr)
         return 2
+    try:
+        return report(a, info, jobs)
+    except OSError as e:  # a read-only or full folder: said as such, never a traceback
+        print("sweep_report: error: cannot write %s: %s" % (e.filename or os.path.join(a.dir, "report"), e.strerror),
+              file=sys.stderr)
+        return 1
+
+
+def report(a, info, jobs):
     rows, runs_header, cell_rows, cells_header, metric_names, cell_axes = build_tables(info, jobs, a.dir)
     rep = os.path.join(a.dir, "report")
     write_atomically(os.path.join(rep, "runs.csv"), csv_text(runs_header, rows))
@@ -429,14 +587,21 @@ def main():
         import matplotlib.pyplot as plt
         plt.rcParams.update({"svg.hashsalt": "formsim", "path.simplify": False})
         plot_axes = [x for x in cell_axes if len(set(str(r.get(x)) for r in rows)) > 1]
+        def attempt(title, name, draw):
+            try:
+                if draw(os.path.join(rep, name)):
+                    plots.append((title, name))
+            except OSError:
+                raise
+            except (ValueError, OverflowError, ArithmeticError) as e:  # values matplotlib cannot place (1e308)
+                plt.close("all")
+                print("sweep_report: warning: no plot %s: %s" % (name, e), file=sys.stderr)
         for m in metrics:
             for ax_name in plot_axes:
                 name = "plots/%s_vs_%s.png" % (m, ax_name.replace("[", "_").replace("]", "").replace(".", "_"))
-                if plot_metric_vs_axis(plt, rows, m, ax_name, cell_axes, os.path.join(rep, name)):
-                    plots.append(("%s vs %s" % (m, ax_name), name))
-            name = "plots/%s_box.png" % m
-            if plot_box(plt, rows, m, cell_axes, os.path.join(rep, name)):
-                plots.append(("%s per cell" % m, name))
+                attempt("%s vs %s" % (m, ax_name), name,
+                        lambda p, m=m, ax_name=ax_name: plot_metric_vs_axis(plt, rows, m, ax_name, cell_axes, p))
+            attempt("%s per cell" % m, "plots/%s_box.png" % m, lambda p, m=m: plot_box(plt, rows, m, cell_axes, p))
     write_atomically(os.path.join(rep, "report.md"), report_md(info, rows, cell_rows, cell_axes, metrics, plots) + "\n")
     print("sweep_report: %d runs, %d cells -> %s" % (len(rows), len(set(r["cell"] for r in rows)), rep), file=sys.stderr)
     return 0

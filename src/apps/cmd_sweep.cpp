@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <map>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -83,6 +85,19 @@ std::string LastErrorLine(const fs::path& log) {
     if (line.find("error") != std::string::npos) last_error = line;
   }
   return last_error.empty() ? last : last_error;
+}
+
+// What exits/<id>.json says of a run that did not complete: its last error line, or for a process that a
+// signal killed before it could say anything (a crash, SIGKILL) the signal, not a log line of its start-up.
+std::string ExitMessage(const fs::path& log, int exit_code) {
+  std::ifstream in(log);
+  std::string line, last_error;
+  while (std::getline(in, line))
+    if (line.find("error") != std::string::npos) last_error = line;
+  if (!last_error.empty() || exit_code <= 128) return LastErrorLine(log);
+  const int sig = exit_code - 128;
+  const char* name = strsignal(sig);
+  return "killed by signal " + std::to_string(sig) + (name ? std::string(" (") + name + ")" : std::string());
 }
 
 // One line for the whole sweep: runs done of total, failures, ETA; redrawn on a terminal, else a log line
@@ -171,8 +186,9 @@ int RunLocally(const SweepArgs& a, const study::SweepDir& sd, const std::vector<
     const fs::path log = sd.dir / study::kLogsDir / (r.id + ".txt");
     const bool ok = res.started && (res.exit_code == kExitOk || res.exit_code == kExitExpectationFailed);
     const bool stopped = g_sweep_stop.load() && (res.exit_code == 130 || res.exit_code == 143 || res.exit_code == 137);
-    const std::string msg = res.started ? (ok ? "" : LastErrorLine(log)) : res.spawn_error;
-    study::WriteExitRecord(sd.dir, r.id, {res.exit_code, msg, res.wall_time_s, "local"});
+    const std::string msg = res.started ? (ok ? "" : ExitMessage(log, res.exit_code)) : res.spawn_error;
+    const char* state = ok ? "complete" : stopped ? "interrupted" : "failed";
+    study::WriteExitRecord(sd.dir, r.id, {res.exit_code, msg, res.wall_time_s, "local", state});
     if (ok) ++tally.complete;
     if (res.exit_code == kExitExpectationFailed) ++tally.expectation_missed;
     if (stopped) ++tally.interrupted;
@@ -185,15 +201,25 @@ int RunLocally(const SweepArgs& a, const study::SweepDir& sd, const std::vector<
   {
     g_sweep_stop.store(false);
     const SweepSignals signals;
-    study::RunPool(jobs, opt);
+    try {
+      study::RunPool(jobs, opt);
+    } catch (const std::exception& e) {  // a result that cannot be recorded: every child was stopped first
+      progress.Finish();
+      formsim::Logger()->error("sweep stopped: {}; every running run was stopped (they run again on a rerun)", e.what());
+      throw;
+    }
   }
   progress.Finish();
-  const std::size_t not_started = todo.size() - tally.complete - tally.failed - tally.interrupted;
-  formsim::Logger()->info("sweep: {} complete ({} missed an expectation), {} failed, {} interrupted, {} not started; "
-                          "report: formsim report {}", tally.complete + skipped, tally.expectation_missed, tally.failed,
-                          tally.interrupted, g_sweep_stop.load() ? not_started : 0, sd.dir.string());
+  // The tally as `formsim report` will tell it: every run's state by the same rule (study::CheckRun).
+  std::map<study::RunState, std::size_t> states;
+  for (const study::RunRecord& r : sd.runs) ++states[study::CheckRun(sd.dir, r).state];
+  using S = study::RunState;
+  formsim::Logger()->info("sweep: {} complete ({} missed an expectation), {} failed, {} interrupted, {} damaged, {} not run; "
+                          "report: formsim report {}", states[S::kComplete], tally.expectation_missed, states[S::kFailed],
+                          states[S::kInterrupted], states[S::kDamaged], states[S::kMissing] + states[S::kRunning] + states[S::kStale],
+                          sd.dir.string());
   if (g_sweep_stop.load()) return 128 + (g_sweep_signal.load() ? g_sweep_signal.load() : SIGINT);
-  return tally.failed ? kExitFailure : kExitOk;
+  return states[S::kFailed] || states[S::kDamaged] ? kExitFailure : kExitOk;
 }
 
 int SweepCommand(const SweepArgs& a) {
@@ -206,9 +232,10 @@ int SweepCommand(const SweepArgs& a) {
   std::vector<std::string> todo_ids;
   std::size_t stale = 0;
   for (const study::RunRecord& r : sd.runs) {
-    const study::RunState s = study::ReadRunState(sd.dir / r.out, r.world_hash);
-    if (s == study::RunState::kComplete) continue;
-    if (s == study::RunState::kStale) ++stale;
+    const study::RunCheck c = study::CheckRun(sd.dir, r);  // re-validated: its files, not run.json alone
+    if (c.state == study::RunState::kComplete) continue;
+    if (c.state == study::RunState::kStale) ++stale;
+    if (c.state == study::RunState::kDamaged) formsim::Logger()->warn("run {} is damaged ({}): it runs again", r.id, c.message);
     todo.push_back(&r);
     todo_ids.push_back(r.id);
   }

@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 
+#include "formsim/core/text_location.hpp"
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/scenario/yaml_reader.hpp"
 
@@ -70,6 +71,10 @@ std::string Describe(const YAML::Node& n) {
 }
 
 YAML::Node ParseValue(const Override& o, Diagnostics& diags) {
+  if (OffsetOfInvalidUtf8(o.value) != o.value.size()) {
+    diags.Error(o.where, "the value of '" + o.key + "' is not UTF-8 text");
+    return {};
+  }
   try {
     return YAML::Load(o.value);
   } catch (const YAML::Exception& e) {
@@ -78,13 +83,49 @@ YAML::Node ParseValue(const Override& o, Diagnostics& diags) {
   }
 }
 
-// Sets o.key to o.value in `root`; problems go to `diags` at o.where.
-void Apply(YAML::Node& root, const Override& o, Diagnostics& diags) {
+// Whether a key path (robots[1].urdf) names a key whose value is a file path (scenario.cpp's ResolvePath).
+bool IsPathKey(const std::string& key) {
+  if (key == "controller.library" || key == "team.urdf") return true;
+  auto indexed = [&](const std::string& head, const std::string& tail) {
+    if (key.size() <= head.size() + tail.size() + 2 || key.compare(0, head.size() + 1, head + "[") != 0) return false;
+    const std::size_t close = key.find(']', head.size());
+    return close != std::string::npos && close > head.size() + 1 && key.substr(close + 1) == tail &&
+           key.find_first_not_of("0123456789", head.size() + 1) == close;
+  };
+  return indexed("robots", ".urdf") || indexed("model_paths", "");
+}
+
+// The relative paths in `value` (the value set at `key`, written in a file of folder `from`) rewritten to mean
+// the same seen from folder `to` (the base world's, where relative paths resolve).
+void RebasePaths(YAML::Node value, const std::string& key, const fs::path& from, const fs::path& to) {
+  if (value.IsScalar()) {
+    if (!IsPathKey(key)) return;
+    const fs::path p(value.Scalar());
+    if (p.empty() || p.is_absolute()) return;
+    const fs::path target = fs::absolute(from / p).lexically_normal();
+    const fs::path rel = target.lexically_relative(fs::absolute(to).lexically_normal());
+    value = (rel.empty() ? target : rel).generic_string();
+  } else if (value.IsMap()) {
+    for (auto it = value.begin(); it != value.end(); ++it)
+      if (it->first.IsScalar()) RebasePaths(it->second, key + "." + it->first.Scalar(), from, to);
+  } else if (value.IsSequence()) {
+    for (std::size_t i = 0; i < value.size(); ++i) RebasePaths(value[i], key + "[" + std::to_string(i) + "]", from, to);
+  }
+}
+
+// Sets o.key to o.value in `root`; problems go to `diags` at o.where. A relative path in the value resolves
+// from the folder of the file that wrote it (an extending world's `set:`), or from the current folder for a
+// flag (--set), not from the base world's: it is rewritten to mean that from `base_dir`.
+void Apply(YAML::Node& root, const Override& o, Diagnostics& diags, const fs::path& base_dir) {
   std::string error;
   const auto steps = ParseKeyPath(o.key, error);
   if (!steps) return diags.Error(o.where, error);
   YAML::Node value = ParseValue(o, diags);
   if (!value.IsDefined()) return;
+  const bool from_file = o.where.line > 0 && !o.where.file.empty();
+  const fs::path from = from_file ? fs::path(o.where.file).parent_path() : fs::current_path();
+  if (!(from_file && fs::absolute(from).lexically_normal() == fs::absolute(base_dir).lexically_normal()))
+    RebasePaths(value, o.key, from, base_dir);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   YAML::Node cur;
   cur.reset(root);  // reset() rebinds; `cur = x` would overwrite what cur refers to (yaml-cpp semantics)
@@ -163,6 +204,21 @@ Override ParseOverride(const std::string& text, const SourceLocation& where) {
   return o;
 }
 
+std::string RebaseOverridePaths(const std::string& key, const std::string& value, const std::filesystem::path& from,
+                                const std::filesystem::path& to) {
+  if (value.find_first_of("/.") == std::string::npos) return value;  // no path in it
+  YAML::Node n;
+  try {
+    n = YAML::Load(value);
+  } catch (const YAML::Exception&) {
+    return value;  // the world's validation reports it
+  }
+  const std::string before = EmitFlow(n);
+  RebasePaths(n, key, from, to);
+  const std::string after = EmitFlow(n);
+  return after == before ? value : after;
+}
+
 namespace detail {
 
 YAML::Node LoadWorldYaml(const std::string& text, const std::string& path) {
@@ -209,7 +265,7 @@ ResolvedWorld ResolveWorld(const std::string& text, const std::string& path, con
   for (auto it = layers.rbegin(); it != layers.rend(); ++it) w.overrides.insert(w.overrides.end(), it->begin(), it->end());
   w.overrides.insert(w.overrides.end(), extra.begin(), extra.end());
   Diagnostics diags;
-  for (const Override& o : w.overrides) Apply(w.root, o, diags);
+  for (const Override& o : w.overrides) Apply(w.root, o, diags, fs::path(w.base_file).parent_path());
   diags.ThrowIfErrors();
   return w;
 }
@@ -221,6 +277,13 @@ std::string ResolvedText(const ResolvedWorld& world) {
   YAML::Emitter e;
   e << world.root;
   return out + e.c_str() + "\n";
+}
+
+SourceLocation RelocateToOverride(const SourceLocation& where, const std::string& base_file, const std::vector<Override>& overrides) {
+  if (where.file != base_file) return where;
+  for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+    if (Covers(it->key, where.key)) return {it->where.file, it->where.line, it->where.column, where.key};
+  return where;
 }
 
 Diagnostics RelocateToOverrides(const Diagnostics& diags, const std::string& base_file, const std::vector<Override>& overrides) {

@@ -30,6 +30,9 @@ ResolvedWorld ResolveWorld(const std::string& text, const std::string& path, con
 // The resolved world as one YAML document (values exact, comments gone), headed by what made it.
 std::string ResolvedText(const ResolvedWorld& world);
 
+// `where` (a key's place in the base world) re-pointed at the override that set that key, if one did.
+SourceLocation RelocateToOverride(const SourceLocation& where, const std::string& base_file, const std::vector<Override>& overrides);
+
 // Diagnostics about a key an override set (or a key inside it) re-pointed at the override's place.
 Diagnostics RelocateToOverrides(const Diagnostics& diags, const std::string& base_file, const std::vector<Override>& overrides);
 

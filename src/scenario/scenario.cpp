@@ -546,6 +546,10 @@ Scenario ParseScenario(const std::string& text, const std::string& path, const s
   Diagnostics raw;
   Scenario sc = ParseTree(world.root, world.base_file, fs::path(path).stem().string(), raw);
   const Diagnostics diags = detail::RelocateToOverrides(raw, world.base_file, world.overrides);
+  // Places kept for the checks after parsing (the plug-in, the URDFs): an overridden key's is its override's.
+  for (SourceLocation* at : {&sc.controller.library_location, &sc.controller.params_location, &sc.controller.type_location})
+    *at = detail::RelocateToOverride(*at, world.base_file, world.overrides);
+  for (RobotSpec& r : sc.robots) r.urdf_location = detail::RelocateToOverride(r.urdf_location, world.base_file, world.overrides);
   diags.ThrowIfErrors();
   sc.warnings = diags.Warnings();
   sc.file = path;

@@ -10,6 +10,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <exception>
+#include <functional>
 #include <map>
 #include <thread>
 
@@ -66,7 +68,10 @@ pid_t Spawn(const PoolJob& job, std::string& error) {
 
 // Terminates every running child: SIGTERM (formsim run then marks its run "interrupted"), SIGKILL after
 // the grace period.
-void StopAll(std::map<pid_t, Running>& running, std::vector<PoolResult>& results, const PoolOptions& opt) {
+using Notify = std::function<void(int, const PoolResult&)>;
+
+void StopAll(std::map<pid_t, Running>& running, std::vector<PoolResult>& results, const PoolOptions& opt,
+             const Notify& notify) {
   for (const auto& [pid, r] : running) kill(pid, SIGTERM);
   const auto deadline = Clock::now() + opt.kill_grace;
   bool killed = false;
@@ -79,7 +84,7 @@ void StopAll(std::map<pid_t, Running>& running, std::vector<PoolResult>& results
       PoolResult& res = results[it->second.index];
       res.exit_code = ExitCodeOf(status);
       res.wall_time_s = std::chrono::duration<double>(Clock::now() - it->second.start).count();
-      if (opt.on_event) opt.on_event(static_cast<int>(it->second.index), res);
+      notify(static_cast<int>(it->second.index), res);
       running.erase(it);
       continue;
     }
@@ -107,10 +112,22 @@ std::vector<PoolResult> RunPool(const std::vector<PoolJob>& jobs, const PoolOpti
   std::size_t next = 0;
   const int width = std::max(1, opt.jobs);
   auto last_tick = Clock::now();
-  auto stopping = [&] { return opt.stop && opt.stop->load(); };
+  // A callback that throws (the caller cannot record a result: a full disk) stops the pool like a stop
+  // request - every running child is terminated and waited for, none is left orphaned - and its exception
+  // is thrown from RunPool once they are all gone.
+  std::exception_ptr error;
+  const Notify notify = [&](int index, const PoolResult& res) {
+    if (!opt.on_event) return;
+    try {
+      opt.on_event(index, res);
+    } catch (...) {
+      if (!error) error = std::current_exception();
+    }
+  };
+  auto stopping = [&] { return error || (opt.stop && opt.stop->load()); };
   while (next < jobs.size() || !running.empty()) {
     if (stopping()) {
-      StopAll(running, results, opt);
+      StopAll(running, results, opt, notify);
       break;
     }
     while (next < jobs.size() && static_cast<int>(running.size()) < width && !stopping()) {
@@ -119,8 +136,8 @@ std::vector<PoolResult> RunPool(const std::vector<PoolJob>& jobs, const PoolOpti
       res.started = pid > 0;
       if (pid > 0) {
         running.emplace(pid, Running{next, Clock::now()});
-      } else if (opt.on_event) {
-        opt.on_event(static_cast<int>(next), res);
+      } else {
+        notify(static_cast<int>(next), res);
       }
       ++next;
     }
@@ -134,15 +151,16 @@ std::vector<PoolResult> RunPool(const std::vector<PoolJob>& jobs, const PoolOpti
       res.wall_time_s = std::chrono::duration<double>(Clock::now() - it->second.start).count();
       const std::size_t index = it->second.index;
       running.erase(it);
-      if (opt.on_event) opt.on_event(static_cast<int>(index), res);
+      notify(static_cast<int>(index), res);
       continue;
     }
     std::this_thread::sleep_for(opt.poll);
-    if (opt.on_event && Clock::now() - last_tick > std::chrono::seconds(1)) {
+    if (Clock::now() - last_tick > std::chrono::seconds(1)) {
       last_tick = Clock::now();
-      opt.on_event(-1, PoolResult{});
+      notify(-1, PoolResult{});
     }
   }
+  if (error) std::rethrow_exception(error);
   return results;
 }
 

@@ -6,6 +6,8 @@
 
 #include <fstream>
 #include <map>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "formsim/core/atomic_file.hpp"
@@ -105,7 +107,10 @@ std::string ExpandedWorldText(const SweepSpec& spec, const RunSpec& run, const f
   s << "# base world fnv1a64: " << Fnv1a64Hex(base_text) << "\n";
   s << "extends: " << YamlValue((rel.empty() ? base : rel).generic_string()) << "\n";
   s << "set:" << (run.overrides.empty() ? " {}" : "") << "\n";  // line kFirstSetLine - 1
-  for (const Assignment& a : run.overrides) s << "  " << a.key << ": " << YamlValue(a.value.text) << "\n";
+  // A relative path in a value means what it meant in the sweep file, whose folder is not this one.
+  const fs::path sweep_dir = fs::path(spec.file).parent_path();
+  for (const Assignment& a : run.overrides)
+    s << "  " << a.key << ": " << YamlValue(scenario::RebaseOverridePaths(a.key, a.value.text, sweep_dir, worlds_dir)) << "\n";
   return s.str();
 }
 
@@ -156,9 +161,11 @@ SweepDir PrepareSweepDir(const SweepSpec& spec, const std::vector<RunSpec>& runs
 SweepDir ReadSweepDir(const fs::path& dir) {
   SweepDir out{dir, {}, {}};
   const std::string info_path = (dir / kSweepInfoFile).string(), manifest_path = (dir / kManifestFile).string();
+  std::optional<std::size_t> expected;  // sweep.json's run count
   try {
     const Json info = Json::parse(ReadFile(info_path));
     for (const auto& k : info.at("axes")) out.axis_keys.push_back(k.get<std::string>());
+    if (info.contains("runs") && info["runs"].is_number_unsigned()) expected = info["runs"].get<std::size_t>();
   } catch (const std::exception& e) {
     throw InputError(SourceLocation{info_path}, std::string("not a prepared sweep folder (run 'formsim sweep' first): ") + e.what());
   }
@@ -178,6 +185,31 @@ SweepDir ReadSweepDir(const fs::path& dir) {
       throw InputError(SourceLocation{manifest_path, n, 1}, std::string("bad manifest line: ") + e.what());
     }
   }
+  // Every index 0..N-1 once and every id once (a line copied or deleted by hand would count a run twice or
+  // drop it silently); tools/sweep_report.py checks the same.
+  const std::string damaged = ": the manifest is damaged; rerun 'formsim sweep' to write it again";
+  std::map<std::string, int> ids;
+  std::map<std::size_t, int> indices;
+  for (std::size_t k = 0; k < out.runs.size(); ++k) {
+    const int line = static_cast<int>(k) + 1;
+    const RunRecord& r = out.runs[k];
+    if (auto [it, fresh] = ids.emplace(r.id, line); !fresh)
+      throw InputError(SourceLocation{manifest_path, line, 1}, "run id " + r.id + " is listed twice (first at line " +
+                                                                   std::to_string(it->second) + ")" + damaged);
+    if (auto [it, fresh] = indices.emplace(r.index, line); !fresh)
+      throw InputError(SourceLocation{manifest_path, line, 1}, "run index " + std::to_string(r.index) +
+                                                                   " is listed twice (first at line " + std::to_string(it->second) + ")" + damaged);
+  }
+  const std::size_t n_runs = expected.value_or(out.runs.size());
+  auto count_error = [&](std::size_t i, const char* what) {
+    return InputError(SourceLocation{manifest_path}, "sweep.json says " + std::to_string(n_runs) + " runs; the manifest lists " +
+                                                         std::to_string(out.runs.size()) + " (index " + std::to_string(i) + what + ")" +
+                                                         damaged);
+  };
+  for (std::size_t i = 0; i < n_runs; ++i)
+    if (!indices.count(i)) throw count_error(i, " missing");
+  for (const auto& [i, line] : indices)
+    if (i >= n_runs) throw count_error(i, " beyond the sweep's runs");
   return out;
 }
 
@@ -189,26 +221,122 @@ const char* ToString(RunState s) {
     case RunState::kFailed: return "failed";
     case RunState::kStale: return "stale";
     case RunState::kComplete: return "complete";
+    case RunState::kDamaged: return "damaged";
   }
   return "?";
 }
 
-RunState ReadRunState(const fs::path& run_dir, const std::string& world_hash) {
-  Json run;
+namespace {
+
+// A JSON object read from `path`, or the reason it is not one.
+std::optional<Json> ReadObject(const fs::path& path, std::string& why) {
   try {
-    run = Json::parse(ReadFile((run_dir / "run.json").string()));
-  } catch (const std::exception&) {
-    return RunState::kMissing;
+    Json j = Json::parse(ReadFile(path.string()));
+    if (j.is_object()) return j;
+    why = path.filename().string() + " is not a JSON object";
+  } catch (const std::exception& e) {
+    why = path.filename().string() + (fs::exists(path) ? " does not parse: " + std::string(e.what()) : " is missing");
   }
-  const std::string status = run.value("status", "");
-  if (status == "complete") return run.value("world_hash_fnv1a64", "") == world_hash ? RunState::kComplete : RunState::kStale;
-  if (status == "failed") return RunState::kFailed;
-  if (status == "running") return RunState::kRunning;
-  return RunState::kInterrupted;
+  return std::nullopt;
+}
+
+// Exit codes: formsim run's complete (0), complete with an expectation missed (3), interrupted (SIGINT, SIGTERM).
+constexpr int kExitComplete = 0, kExitExpectation = 3, kExitSigint = 130, kExitSigterm = 143;
+
+}  // namespace
+
+std::optional<std::string> CheckRunFiles(const fs::path& run_dir) {
+  std::string why;
+  const std::optional<Json> run = ReadObject(run_dir / "run.json", why);
+  if (!run) return why;
+  if (run->value("format_version", Json()) != Json(1)) return "run.json's format_version is not 1";
+  if (run->value("status", Json()) != Json("complete")) return "run.json's status is not \"complete\"";
+  const std::optional<Json> summary = ReadObject(run_dir / "summary.json", why);
+  if (!summary) return why;
+  if (summary->value("status", Json()) != Json("complete")) return "summary.json's status is not \"complete\"";
+  for (const char* key : {"robots", "edges"}) {
+    if (!summary->contains(key) || !(*summary)[key].is_array()) return std::string("summary.json's '") + key + "' is not a list";
+    for (const Json& item : (*summary)[key])
+      if (!item.is_object()) return std::string("summary.json's '") + key + "' holds an entry that is not an object";
+  }
+  for (const char* key : {"controller", "verdict"})
+    if (summary->contains(key) && !(*summary)[key].is_object() && !(*summary)[key].is_null())
+      return std::string("summary.json's '") + key + "' is not an object";
+  const Json files = run->value("files", Json::object());
+  if (files.is_object() && files.value("formation", Json("")).is_string()) {
+    const std::string formation = files.value("formation", Json("")).get<std::string>();
+    if (!formation.empty() && !fs::exists(run_dir / formation)) return formation + " is missing";
+  }
+  std::ifstream trace(run_dir / "trace.csv");
+  std::string header;
+  if (!trace || !std::getline(trace, header) || header.rfind("tick,t,robot", 0) != 0)
+    return fs::exists(run_dir / "trace.csv") ? "trace.csv has no header" : "trace.csv is missing";
+  return std::nullopt;
+}
+
+RunCheck CheckRun(const fs::path& sweep_dir, const RunRecord& r) {
+  RunCheck c;
+  const fs::path run_dir = sweep_dir / r.out;
+  std::string why, ex_why;
+  const std::optional<Json> run = ReadObject(run_dir / "run.json", why);
+  const std::string status = run && (*run)["status"].is_string() ? (*run)["status"].get<std::string>() : "";
+  const std::string error = run && run->contains("error") && (*run)["error"].is_string() ? (*run)["error"].get<std::string>() : "";
+  auto complete_or_damaged = [&] {
+    if (const auto bad = CheckRunFiles(run_dir)) {
+      c.state = RunState::kDamaged;
+      c.message = *bad;
+    } else {
+      c.state = run->value("world_hash_fnv1a64", Json("")) == Json(r.world_hash) ? RunState::kComplete : RunState::kStale;
+    }
+  };
+  const std::optional<Json> ex = ReadObject(sweep_dir / kExitsDir / (r.id + ".json"), ex_why);
+  if (ex && (*ex)["exit_code"].is_number_integer()) {
+    const int code = (*ex)["exit_code"].get<int>();
+    const std::string engine_state = (*ex)["state"].is_string() ? (*ex)["state"].get<std::string>() : "";
+    const std::string message = (*ex)["message"].is_string() ? (*ex)["message"].get<std::string>() : "";
+    c.exit_code = code;
+    if (engine_state == "interrupted" || code == kExitSigint || code == kExitSigterm) {
+      c.state = RunState::kInterrupted;
+    } else if (code == kExitComplete || code == kExitExpectation) {
+      if (run) complete_or_damaged();
+      else {
+        c.state = RunState::kDamaged;
+        c.message = why;
+      }
+    } else {
+      c.state = RunState::kFailed;
+      c.message = !message.empty() ? message : !error.empty() ? error
+                  : code > 128 ? "killed by signal " + std::to_string(code - 128) : "exit code " + std::to_string(code);
+    }
+    return c;
+  }
+  if (!run) return c;  // missing
+  if (status == "complete") complete_or_damaged();
+  else if (status == "failed") {
+    c.state = RunState::kFailed;
+    c.message = error;
+  } else if (status == "running") {
+    c.state = RunState::kRunning;
+  } else if (status == "interrupted") {
+    c.state = RunState::kInterrupted;
+  } else {
+    c.state = RunState::kDamaged;
+    c.message = "run.json's status is not one of complete, failed, interrupted, running";
+  }
+  return c;
+}
+
+RunState ReadRunState(const fs::path& run_dir, const std::string& world_hash) {
+  RunRecord r;
+  r.id = "\n";  // no exit record can have this name
+  r.out = run_dir.filename().string();
+  r.world_hash = world_hash;
+  return CheckRun(run_dir.parent_path(), r).state;
 }
 
 void WriteExitRecord(const fs::path& sweep_dir, const std::string& id, const ExitRecord& r) {
-  const Json j{{"exit_code", r.exit_code}, {"message", r.message}, {"wall_time_s", r.wall_time_s}, {"engine", r.engine}};
+  Json j{{"exit_code", r.exit_code}, {"message", r.message}, {"wall_time_s", r.wall_time_s}, {"engine", r.engine}};
+  if (!r.state.empty()) j["state"] = r.state;
   fs::create_directories(sweep_dir / kExitsDir);
   WriteFileAtomically((sweep_dir / kExitsDir / (id + ".json")).string(), j.dump(2) + "\n");
 }

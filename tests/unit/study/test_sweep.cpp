@@ -7,7 +7,9 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "formsim/core/atomic_file.hpp"
@@ -17,6 +19,9 @@
 #include "formsim/study/sweep.hpp"
 #include "formsim/study/sweep_dir.hpp"
 #include "formsim_test/scratch_dir.hpp"
+
+#include <signal.h>
+#include <cerrno>
 
 namespace formsim::study {
 namespace {
@@ -212,13 +217,22 @@ TEST(SweepDir, RefusedWorldNamesSweepFileAxisAndRun) {
 
 void WriteRunJson(const fs::path& run_dir, const std::string& status, const std::string& hash) {
   fs::create_directories(run_dir);
-  WriteFileAtomically((run_dir / "run.json").string(), "{\"status\": \"" + status + "\", \"world_hash_fnv1a64\": \"" + hash + "\"}\n");
+  WriteFileAtomically((run_dir / "run.json").string(), "{\"format_version\": 1, \"status\": \"" + status +
+                                                           "\", \"world_hash_fnv1a64\": \"" + hash + "\"}\n");
+}
+
+// A complete run's files as `formsim run` leaves them (the parts CheckRunFiles reads).
+void WriteCompleteRun(const fs::path& run_dir, const std::string& hash) {
+  WriteRunJson(run_dir, "complete", hash);
+  WriteFileAtomically((run_dir / "summary.json").string(),
+                      "{\"format_version\": 1, \"status\": \"complete\", \"edges\": [], \"robots\": [], \"controller\": {}}\n");
+  WriteFileAtomically((run_dir / "trace.csv").string(), "tick,t,robot,x\n0,0,0,0\n");
 }
 
 TEST(SweepDir, RunStateFromRunJson) {
   const test_support::ScratchDir dir;
   EXPECT_EQ(ReadRunState(dir.path() / "none", "h"), RunState::kMissing);
-  WriteRunJson(dir.path() / "a", "complete", "h");
+  WriteCompleteRun(dir.path() / "a", "h");
   EXPECT_EQ(ReadRunState(dir.path() / "a", "h"), RunState::kComplete);
   EXPECT_EQ(ReadRunState(dir.path() / "a", "other"), RunState::kStale);
   WriteRunJson(dir.path() / "b", "interrupted", "h");
@@ -227,6 +241,71 @@ TEST(SweepDir, RunStateFromRunJson) {
   EXPECT_EQ(ReadRunState(dir.path() / "c", "h"), RunState::kFailed);
   WriteRunJson(dir.path() / "d", "running", "h");
   EXPECT_EQ(ReadRunState(dir.path() / "d", "h"), RunState::kRunning);
+}
+
+// Resume and the report re-validate a kept run: a run.json that says complete is not enough (issue 24: a
+// garbage summary.json or a deleted trace.csv was kept as complete).
+TEST(SweepDir, ACompleteRunWhoseFilesDoNotCheckIsDamaged) {
+  const test_support::ScratchDir dir;
+  const auto damaged = [&](const std::string& name, const std::function<void(const fs::path&)>& harm, const std::string& why) {
+    const fs::path r = dir.path() / name;
+    WriteCompleteRun(r, "h");
+    harm(r);
+    EXPECT_EQ(ReadRunState(r, "h"), RunState::kDamaged) << name;
+    EXPECT_NE(CheckRunFiles(r).value_or("").find(why), std::string::npos) << CheckRunFiles(r).value_or("(none)");
+  };
+  damaged("garbage_summary", [](const fs::path& r) { WriteFileAtomically((r / "summary.json").string(), "{not json"); },
+          "summary.json does not parse");
+  damaged("no_trace", [](const fs::path& r) { fs::remove(r / "trace.csv"); }, "trace.csv is missing");
+  damaged("robots_not_a_list", [](const fs::path& r) {
+    WriteFileAtomically((r / "summary.json").string(), "{\"status\": \"complete\", \"edges\": [], \"robots\": 3}");
+  }, "'robots' is not a list");
+  damaged("summary_says_interrupted", [](const fs::path& r) {
+    WriteFileAtomically((r / "summary.json").string(), "{\"status\": \"interrupted\", \"edges\": [], \"robots\": []}");
+  }, "summary.json's status");
+}
+
+// The exit record decides over a run.json a crash left "running" (issue 24: `formsim sweep` said 6 failed,
+// `formsim report` 2 failed and 4 running).
+TEST(SweepDir, TheExitRecordDecidesOverARunJsonLeftRunning) {
+  const test_support::ScratchDir dir;
+  RunRecord r;
+  r.id = "abc";
+  r.out = "runs/abc";
+  r.world_hash = "h";
+  WriteRunJson(dir.path() / r.out, "running", "h");
+  EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kRunning);
+  WriteExitRecord(dir.path(), r.id, {139, "", 1.0, "local", "failed"});
+  const RunCheck c = CheckRun(dir.path(), r);
+  EXPECT_EQ(c.state, RunState::kFailed);
+  EXPECT_EQ(c.exit_code, 139);
+  EXPECT_EQ(c.message, "killed by signal 11");
+  WriteExitRecord(dir.path(), r.id, {137, "", 1.0, "local", "interrupted"});  // SIGKILL after the sweep was stopped
+  EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kInterrupted);
+  WriteExitRecord(dir.path(), r.id, {0, "", 1.0, "local", "complete"});
+  EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kDamaged);  // exit 0, but run.json says running
+  WriteCompleteRun(dir.path() / r.out, "h");
+  EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kComplete);
+}
+
+// A manifest line copied or deleted by hand is refused with its place (it gave "9 complete" for 8 runs, or
+// dropped a run silently).
+TEST(SweepDir, DuplicateAndMissingManifestLinesAreRefused) {
+  const test_support::ScratchDir dir;
+  const SweepSpec s = Parse("axes:\n  seed: {range: [1, 4]}\n");
+  PrepareSweepDir(s, Expand(s), dir.path(), FakeValidator);
+  EXPECT_EQ(ReadSweepDir(dir.path()).runs.size(), 4u);
+  const std::string manifest = ReadFile(dir / kManifestFile);
+  std::vector<std::string> lines;
+  std::istringstream in(manifest);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  WriteFileAtomically(dir / kManifestFile, manifest + lines[1] + "\n");
+  std::string err = ErrorOf([&] { ReadSweepDir(dir.path()); });
+  EXPECT_NE(err.find(std::string(kManifestFile) + ":5:1: error: run id "), std::string::npos) << err;
+  EXPECT_NE(err.find("is listed twice (first at line 2)"), std::string::npos) << err;
+  WriteFileAtomically(dir / kManifestFile, lines[0] + "\n" + lines[1] + "\n" + lines[3] + "\n");
+  err = ErrorOf([&] { ReadSweepDir(dir.path()); });
+  EXPECT_NE(err.find("sweep.json says 4 runs; the manifest lists 3 (index 2 missing)"), std::string::npos) << err;
 }
 
 TEST(Emit, ParallelAndSlurmFilesListTheGivenRuns) {
@@ -299,6 +378,33 @@ TEST(Pool, StopTerminatesRunningChildrenAndStartsNoMore) {
   EXPECT_EQ(res[1].exit_code, 128 + 15);
   EXPECT_FALSE(res[2].started);
   EXPECT_FALSE(res[3].started);
+}
+
+}  // namespace
+}  // namespace formsim::study
+
+namespace formsim::study {
+namespace {
+
+// A result the caller cannot record (its callback throws: exits/ on a full disk) stops the pool like a stop
+// request: the running child is terminated and reaped before the exception leaves RunPool (issue 24: the
+// children were left orphaned).
+TEST(Pool, ACallbackThatThrowsStopsEveryChildFirst) {
+  const test_support::ScratchDir dir;
+  const std::string pidfile = dir / "pid";
+  std::vector<PoolJob> jobs{{{"/bin/sh", "-c", "sleep 0.2"}, dir / "a.log"},
+                            {{"/bin/sh", "-c", "echo $$ > " + pidfile + "; exec sleep 30"}, dir / "b.log"}};
+  PoolOptions opt;
+  opt.jobs = 2;
+  opt.on_event = [](int index, const PoolResult&) {
+    if (index == 0) throw std::runtime_error("cannot write exits/a.json: No space left on device");
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(RunPool(jobs, opt), std::runtime_error);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(9)) << "stopped with SIGTERM, not left to run";
+  const pid_t pid = static_cast<pid_t>(std::stol(ReadFile(pidfile)));
+  EXPECT_EQ(::kill(pid, 0), -1);
+  EXPECT_EQ(errno, ESRCH) << "the second child is still there";
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -280,6 +281,12 @@ Expectation ParseExpectation(const std::string& text, const SourceLocation& wher
 // Parses "KEY=VALUE" (the --set flag; VALUE is YAML, e.g. `comms.loss=0.2`, `controller.constraints={wheels:
 // true}`) into an Override; throws InputError naming `where` for a malformed key path or value.
 Override ParseOverride(const std::string& text, const SourceLocation& where);
+
+// An override's value written in folder `from` with its relative file paths (robots[N].urdf, team.urdf,
+// controller.library, model_paths, also inside a mapping value) rewritten to mean the same from folder `to`:
+// paths resolve from the file that wrote them. `formsim sweep` writes each run's world with it.
+std::string RebaseOverridePaths(const std::string& key, const std::string& value, const std::filesystem::path& from,
+                                const std::filesystem::path& to);
 
 // Reads and validates a world file. Throws InputError listing every problem as file:line:col.
 // A world file may instead be `{extends: BASE, set: {KEY: VALUE, ...}}` (BASE relative to it, its own

@@ -64,11 +64,8 @@ SweepDir PrepareSweepDir(const SweepSpec& spec, const std::vector<RunSpec>& runs
 // Reads jobs.jsonl and sweep.json of a prepared sweep directory (throws InputError naming the file).
 SweepDir ReadSweepDir(const std::filesystem::path& dir);
 
-enum class RunState { kMissing, kRunning, kInterrupted, kFailed, kStale, kComplete };
+enum class RunState { kMissing, kRunning, kInterrupted, kFailed, kStale, kComplete, kDamaged };
 const char* ToString(RunState s);
-// From runs/<id>/run.json: complete only if its status is "complete" and its world hash is `world_hash`
-// (kStale if the hash differs: the world changed since).
-RunState ReadRunState(const std::filesystem::path& run_dir, const std::string& world_hash);
 
 // exits/<id>.json, written atomically by whoever ran the run.
 struct ExitRecord {
@@ -76,7 +73,28 @@ struct ExitRecord {
   std::string message;  // the last error line of the run's log, empty on success
   double wall_time_s = 0;
   std::string engine;   // "local", "parallel", "slurm"
+  std::string state;    // what the engine made of it: "complete", "failed" or "interrupted" (empty: from the code)
 };
+
+// A run's state by the one rule `formsim sweep` (what it keeps, its tally) and `formsim report`
+// (tools/sweep_report.py, the same rule) use (sweeps/README.md, "Run states"):
+//   - with an exit record: exit 0 or 3 is complete if the run's files check (else damaged; stale if its world
+//     changed since), 130 / 143 (or the engine's "interrupted": the sweep was stopped) interrupted, any other
+//     code failed with that code and message - also when run.json was left "running" by a crash;
+//   - without one (a run still going, or run by hand): run.json's status, and complete only if its files check.
+// The files check (CheckRunFiles): run.json and summary.json parse as objects with the expected sections and
+// a complete status, run.json's format_version is 1 and trace.csv has its header.
+struct RunCheck {
+  RunState state = RunState::kMissing;
+  std::optional<int> exit_code;  // from exits/<id>.json
+  std::string message;           // why it failed, or what is damaged
+};
+RunCheck CheckRun(const std::filesystem::path& sweep_dir, const RunRecord& run);
+// What is wrong with a complete run's files in `run_dir`, or nullopt.
+std::optional<std::string> CheckRunFiles(const std::filesystem::path& run_dir);
+// The state from runs/<id>/run.json alone (no exit record), by the same rule.
+RunState ReadRunState(const std::filesystem::path& run_dir, const std::string& world_hash);
+
 void WriteExitRecord(const std::filesystem::path& sweep_dir, const std::string& id, const ExitRecord& r);
 
 }  // namespace formsim::study
