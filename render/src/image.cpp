@@ -12,12 +12,14 @@
 
 namespace formsim::render {
 
+// A PNG that cannot be written (a full disk, a folder gone) is a runtime failure (exit 1), not bad input: the
+// commands check their output folders before anything is drawn. Nothing half-written is left.
 void WritePng(const Image& image, const std::string& path, int compression_level) {
   std::unique_ptr<AtomicFile> file;
   try {
     file = std::make_unique<AtomicFile>(path);
   } catch (const std::runtime_error& e) {
-    throw InputError(SourceLocation{path, 0, 0, {}}, std::string("cannot write the PNG: ") + std::strerror(errno));
+    throw std::runtime_error(path + ": cannot write the PNG: " + std::strerror(errno));
   }
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -32,9 +34,8 @@ void WritePng(const Image& image, const std::string& path, int compression_level
     rows[static_cast<std::size_t>(y)] = &rgb[static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) * 3];
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    file->Abandon();
-    std::remove(file->partial_path().c_str());
-    throw InputError(SourceLocation{path, 0, 0, {}}, "writing the PNG failed");
+    file->Discard();
+    throw std::runtime_error(path + ": writing the PNG failed (" + std::strerror(errno) + ")");
   }
   png_init_io(png, file->stream());
   png_set_compression_level(png, compression_level);
@@ -48,7 +49,8 @@ void WritePng(const Image& image, const std::string& path, int compression_level
   try {
     file->Commit();
   } catch (const std::runtime_error& e) {
-    throw InputError(SourceLocation{path, 0, 0, {}}, e.what());
+    file->Discard();
+    throw std::runtime_error(path + ": " + e.what());
   }
 }
 

@@ -187,8 +187,16 @@ VideoEncoder::VideoEncoder(VideoOptions options) : options_(std::move(options)),
   posix_spawn_file_actions_adddup2(&fa, in_pipe[0], 0);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_adddup2(&fa, err_pipe[1], 2);
+  // ffmpeg in a process group of its own: a Ctrl-C on the terminal or `timeout`'s signal to formsim's group
+  // reaches formsim alone, which ends the run as interrupted and stops the encoder itself (the destructor),
+  // instead of an encoder that dies first turning the interrupted run into a failed one.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setpgroup(&attr, 0);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
   pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, options_.ffmpeg.c_str(), &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawnp(&pid, options_.ffmpeg.c_str(), &fa, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&fa);
   close(in_pipe[0]);
   close(err_pipe[1]);

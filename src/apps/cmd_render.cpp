@@ -18,6 +18,7 @@ void AddRenderCommand(CLI::App& /*app*/, CommandContext& /*ctx*/) {}  // built w
 #include "formsim/core/logging.hpp"
 #include "formsim/render/pipeline.hpp"
 #include "formsim/render/run_data.hpp"
+#include "new_folders.hpp"
 #include "progress.hpp"
 #include "render_options.hpp"
 
@@ -48,10 +49,13 @@ int Run(RenderArgs a) {
 
   settings.video_path = a.video;
   settings.frames_dir = a.frames_dir;
+  NewFolders folders;  // a refused render (ffmpeg missing, a bad preset) leaves no empty frames folder
+  folders.Expect(a.frames_dir);
   const std::int64_t total =
       render::FrameSchedule::FrameCount(run.samples.front().t, run.samples.back().t, settings.fps);
   const Progress::Mode mode = ProgressMode(a.progress);
   render::RenderPipeline pipeline(run.scene, settings);
+  folders.Keep();
   {
     Progress progress("render", total, "frames", mode);
     for (const render::TickSample& s : run.samples) {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <atomic>
+#include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -12,6 +14,7 @@
 #include <optional>
 
 #include "command.hpp"
+#include "new_folders.hpp"
 #include "formsim/core/logging.hpp"
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/runner/runner.hpp"
@@ -71,10 +74,22 @@ void PrepareOutputFolder(const fs::path& dir, const std::string& flag) {
   fs::remove(probe, ec);
 }
 
+// --seed: a world's seed is an unsigned 64-bit integer; anything else (2^70, -1, 1.5) is refused, not clamped.
+std::uint64_t ParseSeed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end)
+    throw InputError(SourceLocation{"--seed " + text},
+                     std::string(ec == std::errc::result_out_of_range ? "the seed is beyond 64 bits" : "not an integer") +
+                         ": a seed is an integer in 0..18446744073709551615");
+  return v;
+}
+
 struct RunArgs {
   std::string world, out, progress = "auto";
   std::vector<std::string> expect, set;
-  std::optional<long long> seed;
+  std::optional<std::string> seed;  // parsed by ParseSeed: an integer in 0..2^64-1, never clamped
   int threads = 0;  // 0 = the cores available
 #ifdef FORMSIM_HAVE_RENDER
   RenderArgs render;
@@ -96,7 +111,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   const std::string path = a.world.empty() ? DefaultWorld() : a.world;
   std::vector<scenario::Override> overrides;  // --set in order, then --seed: applied after the world's own `set:`
   for (const std::string& s : a.set) overrides.push_back(scenario::ParseOverride(s, {"--set " + s, 0, 0, ""}));
-  if (a.seed) overrides.push_back({"seed", std::to_string(*a.seed), {"--seed " + std::to_string(*a.seed), 0, 0, ""}});
+  if (a.seed) overrides.push_back({"seed", std::to_string(ParseSeed(*a.seed)), {"--seed " + *a.seed, 0, 0, ""}});
   const auto prepare0 = std::chrono::steady_clock::now();
   runner::PreparedWorld pw = runner::Prepare(path, overrides);
   const double prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare0).count();
@@ -114,8 +129,12 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     for (const auto& w : m.warnings) formsim::Logger()->warn("{}", w);
   for (const auto& w : pw.warnings) formsim::Logger()->warn("{}", w.Format());
 
+  NewFolders folders;  // removed again (if still empty) when the command is refused below
+  folders.Expect(dir);
   PrepareOutputFolder(dir, "--out");
 #ifdef FORMSIM_HAVE_RENDER
+  folders.Expect(fs::path(a.render.video).parent_path());
+  folders.Expect(a.render.frames_dir);
   PrepareOutputFolder(fs::path(a.render.video).parent_path(), "--video");
 #endif
 
@@ -161,11 +180,16 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     }
     // An interrupted or failed run leaves its video unfinished: the pipeline's destructor discards it.
 #endif
+  } catch (const InputError&) {  // refused before it ran (the folder is another run's): its files are not ours
+    progress.Finish();
+    throw;
   } catch (const std::exception& e) {
     progress.Finish();
+    folders.Keep();
     runner::MarkRunFailed(dir, e.what());  // run.json says "failed", never "running"
-    throw;                                 // main reports it (exit 1, or 2 for an InputError)
+    throw;                                 // main reports it (exit 1)
   }
+  folders.Keep();
   progress.Finish();
   const runner::RunSummary& s = r.summary;
   formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({}x real time) -> {}", path, s.status, s.steps,

@@ -1,5 +1,6 @@
 #include "render_options.hpp"
 #ifdef FORMSIM_HAVE_RENDER
+#include <cmath>
 
 namespace formsim::apps {
 
@@ -29,14 +30,30 @@ void AddRenderOptions(CLI::App* cmd, RenderArgs& a, bool with_progress) {
       ->capture_default_str();
 }
 
+namespace {
+
+// Ranges of the render flags (docs/rendering.md): beyond them a flag is a mistake, not a choice.
+constexpr double kMaxFps = 240.0;           // the default physics rate: more frames per second only repeat states
+constexpr int kMaxImageSidePx = 8192;       // OSMesa's largest viewport here; 8K video
+constexpr double kMaxTrailS = 86400.0;      // a day, the longest time a world may give
+constexpr double kMaxCameraWidthM = 1e6;    // far beyond the world's coordinate range (10 km)
+constexpr double kMaxCameraCenterM = 1e6;
+constexpr double kMaxErrorScaleM = 1e6;
+
+}  // namespace
+
 void CheckRenderArgs(const RenderArgs& a, const std::string& who) {
   auto bad = [&](const std::string& msg) { throw InputError(SourceLocation{who, 0, 0, {}}, msg); };
-  if (a.width <= 0 || a.height <= 0 || a.width % 2 || a.height % 2)
-    bad("--width and --height must be even and positive (H.264 yuv420p)");
-  if (!(a.fps > 0.0)) bad("--fps must be positive");
-  if (a.camera_width < 0.0) bad("--camera-width must be positive");
-  if (!(a.error_scale_m > 0.0)) bad("--error-scale must be positive");
-  if (a.trail_s < 0.0) bad("--trail must not be negative");
+  auto within = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  if (a.width <= 0 || a.height <= 0 || a.width % 2 || a.height % 2 || a.width > kMaxImageSidePx || a.height > kMaxImageSidePx)
+    bad("--width and --height must be even, positive and at most " + std::to_string(kMaxImageSidePx) + " (H.264 yuv420p)");
+  if (!within(a.fps, 0.0, kMaxFps) || !(a.fps > 0.0)) bad("--fps must be a number in (0, 240] frames/s");
+  if (!within(a.camera_width, 0.0, kMaxCameraWidthM)) bad("--camera-width must be a number in [0, 1e6] m (0: fit the scene)");
+  for (double c : a.camera_center)
+    if (!within(c, -kMaxCameraCenterM, kMaxCameraCenterM)) bad("--camera-center must be two numbers in [-1e6, 1e6] m");
+  if (!within(a.error_scale_m, 0.0, kMaxErrorScaleM) || !(a.error_scale_m > 0.0)) bad("--error-scale must be a number in (0, 1e6] m");
+  if (!within(a.trail_s, 0.0, kMaxTrailS)) bad("--trail must be a number in [0, 86400] s");
+  if (a.frame_at && !within(*a.frame_at, 0.0, kMaxTrailS)) bad("--frame-at must be a time in [0, 86400] s");
 }
 
 Progress::Mode ProgressMode(const std::string& name) {

@@ -1,5 +1,11 @@
 #include "formsim/core/atomic_file.hpp"
 
+#include "formsim/core/diagnostics.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -44,8 +50,47 @@ void AtomicFile::Abandon() {
 
 void WriteFileAtomically(const std::string& path, const std::string& content) {
   AtomicFile f(path);
-  f.Write(content);
-  f.Commit();
+  try {
+    f.Write(content);
+    f.Commit();
+  } catch (...) {
+    f.Discard();  // a full disk must not leave an empty or cut "<path>.partial" behind
+    throw;
+  }
+}
+
+void AtomicFile::Discard() {
+  if (f_) std::fclose(f_);
+  f_ = nullptr;
+  std::remove(partial_path().c_str());
+}
+
+FolderLock::FolderLock(const std::string& dir) {
+  const std::string path = dir + "/" + kFileName;
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw InputError(SourceLocation{dir}, std::string("cannot lock the output folder: ") + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char buf[32] = "";
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (err != EWOULDBLOCK) throw InputError(SourceLocation{dir}, std::string("cannot lock the output folder: ") + std::strerror(err));
+    std::string pid(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    throw InputError(SourceLocation{dir}, "the output folder is in use by another formsim run" +
+                                              (pid.empty() ? std::string() : " (pid " + pid + ")") +
+                                              ": two runs into one folder would mix their files; wait for it or choose another folder");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) == 0) {
+    const ssize_t w = ::pwrite(fd_, pid.data(), pid.size(), 0);
+    (void)w;  // the pid is only for the message above
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
 std::string ReadFile(const std::string& path) {

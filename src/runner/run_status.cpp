@@ -2,6 +2,7 @@
 // fills up, a video encoder that dies), run.json must say "failed" with the error, never "running".
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 
@@ -25,8 +26,19 @@ bool MarkRunFailed(const std::string& out_dir, const std::string& error) {
     WriteFileAtomically(path, run.dump(2) + "\n");
     return true;
   } catch (const std::exception&) {
-    return false;  // the folder itself is unwritable: nothing more can be recorded
   }
+  // A full disk: no room for a second copy. Overwriting run.json in place frees its blocks first, so a short
+  // record of the failure fits where the "running" one was; if even that fails, run.json goes, so that
+  // nothing says "running" (a missing run.json reads as a run that did not finish).
+  nlohmann::ordered_json brief = {{"format_version", 1}, {"status", "failed"}, {"error", error}};
+  const std::string text = brief.dump() + "\n";
+  if (std::FILE* f = std::fopen(path.c_str(), "wb")) {
+    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+    if (std::fclose(f) == 0 && ok) return true;
+  }
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  return false;
 }
 
 }  // namespace formsim::runner

@@ -32,6 +32,7 @@ void AppendCells(std::string& line, std::initializer_list<double> values) {
 RunWriter::RunWriter(const Simulation& sim, std::string dir) : dir_(std::move(dir)) {
   const scenario::Scenario& sc = sim.world().scenario;
   fs::create_directories(dir_);
+  lock_ = std::make_unique<FolderLock>(dir_);  // a second run into this folder is refused before it removes anything
   const fs::path d(dir_);
   // Outputs of an earlier run in this folder must not pose as this run's: remove them first.
   for (const char* f : {"run.json", "world.yaml", "scene.json", "trace.csv", "formation.csv", "summary.json"}) {

@@ -42,3 +42,14 @@ target_link_libraries(test_plugin_faulty PRIVATE formsim::control)
 add_test(NAME controller_boundary COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/controller_boundary_test.sh $<TARGET_FILE:formsim>
          ${PROJECT_SOURCE_DIR} $<TARGET_FILE:test_plugin_faulty>)
 set_tests_properties(controller_boundary PROPERTIES LABELS integration TIMEOUT 300)
+# Files never lie (issue 24): one run per --out, refused commands leave no folder, range-checked numbers,
+# paths from the file that wrote them, interrupted runs with a slow encoder; a full disk (root: a tmpfs).
+add_test(NAME run_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_files_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR}
+         $<TARGET_FILE:test_plugin_faulty>)
+set_tests_properties(run_files PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full_test.sh $<TARGET_FILE:formsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(disk_full PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Sweep and report agree on every run's state; resume re-validates; the manifest is checked (issue 24).
+add_test(NAME sweep_states COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_states_test.sh $<TARGET_FILE:formsim>
+         ${PROJECT_SOURCE_DIR} $<TARGET_FILE:test_plugin_faulty>)
+set_tests_properties(sweep_states PROPERTIES LABELS integration TIMEOUT 600)

@@ -22,6 +22,8 @@ class AtomicFile {
   void Commit();
   // Flushes and closes, leaving "<path>.partial" in place (for interrupted runs).
   void Abandon();
+  // Closes and removes "<path>.partial" (a write that failed: nothing half-written is left).
+  void Discard();
   const std::string& path() const { return path_; }
   std::string partial_path() const { return path_ + ".partial"; }
 
@@ -30,7 +32,23 @@ class AtomicFile {
   std::FILE* f_ = nullptr;
 };
 
-// Writes `content` to `path` atomically (temporary file + rename).
+// An exclusive lock on an output folder for as long as it lives: "<dir>/.formsim.lock" (created if missing,
+// holding the owner's pid) locked with flock(2). A second writer - another process or the same one - is
+// refused with an InputError naming the folder and the pid holding it, before it touches anything there.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  static constexpr const char* kFileName = ".formsim.lock";
+
+ private:
+  int fd_ = -1;
+};
+
+// Writes `content` to `path` atomically (temporary file + rename); on failure (a full disk) the temporary
+// file is removed and `path` is untouched.
 void WriteFileAtomically(const std::string& path, const std::string& content);
 // Reads a whole file; throws std::runtime_error naming the path if it cannot.
 std::string ReadFile(const std::string& path);

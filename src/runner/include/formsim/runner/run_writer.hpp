@@ -15,8 +15,8 @@ namespace formsim::runner {
 
 class RunWriter final : public Observer {
  public:
-  // Creates `dir`, removes an earlier run's outputs there and writes run.json ("running"), world.yaml and
-  // scene.json for `sim`'s world.
+  // Creates `dir`, locks it (FolderLock: a folder another run is writing is an InputError), removes an
+  // earlier run's outputs there and writes run.json ("running"), world.yaml and scene.json for `sim`'s world.
   RunWriter(const Simulation& sim, std::string dir);
   ~RunWriter() override;
 
@@ -32,6 +32,7 @@ class RunWriter final : public Observer {
 
  private:
   std::string dir_;
+  std::unique_ptr<FolderLock> lock_;  // held while the run writes (released last)
   std::unique_ptr<AtomicFile> trace_, formation_;
   std::size_t max_wheels_ = 0;
   std::string line_;
