@@ -7,10 +7,10 @@
 #      release preset and runs its whole suite (which replays the fuzz corpus and every recorded crasher);
 #   3. clang and its sanitizer/libFuzzer runtimes (tools/install-ci-deps.sh);
 #   4. the asan preset (clang, ASan + UBSan, -O1 -g; no Python module, see CMakePresets.json) built with
-#      FORMSIM_BUILD_FUZZERS=ON, so that the same tree also holds the 4 libFuzzer harnesses (the libraries
+#      FORMSIM_BUILD_FUZZERS=ON, so that the same tree also holds the 5 libFuzzer harnesses (the libraries
 #      are compiled once for both: a separate fuzz build would cost another ~9 min), then
 #   5. its whole suite (tools/lsan.supp: Mesa's own leak only; a sanitizer report exits 86 and fails it);
-#   6. each of the 4 harnesses for FORMSIM_CI_FUZZ_SECONDS (default 60) from the committed corpus and
+#   6. each of the 5 harnesses for FORMSIM_CI_FUZZ_SECONDS (default 60) from the committed corpus and
 #      regressions (FORMSIM_FUZZ_TREE=build-asan tools/fuzz.sh; a seed libFuzzer draws, or FORMSIM_CI_FUZZ_SEED;
 #      on a finding the log holds the report and the input in base64); a crash, leak, UB report, hang or
 #      uncaught exception fails CI.
@@ -28,10 +28,11 @@ lim_asan_build=40 # asan tree + harnesses: 1718 s measured (2657 CPU-s) x 1.4, t
 lim_asan_suite=27 # asan suite: 1146 s measured (1939 CPU-s; 380 tests) x 1.4
 fuzz_seconds="${FORMSIM_CI_FUZZ_SECONDS:-60}"
 fuzz_seed="${FORMSIM_CI_FUZZ_SEED:-0}"  # 0: libFuzzer draws one (a fixed seed does not make a run repeatable)
-# fuzzers: 4 x fuzz_seconds (libFuzzer stops itself) + loading the corpus and the no-op rebuild: 248 s
-# measured at 60 s (8 s beyond the 240 s of fuzzing); 2 min of slack.
-lim_fuzz=$(( 2 + (4 * fuzz_seconds + 59) / 60 ))
-# The limits add up to 103 min at the default 60 s, the measurements to 70 min. So that the summary is always
+# fuzzers: 5 x fuzz_seconds (libFuzzer stops itself) + loading the corpus and the no-op rebuild: 248 s
+# measured at 60 s with 4 harnesses (8 s beyond the 240 s of fuzzing); 2 min of slack. fuzz_exchange (the
+# controller boundary) is the fifth.
+lim_fuzz=$(( 2 + (5 * fuzz_seconds + 59) / 60 ))
+# The limits add up to 104 min at the default 60 s, the measurements to 70 min. So that the summary is always
 # printed before CI's own 90-min kill, the whole pipeline also has a budget (FORMSIM_CI_BUDGET_MIN, default
 # 86 min from the start of this script): no step's limit runs past what is left of it.
 budget_min="${FORMSIM_CI_BUDGET_MIN:-86}"

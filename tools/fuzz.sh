@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 harnesses=("$@")
-if [ "${#harnesses[@]}" -eq 0 ]; then harnesses=(world urdf dmpc_problem run_data); fi
+if [ "${#harnesses[@]}" -eq 0 ]; then harnesses=(world urdf dmpc_problem run_data exchange); fi
 
 tree="${FORMSIM_FUZZ_TREE:-build-fuzz}"
 if [ -z "${FORMSIM_FUZZ_TREE:-}" ]; then
