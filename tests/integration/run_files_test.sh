@@ -78,6 +78,11 @@ sed -i 's|library: ./missing.so|library: ./libfaulty.so|' "$tmp/ext/extends.yaml
 grep -q "^--set controller.library=./nowhere.so: error: controller plug-in '$tmp/nowhere.so' does not exist" "$tmp/err"
 check "the error points at the flag, the path from the current folder: $(tail -c 300 "$tmp/err")" $?
 
+# team.weight: 0 with 300 robots: a working run (rho(G^-1 T) = 0; it was "TridiagEigen: eigen decomposition failed").
+expect_exit "team.weight 0 with 300 robots runs" 0 "$bin" run "$src/worlds/swarm_100.yaml" --set team.count=300 \
+  --set team.weight=0 --set duration=0.1 --out "$tmp/w0" --progress off
+grep -q "rho(G^-1 T) = 0 " "$tmp/err"; check "its rho is 0" $?
+
 # An interrupted run with a slow encoder: the signal reaches formsim alone (ffmpeg in its own process group).
 if command -v ffmpeg >/dev/null; then
   for sig in INT:130 TERM:143; do

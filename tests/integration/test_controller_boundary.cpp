@@ -167,5 +167,44 @@ TEST(KinematicHealth, AHugeCommandFailsTheRunNamingRobotTickAndQuantity) {
       << sim.failure();
 }
 
+// A robot's relaxed local QP solves (the `qp_relaxed` figure of nash_dmpc with controller.constraints: solves
+// made feasible by dropping rate rows, docs/controller.md "Infeasible rate limits") are reported per robot in
+// summary.json and, when above 0, as a run.json warning naming the robot: a run that says converged no longer
+// hides them.
+class Relaxing final : public control::RobotController {
+ public:
+  explicit Relaxing(const control::RobotTask& t) : id_(t.id) {}
+  bool Begin(const control::ControlInput&, control::Message&) override { return false; }
+  control::RoundOutput Round(int, std::span<const control::Heard>, control::Message&) override { return {}; }
+  control::Command Decide() override { return {}; }
+  control::Figures Report() const override { return {{"qp_relaxed", id_ == kBadRobot ? 3.0 : 0.0}}; }
+
+ private:
+  RobotId id_;
+};
+
+TEST(RelaxedRates, AreReportedPerRobotAndWarned) {
+  const PreparedWorld world = World(false);
+  test_support::ScratchDir dir;
+  Simulation sim(world, [](const control::RobotTask& t) { return std::make_unique<Relaxing>(t); }, "relaxing");
+  RunOptions opt;
+  opt.out_dir = dir.path().string();
+  const RunResult r = runner::Run(sim, opt);
+  ASSERT_EQ(r.summary.status, "complete");
+  ASSERT_TRUE(r.summary.robots[kBadRobot].qp_relaxed);
+  EXPECT_EQ(*r.summary.robots[kBadRobot].qp_relaxed, 3.0);
+  EXPECT_EQ(*r.summary.robots[0].qp_relaxed, 0.0);
+  const auto summary = nlohmann::json::parse(ReadFile((dir.path() / "summary.json").string()));
+  EXPECT_EQ(summary["robots"][kBadRobot]["qp_relaxed"], 3.0);
+  const auto run = nlohmann::json::parse(ReadFile((dir.path() / "run.json").string()));
+  int warned = 0;
+  for (const auto& w : run["warnings"]) {
+    const std::string text = w.get<std::string>();
+    warned += text.find("robot 'r2': its local QP was infeasible with the rate limits in 3 solves") != std::string::npos;
+    EXPECT_EQ(text.find("robot 'r1': its local QP"), std::string::npos) << text;
+  }
+  EXPECT_EQ(warned, 1);
+}
+
 }  // namespace
 }  // namespace formsim::runner
