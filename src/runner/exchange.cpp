@@ -153,12 +153,18 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
     ++step_;
     step_start_ = tick;
     ForEachRobot([&](std::size_t i) {
+      // Into the scratch slot: a message Begin wrote but does not send must not replace the one its
+      // neighbours still hold (in process they read sent_; found by fuzz_exchange).
+      // It starts from the last message sent, as Begin always has (a controller may write only some fields).
+      next_[i] = sent_[i];
       GuardCall(faults_[i], i, step_, now_, "Begin", 0, [&] {
-        begun_[i] = team_[i]->Begin(inputs[i], sent_[i]);
-        return begun_[i] ? CheckMessage(sent_[i]) : std::nullopt;
+        begun_[i] = team_[i]->Begin(inputs[i], next_[i]);
+        return begun_[i] ? CheckMessage(next_[i]) : std::nullopt;
       });
     });
     if (Faulted()) return false;
+    for (std::size_t i = 0; i < team_.size(); ++i)
+      if (begun_[i]) std::swap(sent_[i], next_[i]);
     for (std::size_t i = 0; i < team_.size(); ++i) sends_[i] = begun_[i] != 0;
     Send(tick, 0, false, positions);
     round_ = 1;
