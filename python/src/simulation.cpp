@@ -377,14 +377,14 @@ void BindSimulationClass(py::module_& m) {
            "Steps until time >= t [s] or the end of the run (Ctrl-C raises KeyboardInterrupt between steps).")
       .def("run", &S::Run, py::arg("progress") = false,
            "Steps to the end of the run, then finish(). progress: True (a line on stderr) or a callable(fraction).\n"
-           "Returns True if the run completed (not ended by a physics health failure).")
+           "Returns True if the run completed (not ended by a runtime failure, of the physics or a controller).")
       .def("finish", &S::Finish, py::arg("complete") = true, "Records the final state (run() does this). Idempotent.")
       .def_property_readonly("time", [](const S& s) { return s.Read().time(); }, "simulated time [s]")
       .def_property_readonly("tick", [](const S& s) { return s.Read().tick(); }, "physics ticks done")
       .def_property_readonly("total_ticks", [](const S& s) { return s.Read().total_ticks(); })
       .def_property_readonly("dt", [](const S& s) { return s.Read().world().scenario.physics.dt; }, "physics step [s]")
       .def_property_readonly("done", [](const S& s) { return s.Read().Done(); })
-      .def_property_readonly("failed", [](const S& s) { return s.Read().failed(); }, "a physics health failure ended the run")
+      .def_property_readonly("failed", [](const S& s) { return s.Read().failed(); }, "a runtime failure ended the run (physics health, or a controller that broke the contract)")
       .def_property_readonly("failure", [](const S& s) { return s.Read().failed() ? s.Read().failure() : std::string(); })
       .def_property_readonly("stopped", [](const S& s) { return s.stopped(); }, "why stepping stopped (a controller raised), or None")
       .def_property_readonly("world", &S::world)
