@@ -11,11 +11,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "../data/plugins/faulty_controller.hpp"
 #include "formsim/core/atomic_file.hpp"
+#include "formsim/runner/controller_guard.hpp"
 #include "formsim/runner/runner.hpp"
 #include "formsim_test/scratch_dir.hpp"
 
@@ -165,6 +167,37 @@ TEST(KinematicHealth, AHugeCommandFailsTheRunNamingRobotTickAndQuantity) {
   EXPECT_NE(sim.failure().find("kinematic plant failure: robot 'r2' at tick 73 (t = 0.304167 s): speed 1e+308 m/s exceeds the limit"),
             std::string::npos)
       << sim.failure();
+}
+
+// A team controller (the shipped centralized MPC is one) is checked the same way: a bad command names the
+// team controller and the robot it was for; an exception the team controller.
+class BadTeam final : public control::TeamController {
+ public:
+  explicit BadTeam(bool throws) : throws_(throws) {}
+  void Step(std::span<const control::ControlInput>, std::span<control::Command> out) override {
+    if (throws_) throw 42;
+    for (auto& c : out) c = {};
+    out[kBadRobot].twist.v = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  bool throws_;
+};
+
+TEST(BoundaryTeam, ABadCommandNamesTheRobotAndAnExceptionTheTeamController) {
+  std::vector<control::ControlInput> in(3);
+  for (auto& x : in) x = {0.45, 3, {}, Eigen::Matrix3d::Zero()};
+  std::vector<control::Command> out(3);
+  BadTeam nan(false), throws(true);
+  const auto f = GuardTeamStep(nan, in, out);
+  ASSERT_TRUE(f);
+  EXPECT_EQ(FormatFault(*f, "r2").rfind("controller failure: the team controller, robot 'r2' at control step 3 (t = 0.45 s), in Step: its command's v is nan", 0), 0u)
+      << FormatFault(*f, "r2");
+  const auto g = GuardTeamStep(throws, in, out);
+  ASSERT_TRUE(g);
+  EXPECT_NE(FormatFault(*g, "").find("the team controller at control step 3 (t = 0.45 s), in Step: threw an exception that is not a std::exception (int)"),
+            std::string::npos)
+      << FormatFault(*g, "");
 }
 
 // A robot's relaxed local QP solves (the `qp_relaxed` figure of nash_dmpc with controller.constraints: solves
