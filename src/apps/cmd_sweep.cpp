@@ -226,7 +226,18 @@ int SweepCommand(const SweepArgs& a) {
   const auto t0 = Clock::now();
   const study::SweepSpec spec = study::LoadSweep(a.sweep);
   const std::vector<study::RunSpec> runs = study::Expand(spec);
-  const study::SweepDir sd = study::PrepareSweepDir(spec, runs, a.out);
+  // A sweep refused at validation leaves no folder behind when it made the folder itself (its expanded
+  // worlds had to be written to be validated); a folder that was there is left as it was found, but for them.
+  const bool fresh = !fs::exists(a.out);
+  const study::SweepDir sd = [&] {
+    try {
+      return study::PrepareSweepDir(spec, runs, a.out);
+    } catch (const InputError&) {
+      std::error_code ec;
+      if (fresh) fs::remove_all(a.out, ec);
+      throw;
+    }
+  }();
   study::WriteTaskScript(sd, a.formsim_bin.empty() ? SelfExe() : a.formsim_bin);
   std::vector<const study::RunRecord*> todo;
   std::vector<std::string> todo_ids;

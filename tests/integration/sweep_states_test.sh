@@ -129,6 +129,16 @@ expect_exit "the report script alone says the same" 2 /usr/bin/python3 "$src/too
 grep -q "sweep.json says 6 runs; the manifest lists 5 (index 2 missing)" "$tmp/err"; check "sweep_report.py: $(tail -c 200 "$tmp/err")" $?
 cp "$tmp/jobs.keep" "$d/jobs.jsonl"
 
+# A sweep refused at validation leaves no folder behind (its expanded worlds were left in a new folder).
+cat > "$tmp/refused.yaml" <<YAML
+name: refused
+base: $tmp/world.yaml
+axes:
+  comms.loss: [0, 1.5]
+YAML
+expect_exit "a sweep with a value the schema refuses" 2 "$bin" sweep "$tmp/refused.yaml" --out "$tmp/refused"
+[ ! -e "$tmp/refused" ]; check "no folder left by the refused sweep" $?
+
 children() { pgrep -f "$1/worlds/" || true; }
 wait_children() {  # wait_children DIR N: until N children run
   for _ in $(seq 300); do [ "$(children "$1" | wc -l)" -ge "$2" ] && return 0; sleep 0.05; done; return 1
