@@ -16,9 +16,15 @@ status_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.arg
 kin=$tmp/kinematic.yaml
 sed "s|\.\./models/|$src/models/|" "$src/worlds/paper_three_robots_kinematic.yaml" > "$kin"
 
-# Two runs into one folder: the second is refused before it touches anything; the first is unharmed.
-"$bin" run "$src/worlds/paper_three_robots.yaml" --set duration=30 --out "$tmp/shared" --progress off --threads 1 \
-  >"$tmp/first.log" 2>&1 &
+# Two runs into one folder: the second is refused before it touches anything; the first is unharmed. The
+# first takes 3 s whatever the machine (the faulty plug-in's fault 16 sleeps 0.3 s per control step).
+cat > "$tmp/slow.yaml" <<YAML
+extends: $kin
+set:
+  duration: 1.5
+  controller: {type: plugin, period: 0.15, library: $plugin, params: {fault: 16, robot: 1, step: 0}}
+YAML
+"$bin" run "$tmp/slow.yaml" --out "$tmp/shared" --progress off >"$tmp/first.log" 2>&1 &
 first=$!
 for _ in $(seq 200); do [ "$(status_of "$tmp/shared/run.json")" = running ] && break; sleep 0.05; done
 expect_exit "a second run into a folder in use is refused" 2 "$bin" run "$kin" --out "$tmp/shared" --progress off
@@ -26,7 +32,7 @@ grep -q "the output folder is in use by another formsim run (pid $first)" "$tmp/
 wait "$first"; rc=$?
 [ "$rc" = 0 ] || [ "$rc" = 3 ]; check "the first run completes (exit $rc)" $?
 [ "$(status_of "$tmp/shared/run.json")" = complete ]; check "its run.json says complete" $?
-grep -q '"world": "paper_three_robots"' "$tmp/shared/summary.json"; check "its summary is its own" $?
+grep -q '"type": "plugin"' "$tmp/shared/summary.json"; check "its summary is its own" $?
 [ -s "$tmp/shared/trace.csv" ] && [ ! -e "$tmp/shared/trace.csv.partial" ]; check "its trace is complete" $?
 
 # Refused commands leave no folder behind, and numbers are range-checked.
@@ -87,8 +93,10 @@ grep -q "rho(G^-1 T) = 0 " "$tmp/err"; check "its rho is 0" $?
 if command -v ffmpeg >/dev/null; then
   for sig in INT:130 TERM:143; do
     rm -rf "$tmp/vid"
-    timeout -s "${sig%%:*}" 3 "$bin" run "$src/worlds/paper_three_robots.yaml" --out "$tmp/vid" --video "$tmp/vid/v.mp4" \
-      --preset veryslow --width 640 --height 360 --progress off >"$tmp/vid.log" 2>&1; rc=$?
+    # 6 s into a run of 200 s of video (6000 frames at veryslow: minutes on any machine), after its start-up
+    # even on a sanitizer build.
+    timeout -s "${sig%%:*}" 6 "$bin" run "$src/worlds/paper_three_robots.yaml" --set duration=200 --out "$tmp/vid" \
+      --video "$tmp/vid/v.mp4" --preset veryslow --width 640 --height 360 --progress off >"$tmp/vid.log" 2>&1; rc=$?
     [ "$rc" = "${sig#*:}" ]; check "SIG${sig%%:*} during --video --preset veryslow exits ${sig#*:} (got $rc: $(tail -c 200 "$tmp/vid.log"))" $?
     [ "$(status_of "$tmp/vid/run.json")" = interrupted ]; check "SIG${sig%%:*}: run.json says interrupted" $?
     [ ! -e "$tmp/vid/v.mp4" ]; check "SIG${sig%%:*}: no video posing as complete" $?
