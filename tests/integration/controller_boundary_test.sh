@@ -54,9 +54,13 @@ cases=(
   "11|in Round 1|not a std::exception (int)"
   "12|in Decide|threw std::runtime_error: the controller's own error"
 )
+# Every case in process; over the radio the message cases and the exception (the command cases do not
+# touch the radio, and test_controller_boundary.cpp runs every case both ways): fewer runs for the
+# sanitizer suite.
 for comms in "" "comms: {latency: 0, loss: 0}"; do
   for c in "${cases[@]}"; do
     IFS='|' read -r fault cb what <<< "$c"
+    if [ -n "$comms" ] && [[ " 6 7 8 9 12 " == *" $fault "* ]]; then continue; fi
     world "$fault" "$comms"
     out="$T/out"; rm -rf "$out"
     "$FORMSIM" run "$T/w.yaml" --out "$out" --progress off > "$T/log" 2>&1; rc=$?
