@@ -1,6 +1,7 @@
 #include "formsim/core/atomic_file.hpp"
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/core/logging.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -68,14 +69,18 @@ void AtomicFile::Discard() {
 FolderLock::FolderLock(const std::string& dir) {
   const std::string path = dir + "/" + kFileName;
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw InputError(SourceLocation{dir}, std::string("cannot lock the output folder: ") + std::strerror(errno));
+  if (fd_ < 0) throw InputError(SourceLocation{dir}, std::string("cannot write into the output folder: ") + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     char buf[32] = "";
     const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
     ::close(fd_);
     fd_ = -1;
-    if (err != EWOULDBLOCK) throw InputError(SourceLocation{dir}, std::string("cannot lock the output folder: ") + std::strerror(err));
+    if (err != EWOULDBLOCK) {  // a filesystem without locks (some network ones): run unlocked, as before
+      Logger()->warn("{}: cannot lock the output folder ({}): a second run into it would not be refused", dir,
+                     std::strerror(err));
+      return;
+    }
     std::string pid(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
     throw InputError(SourceLocation{dir}, "the output folder is in use by another formsim run" +

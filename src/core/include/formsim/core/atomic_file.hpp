@@ -34,7 +34,8 @@ class AtomicFile {
 
 // An exclusive lock on an output folder for as long as it lives: "<dir>/.formsim.lock" (created if missing,
 // holding the owner's pid) locked with flock(2). A second writer - another process or the same one - is
-// refused with an InputError naming the folder and the pid holding it, before it touches anything there.
+// refused with an InputError naming the folder and the pid holding it, before it touches anything there. On
+// a filesystem without locks (flock fails otherwise) it warns and does not lock.
 class FolderLock {
  public:
   explicit FolderLock(const std::string& dir);
