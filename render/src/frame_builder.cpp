@@ -186,7 +186,7 @@ Camera FitCamera(const Scene& scene, double margin) {
   double lo_x = scene.bounds_min[0], lo_y = scene.bounds_min[1];
   double hi_x = scene.bounds_max[0], hi_y = scene.bounds_max[1];
   for (const ScenePath& p : scene.paths) {
-    if (p.is_circle) {
+    if (p.kind == ScenePath::Kind::kCircle) {
       lo_x = std::min(lo_x, p.center[0] - p.radius);
       hi_x = std::max(hi_x, p.center[0] + p.radius);
       lo_y = std::min(lo_y, p.center[1] - p.radius);
@@ -279,7 +279,7 @@ Frame FrameBuilder::Build() const {
       const auto& rc = scene_.robots[static_cast<std::size_t>(p.robot)].color;
       v.color = {static_cast<float>(rc[0]), static_cast<float>(rc[1]), static_cast<float>(rc[2]), 1.0F};
     }
-    v.is_circle = p.is_circle;
+    v.is_circle = p.kind == ScenePath::Kind::kCircle;
     v.center = {p.center[0], p.center[1]};
     v.radius = p.radius;
     v.closed = p.closed;

@@ -2,7 +2,12 @@
 // into RunData; every problem an InputError naming the file and line.
 #include "formsim/render/run_data.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -28,12 +33,55 @@ using nlohmann::json;
   throw InputError(SourceLocation{file, line, 0, {}}, msg);
 }
 
+// A file's bytes mapped read-only, its pages mapped at once (a trace of hundreds of MB is neither copied
+// nor zero-filled first, and does not take a page fault per 4 kB).
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) Fail(path, 0, "cannot read file");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+      ::close(fd);
+      Fail(path, 0, "cannot read file");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd);
+        Fail(path, 0, "cannot read file");
+      }
+      data_ = static_cast<const char*>(p);
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view text() const { return {data_ ? data_ : "", size_}; }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+// The whole file, read in one piece (a stringstream would copy a large trace several times over).
 std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) Fail(path, 0, "cannot read file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  const std::streamoff size = in.tellg();
+  std::string text;
+  if (size > 0) {
+    text.resize(static_cast<std::size_t>(size));
+    in.seekg(0);
+    in.read(text.data(), size);
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) Fail(path, 0, "cannot read file");
+  return text;
 }
 
 json ParseJson(const std::string& text, const std::string& file) {
@@ -88,21 +136,58 @@ void CheckVersion(const json& j, const std::string& file) {
                          std::to_string(kRunFormatVersion) + ")");
 }
 
-// A CSV table: header names → column index, rows as string_views into `text`.
+// A CSV table over the caller's text (which must outlive it): the header's names → column index, every row's
+// place, checked to have one cell per column; then only the cells of the columns asked for with Column(),
+// split once ReadRows() is called (a trace has some 35 columns; a reader needs a dozen).
 struct Csv {
+  struct Row {
+    std::size_t begin, size;  // the row's text in `text`
+    int line;                 // 1-based
+  };
   std::string file;
-  std::string text;
+  std::string_view text;
   std::map<std::string, int, std::less<>> columns;
-  std::vector<std::vector<std::string_view>> rows;
-  std::vector<int> lines;  // 1-based line number of each row
+  std::vector<Row> row_at;
+  std::vector<int> slot_of;      // per file column: its slot among the kept cells, -1 if not kept
+  std::vector<int> column_of;    // per slot: its file column
+  std::vector<std::string_view> cells;  // the kept cells, row after row, column_of.size() each
+  std::vector<int> lines;        // 1-based line number of each row
 
-  int Column(std::string_view name, bool required) const {
+  std::size_t rows() const { return lines.size(); }
+  std::string_view Cell(std::size_t row, int slot) const { return cells[row * column_of.size() + static_cast<std::size_t>(slot)]; }
+
+  // The slot of column `name` (its cells are kept); -1 when absent and not required.
+  int Column(std::string_view name, bool required) {
     auto it = columns.find(name);
     if (it == columns.end()) {
       if (required) Fail(file, 1, "missing column '" + std::string(name) + "'");
       return -1;
     }
-    return it->second;
+    int& slot = slot_of[static_cast<std::size_t>(it->second)];
+    if (slot < 0) {
+      slot = static_cast<int>(column_of.size());
+      column_of.push_back(it->second);
+    }
+    return slot;
+  }
+
+  // Splits every row, keeping the cells of the columns asked for.
+  void ReadRows() {
+    const std::size_t kept = column_of.size();
+    const std::size_t last = kept ? static_cast<std::size_t>(*std::max_element(column_of.begin(), column_of.end())) : 0;
+    cells.assign(row_at.size() * kept, std::string_view());
+    lines.reserve(row_at.size());
+    for (std::size_t r = 0; r < row_at.size(); ++r) {
+      const std::string_view line = text.substr(row_at[r].begin, row_at[r].size);
+      std::string_view* out = cells.data() + r * kept;
+      std::size_t start = 0;
+      for (std::size_t c = 0; kept && c <= last; ++c) {  // up to the last column kept
+        const std::size_t comma = c + 1 < slot_of.size() ? line.find(',', start) : line.size();
+        if (slot_of[c] >= 0) out[slot_of[c]] = line.substr(start, comma - start);
+        start = comma + 1;
+      }
+      lines.push_back(row_at[r].line);
+    }
   }
 };
 
@@ -120,12 +205,12 @@ void SplitInto(std::string_view line, std::vector<std::string_view>& out) {
   }
 }
 
-// A CSV table from `text`; `path` names it in errors.
-Csv ParseCsv(std::string text, const std::string& path) {
+// A CSV table from `text` (viewed, not copied): its header, and every row checked to have one cell per
+// column; `path` names it in errors.
+Csv ParseCsv(std::string_view all, const std::string& path) {
   Csv csv;
   csv.file = path;
-  csv.text = std::move(text);
-  std::string_view all(csv.text);
+  csv.text = all;
   std::size_t pos = 0;
   int line_no = 0;
   std::vector<std::string_view> cells;
@@ -133,24 +218,26 @@ Csv ParseCsv(std::string text, const std::string& path) {
     std::size_t end = all.find('\n', pos);
     if (end == std::string_view::npos) end = all.size();
     std::string_view line = all.substr(pos, end - pos);
+    const std::size_t begin = pos;
     pos = end + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line.empty()) continue;
-    SplitInto(line, cells);
     if (csv.columns.empty()) {
+      SplitInto(line, cells);
       // A name given twice would leave the header one column wider than the map, and a row as wide as the
       // map short of the last column's index.
       for (std::size_t i = 0; i < cells.size(); ++i)
         if (!csv.columns.emplace(std::string(cells[i]), static_cast<int>(i)).second)
           Fail(path, line_no, "column '" + std::string(cells[i]) + "' is named twice in the header");
+      csv.slot_of.assign(csv.columns.size(), -1);
+      csv.row_at.reserve(static_cast<std::size_t>(std::count(all.begin() + static_cast<std::ptrdiff_t>(pos), all.end(), '\n')) + 1);
       continue;
     }
-    if (cells.size() != csv.columns.size())
-      Fail(path, line_no, "expected " + std::to_string(csv.columns.size()) + " cells, found " +
-                              std::to_string(cells.size()));
-    csv.rows.push_back(cells);
-    csv.lines.push_back(line_no);
+    const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    if (found != csv.columns.size())
+      Fail(path, line_no, "expected " + std::to_string(csv.columns.size()) + " cells, found " + std::to_string(found));
+    csv.row_at.push_back({begin, line.size(), line_no});
   }
   if (csv.columns.empty()) Fail(path, 1, "empty file (no header row)");
   return csv;
@@ -158,9 +245,10 @@ Csv ParseCsv(std::string text, const std::string& path) {
 
 double Number(const Csv& csv, std::size_t row, int col, bool required) {
   if (col < 0) return kNotAvailable;
-  const std::string_view cell = csv.rows[row][static_cast<std::size_t>(col)];
+  const std::string_view cell = csv.Cell(row, col);
   if (cell.empty()) {
-    if (required) Fail(csv.file, csv.lines[row], "empty cell in required column " + std::to_string(col + 1));
+    if (required)
+      Fail(csv.file, csv.lines[row], "empty cell in required column " + std::to_string(csv.column_of[static_cast<std::size_t>(col)] + 1));
     return kNotAvailable;
   }
   double v = 0.0;
@@ -171,7 +259,7 @@ double Number(const Csv& csv, std::size_t row, int col, bool required) {
 }
 
 std::int64_t Integer(const Csv& csv, std::size_t row, int col) {
-  const std::string_view cell = csv.rows[row][static_cast<std::size_t>(col)];
+  const std::string_view cell = csv.Cell(row, col);
   std::int64_t v = 0;
   const auto [p, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
   if (ec != std::errc() || p != cell.data() + cell.size())
@@ -181,7 +269,7 @@ std::int64_t Integer(const Csv& csv, std::size_t row, int col) {
 
 // The ctrl_iter (formerly nash_iter) cell: -1 when empty (or the column is absent), else a count in [-1, INT_MAX].
 int ControllerIterations(const Csv& csv, std::size_t row, int col) {
-  if (col < 0 || csv.rows[row][static_cast<std::size_t>(col)].empty()) return -1;
+  if (col < 0 || csv.Cell(row, col).empty()) return -1;
   const std::int64_t v = Integer(csv, row, col);
   if (v < -1 || v > std::numeric_limits<int>::max())
     Fail(csv.file, csv.lines[row], "ctrl_iter " + std::to_string(v) + " is out of range");
@@ -199,6 +287,8 @@ std::string FindData(const std::string& dir, const std::string& name) {
   }
   return {};
 }
+
+bool IsPartial(const std::string& path) { return fs::path(path).extension() == ".partial"; }
 
 // "r1", "r2", ... (snprintf: GCC 12 warns falsely about "r" + std::to_string).
 std::string DefaultName(std::size_t k) {
@@ -267,19 +357,20 @@ std::optional<ScenePath> ParsePath(const json& p, const std::string& where, cons
   if (type == "circle") {
     path.center = Get<std::array<double, 2>>(p, "center", file, where);
     path.radius = Get<double>(p, "radius", file, where);
-    return path;
-  }
-  if (type == "polyline") {
-    path.is_circle = false;
+  } else if (type == "polyline") {
+    path.kind = ScenePath::Kind::kPolyline;
     path.points = Get<std::vector<std::array<double, 2>>>(p, "points", file, where);
     path.closed = GetOr<bool>(p, "closed", false, file, where);
+    if (path.points.size() < 2)
+      throw InputError(SourceLocation{file, 0, 0, where + "points"}, "a polyline needs at least 2 points");
     for (const auto& q : path.points)
       if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
         throw InputError(SourceLocation{file, 0, 0, where + "points"}, "a polyline point is not finite");
-    return path;
+  } else {
+    formsim::Logger()->warn("{}: {}type '{}' is not drawn (circles and polylines are)", file, where, type);
+    return std::nullopt;
   }
-  formsim::Logger()->warn("{}: {}type '{}' is not drawn (only circles and polylines are)", file, where, type);
-  return std::nullopt;
+  return path;
 }
 
 }  // namespace
@@ -327,8 +418,15 @@ RunInfo ReadRunInfo(const std::string& dir) {
   return info;
 }
 
-std::vector<TickSample> ParseTrace(const std::string& text, const std::string& file, const Scene& scene) {
-  const Csv trace = ParseCsv(text, file);
+// A file still being written ends with whatever its writer had flushed: up to its last complete line.
+std::string_view CompleteLines(std::string_view text, bool growing) {
+  if (!growing) return text;
+  const std::size_t last = text.rfind('\n');
+  return last == std::string_view::npos ? std::string_view() : text.substr(0, last + 1);
+}
+
+std::vector<TickSample> ParseTrace(std::string_view text, const std::string& file, const Scene& scene, bool growing) {
+  Csv trace = ParseCsv(CompleteLines(text, growing), file);
   const std::size_t n_robots = scene.robots.size();
   const int c_tick = trace.Column("tick", true), c_t = trace.Column("t", true), c_robot = trace.Column("robot", true);
   const int c_x = trace.Column("x", true), c_y = trace.Column("y", true), c_yaw = trace.Column("yaw", true);
@@ -337,11 +435,14 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
   const int c_xe = trace.Column("x_e", false), c_ye = trace.Column("y_e", false),
             c_ae = trace.Column("alpha_e", false), c_nash = trace.Column("ctrl_iter", false) >= 0 ? trace.Column("ctrl_iter", false)
                                                                                : trace.Column("nash_iter", false);  // before formsim 0.2
+  const int c_cxx = trace.Column("est_cov_xx", false), c_cxy = trace.Column("est_cov_xy", false),
+            c_cyy = trace.Column("est_cov_yy", false), c_msgs = trace.Column("msgs_sent", false);
+  trace.ReadRows();
 
   std::vector<TickSample> samples;
   std::vector<std::vector<bool>> seen;  // per sample and robot: a row was read
   std::vector<int> first_line;          // per sample: the line of its first row
-  for (std::size_t r = 0; r < trace.rows.size(); ++r) {
+  for (std::size_t r = 0; r < trace.rows(); ++r) {
     const int line = trace.lines[r];
     const std::int64_t tick = Integer(trace, r, c_tick);
     const std::int64_t robot = Integer(trace, r, c_robot);
@@ -373,6 +474,15 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
     rs.y_e = Number(trace, r, c_ye, false);
     rs.alpha_e = Number(trace, r, c_ae, false);
     rs.ctrl_iter = ControllerIterations(trace, r, c_nash);
+    rs.est_cov_xx = Number(trace, r, c_cxx, false);
+    rs.est_cov_xy = Number(trace, r, c_cxy, false);
+    rs.est_cov_yy = Number(trace, r, c_cyy, false);
+    rs.msgs_sent = Number(trace, r, c_msgs, false);
+  }
+  if (growing && samples.size() > 1 &&
+      std::find(seen.back().begin(), seen.back().end(), false) != seen.back().end()) {  // cut within its last tick
+    samples.pop_back();
+    seen.pop_back();
   }
   if (samples.empty()) Fail(file, 1, "no rows after the header");
   for (std::size_t k = 0; k < samples.size(); ++k)
@@ -382,19 +492,21 @@ std::vector<TickSample> ParseTrace(const std::string& text, const std::string& f
   return samples;
 }
 
-void ParseFormation(const std::string& text, const std::string& file, std::vector<TickSample>& samples) {
-  const Csv f = ParseCsv(text, file);
+void ParseFormation(std::string_view text, const std::string& file, std::vector<TickSample>& samples, bool growing) {
+  Csv f = ParseCsv(CompleteLines(text, growing), file);
   const int c_ftick = f.Column("tick", true), c_edge = f.Column("edge", true);
   const int c_s = f.Column("s_ij", true), c_des = f.Column("desired", false), c_err = f.Column("error", true);
+  f.ReadRows();
   const std::size_t n_edges = samples.empty() ? 0 : samples.front().edges.size();  // the same at every tick
   std::map<std::int64_t, std::size_t> index_of_tick;
   for (std::size_t k = 0; k < samples.size(); ++k) index_of_tick.emplace(samples[k].tick, k);
-  for (std::size_t r = 0; r < f.rows.size(); ++r) {
+  for (std::size_t r = 0; r < f.rows(); ++r) {
     const std::int64_t tick = Integer(f, r, c_ftick);
     const std::int64_t edge = Integer(f, r, c_edge);
     if (edge < 0 || static_cast<std::size_t>(edge) >= n_edges)
       Fail(file, f.lines[r], "edge " + std::to_string(edge) + " is not in scene.json");
     auto it = index_of_tick.find(tick);
+    if (growing && it == index_of_tick.end() && !samples.empty() && tick > samples.back().tick) continue;  // not in the trace yet
     if (it == index_of_tick.end()) Fail(file, f.lines[r], "tick " + std::to_string(tick) + " is not in trace.csv");
     EdgeSample& es = samples[it->second].edges.at(static_cast<std::size_t>(edge));
     es.s_ij = Number(f, r, c_s, false);
@@ -414,7 +526,9 @@ RunData LoadRunDirectory(const std::string& dir) {
 
   const std::string trace_csv = FindData(dir, "trace.csv");
   if (trace_csv.empty()) Fail((fs::path(dir) / "trace.csv").string(), 0, "missing");
-  run.samples = ParseTrace(ReadText(trace_csv), trace_csv, run.scene);
+  // A run still being written (run.json "running") may have its .partial files cut anywhere.
+  const bool growing = run.info.status == "running";
+  run.samples = ParseTrace(MappedFile(trace_csv).text(), trace_csv, run.scene, growing && IsPartial(trace_csv));
 
   const std::size_t n_edges = run.scene.edges.size();
   if (n_edges > 0) {
@@ -422,7 +536,7 @@ RunData LoadRunDirectory(const std::string& dir) {
     if (formation_csv.empty())
       formsim::Logger()->warn("{}: scene.json lists {} edges but there is no formation.csv", dir, n_edges);
     else
-      ParseFormation(ReadText(formation_csv), formation_csv, run.samples);
+      ParseFormation(MappedFile(formation_csv).text(), formation_csv, run.samples, growing && IsPartial(formation_csv));
   }
   return run;
 }

@@ -17,6 +17,7 @@
 #include "new_folders.hpp"
 #include "formsim/core/logging.hpp"
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/runner/controller_registry.hpp"
 #include "formsim/runner/runner.hpp"
 #include "formsim/runner/scene.hpp"
 #include "progress.hpp"
@@ -92,6 +93,7 @@ struct RunArgs {
   std::optional<std::string> seed;  // parsed by ParseSeed: an integer in 0..2^64-1, never clamped
   int threads = 0;  // 0 = the cores available
 #ifdef FORMSIM_HAVE_RENDER
+  bool view = false;  // --view: write OUT/view.html at the end
   RenderArgs render;
 #endif
 };
@@ -115,7 +117,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   const auto prepare0 = std::chrono::steady_clock::now();
   runner::PreparedWorld pw = runner::Prepare(path, overrides);
   const double prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare0).count();
-  if (pw.scenario.controller.enabled && pw.scenario.controller.type == "python")  // before any output
+  if (pw.scenario.controller.enabled && runner::ControllerTypeOf(pw.scenario).door == runner::ControllerDoor::kPython)  // before any output
     throw InputError(pw.scenario.controller.type_location, runner::PythonControllerError(pw.scenario));
   for (const std::string& e : a.expect) {  // flags add to (and for the same metric, replace) the world's `expect:`
     const scenario::Expectation x = scenario::ParseExpectation(e, {"", 0, 0, "--expect " + e});
@@ -155,7 +157,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
     if (ws.trail && from_world("--trail")) a.render.trail_s = *ws.trail;
     if (ws.camera_width && from_world("--camera-width")) a.render.camera_width = *ws.camera_width;
     if (ws.camera_center && from_world("--camera-center")) a.render.camera_center = {(*ws.camera_center)[0], (*ws.camera_center)[1]};
-    if (ws.camera && from_world("--camera")) a.render.camera = *ws.camera;
+    if (ws.camera && from_world("--camera")) a.render.camera = scenario::ToString(*ws.camera);
     CheckRenderArgs(a.render, "formsim run");
     render::RenderSettings settings = SettingsFrom(a.render);
     settings.video_path = a.render.video;
@@ -195,6 +197,17 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   const runner::RunSummary& s = r.summary;
   formsim::Logger()->info("{}: {} after {} steps, {:.2f} s simulated in {:.2f} s ({}x real time) -> {}", path, s.status, s.steps,
                s.sim_time, s.timing.wall_time, FormatSignificant(s.real_time_factor, kFactorDigits), dir);
+  [[maybe_unused]] bool view_failed = false;
+#ifdef FORMSIM_HAVE_RENDER
+  if (a.view) {  // also for a failed or interrupted run: its page shows what was recorded, and why it ended
+    try {
+      WriteRunView(dir, {}, /*allow_partial=*/true);
+    } catch (const std::exception& e) {
+      formsim::Logger()->error("--view: {}", e.what());
+      view_failed = true;
+    }
+  }
+#endif
   if (s.status == "failed") {
     formsim::Logger()->error("{}", s.error);
     return kExitFailure;
@@ -204,6 +217,7 @@ int RunCommand(RunArgs a, CLI::App* cmd) {
   const std::vector<std::string> failures = r.judgement.Failures();
   for (const std::string& f : failures) formsim::Logger()->error("{}", f);
   if (!failures.empty()) return kExitExpectationFailed;
+  if (view_failed) return kExitFailure;
   if (!r.judgement.expectations.empty()) formsim::Logger()->info("all {} expectations met", r.judgement.expectations.size());
   return kExitOk;
 }
@@ -227,6 +241,9 @@ void AddRunCommand(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--out", args->out, "Output folder (default: runs/<world name>)");
 #ifdef FORMSIM_HAVE_RENDER
   AddRenderOptions(cmd, args->render, /*with_progress=*/false);  // the run's own progress bar covers rendering
+  cmd->add_flag("--view", args->view,
+                "At the end, write the run's replay page OUT/view.html (as 'formsim view OUT': one HTML file, opens "
+                "from the file system)");
 #endif
   std::string metrics;  // the world file's `expect:` metrics (scenario::ExpectationMetrics)
   for (const auto& m : scenario::ExpectationMetrics())

@@ -16,7 +16,10 @@
 
 #include "command.hpp"
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/core/hash.hpp"
 #include "formsim/core/logging.hpp"
+#include "formsim/runner/controller_registry.hpp"
+#include "formsim/scenario/scenario.hpp"
 #include "formsim/study/emit.hpp"
 #include "formsim/study/pool.hpp"
 #include "formsim/study/sweep.hpp"
@@ -226,12 +229,21 @@ int SweepCommand(const SweepArgs& a) {
   const auto t0 = Clock::now();
   const study::SweepSpec spec = study::LoadSweep(a.sweep);
   const std::vector<study::RunSpec> runs = study::Expand(spec);
+  // Each expanded world as formsim run reads it: the schema, then the controller section against the
+  // table of controller types (runner/controller_registry.hpp).
+  const study::Validator validate = [](const std::string& path) {
+    const scenario::Scenario sc = scenario::LoadScenario(path);
+    Diagnostics diags;
+    runner::CheckControllerSection(sc, diags);
+    diags.ThrowIfErrors();
+    return study::ResolvedWorld{sc.seed, formsim::Fnv1a64Hex(sc.text)};
+  };
   // A sweep refused at validation leaves no folder behind when it made the folder itself (its expanded
   // worlds had to be written to be validated); a folder that was there is left as it was found, but for them.
   const bool fresh = !fs::exists(a.out);
   const study::SweepDir sd = [&] {
     try {
-      return study::PrepareSweepDir(spec, runs, a.out);
+      return study::PrepareSweepDir(spec, runs, a.out, validate);
     } catch (const InputError&) {
       std::error_code ec;
       if (fresh) fs::remove_all(a.out, ec);

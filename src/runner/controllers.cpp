@@ -5,7 +5,7 @@
 
 #include "formsim/control/centralized.hpp"
 #include "formsim/control/nash_robot.hpp"
-#include "formsim/runner/baselines.hpp"
+#include "formsim/runner/controller_registry.hpp"
 #include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/plugin.hpp"
 #include "formsim/sim/diff_drive.hpp"
@@ -62,22 +62,23 @@ double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 // A robot controller with its calls timed and its sends counted (ControllerMeter).
 class MeteredController final : public control::RobotController {
  public:
-  MeteredController(std::unique_ptr<control::RobotController> inner, std::shared_ptr<ControllerMeter> meter, int fanout)
-      : inner_(std::move(inner)), meter_(std::move(meter)), fanout_(fanout) {}
+  MeteredController(std::unique_ptr<control::RobotController> inner, std::shared_ptr<ControllerMeter> meter, std::size_t robot,
+                    int fanout)
+      : inner_(std::move(inner)), meter_(std::move(meter)), robot_(robot), fanout_(fanout) {}
   int MaxRounds() const override { return inner_->MaxRounds(); }
   bool Begin(const control::ControlInput& in, control::Message& out) override {
     step_ = in.step;
     const auto t0 = Clock::now();
     const bool send = inner_->Begin(in, out);
     meter_->Add(step_, Seconds(t0, Clock::now()));
-    if (send) meter_->AddSent(fanout_);
+    if (send) meter_->AddSent(robot_, fanout_);
     return send;
   }
   control::RoundOutput Round(int r, std::span<const control::Heard> heard, control::Message& out) override {
     const auto t0 = Clock::now();
     const control::RoundOutput o = inner_->Round(r, heard, out);
     meter_->Add(step_, Seconds(t0, Clock::now()));
-    if (o.send) meter_->AddSent(fanout_);
+    if (o.send) meter_->AddSent(robot_, fanout_);
     return o;
   }
   control::Command Decide() override {
@@ -91,6 +92,7 @@ class MeteredController final : public control::RobotController {
  private:
   std::unique_ptr<control::RobotController> inner_;
   std::shared_ptr<ControllerMeter> meter_;
+  std::size_t robot_;
   int fanout_;
   long long step_ = 0;
 };
@@ -114,9 +116,10 @@ class MeteredTeamController final : public control::TeamController {
 
 }  // namespace
 
-void ControllerMeter::AddSent(long long messages) {
+void ControllerMeter::AddSent(std::size_t robot, long long messages) {
   const std::lock_guard<std::mutex> lock(mutex);
   messages_sent += messages;
+  sent_by_robot[robot] += messages;
 }
 
 void ControllerMeter::Add(long long step, double seconds) {
@@ -143,9 +146,10 @@ double ControllerMeter::MeanMicroseconds() const {
 
 void MeterControllers(ControllerSet& set) {
   set.meter = std::make_shared<ControllerMeter>();
+  set.meter->sent_by_robot.assign(set.team.size(), 0);
   for (std::size_t i = 0; i < set.team.size(); ++i) {
     const int fanout = i < set.tasks.size() ? static_cast<int>(set.tasks[i].edges.size()) : 0;
-    set.team[i] = std::make_unique<MeteredController>(std::move(set.team[i]), set.meter, fanout);
+    set.team[i] = std::make_unique<MeteredController>(std::move(set.team[i]), set.meter, i, fanout);
   }
   if (set.team_controller)
     set.team_controller = std::make_unique<MeteredTeamController>(std::move(set.team_controller), set.meter);
@@ -167,7 +171,7 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<con
   } else if (sc.formation.base) {  // any other path: each robot's reference where its controller starts
     const FormationGeometry g = MakeFormationGeometry(sc);
     for (std::size_t i = 0; i < sc.robots.size(); ++i) {
-      const bool traj = sc.formation.virtual_vehicle == "trajectory";
+      const bool traj = sc.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory;
       const double at = traj ? g.reference_sigma0[i] : g.start_sigma[i];
       control::StepReference step;
       control::ReferenceSchedule(g.paths[i], g.reference, at, 0.0, p.T, std::span<control::StepReference>(&step, 1));
@@ -180,8 +184,14 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<con
     p.couplings.push_back({e.i, e.j, e.weight, e.separation});
     p.couplings.push_back({e.j, e.i, e.weight, -e.separation});
   }
-  control::ParseTail(c.tail, &p.tail);
-  control::ParseArcProgress(c.arc_progress, &p.arc_progress);
+  p.tail = c.tail == scenario::PredictionTail::kHold ? control::Tail::kHold : control::Tail::kZero;
+  // auto: the paper's eq. 12 where it holds (every robot on a circle), first order in the speed elsewhere.
+  const bool circles = sc.formation.paper_circle || (sc.formation.base && sc.formation.base->kind() == path::Kind::kCircle);
+  switch (c.arc_progress) {
+    case scenario::ArcProgressModel::kAuto: p.arc_progress = circles ? control::ArcProgress::kOmega : control::ArcProgress::kSpeed; break;
+    case scenario::ArcProgressModel::kOmega: p.arc_progress = control::ArcProgress::kOmega; break;
+    case scenario::ArcProgressModel::kSpeed: p.arc_progress = control::ArcProgress::kSpeed; break;
+  }
   p.eps = c.eps;
   p.max_iter = c.max_iter;
   if (const auto& k = c.constraints; k.enabled) {  // the same limits for every robot
@@ -220,7 +230,7 @@ std::vector<control::RobotTask> RobotTasks(const PreparedWorld& world, std::span
       t.reference = g.reference;
       t.reference_sigma0 = g.reference_sigma0[i];
     }
-    t.trajectory = sc.formation.virtual_vehicle == "trajectory";
+    t.trajectory = sc.formation.virtual_vehicle == scenario::VirtualVehicle::kTrajectory;
     t.period = sc.controller.enabled ? sc.controller.period : sc.physics.dt;
     t.drive = {d.wheel_radius, d.track, d.max_speed, d.max_acceleration};
     t.initial_belief = initial[i];
@@ -257,31 +267,9 @@ ControllerSet MakeControllers(const PreparedWorld& world, std::span<const Pose2>
   set.formation = true;
   set.type = sc.controller.type;
   set.period = sc.controller.period;
-  const std::string& type = sc.controller.type;
-  if (type == "nash_dmpc" || type == "centralized_mpc") {
-    auto problem = std::make_shared<control::DmpcProblem>(ControllerParams(sc, world.models));
-    set.problem = problem;
-    if (type == "nash_dmpc") {
-      set.team = control::MakeNashTeam(problem, set.tasks);
-      set.nash_gap = std::make_unique<control::NashGapMonitor>(set.problem, set.team);
-    }
-    else {
-      if (problem->constrained() && problem->size() > control::kMaxJointQpInputs)
-        throw InputError(sc.controller.constraints.location,
-                         "centralized_mpc with constraints solves one dense QP over N * 2M = " +
-                             std::to_string(problem->size()) + " inputs; at most " +
-                             std::to_string(control::kMaxJointQpInputs) + " are supported");
-      set.team_controller = std::make_unique<control::CentralizedMpcController>(problem, set.tasks);
-    }
-  } else if (type == "consensus" || type == "leader_follower") {
-    MakeBaselineControllers(sc, set);
-  } else if (type == "plugin") {
-    LoadPluginControllers(sc, set);
-  } else if (type == "python") {
-    throw InputError(sc.controller.type_location, PythonControllerError(sc));
-  } else {
-    throw InputError(sc.controller.type_location, "controller type '" + type + "' is not built into this formsim");
-  }
+  const ControllerTypeDef* type = FindControllerType(sc.controller.type);
+  if (!type) throw InputError(sc.controller.type_location, "controller type '" + sc.controller.type + "' is not built into this formsim");
+  type->make(world, set);
   MeterControllers(set);
   return set;
 }
