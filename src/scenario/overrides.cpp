@@ -95,6 +95,10 @@ bool IsPathKey(const std::string& key) {
   return indexed("robots", ".urdf") || indexed("model_paths", "");
 }
 
+// `dir` made absolute; "" (the folder of a file named without one, `world.yaml`) is the current folder
+// (fs::absolute("") throws).
+fs::path AbsoluteDir(const fs::path& dir) { return fs::absolute(dir.empty() ? fs::path(".") : dir).lexically_normal(); }
+
 // The relative paths in `value` (the value set at `key`, written in a file of folder `from`) rewritten to mean
 // the same seen from folder `to` (the base world's, where relative paths resolve).
 void RebasePaths(YAML::Node value, const std::string& key, const fs::path& from, const fs::path& to) {
@@ -102,8 +106,8 @@ void RebasePaths(YAML::Node value, const std::string& key, const fs::path& from,
     if (!IsPathKey(key)) return;
     const fs::path p(value.Scalar());
     if (p.empty() || p.is_absolute()) return;
-    const fs::path target = fs::absolute(from / p).lexically_normal();
-    const fs::path rel = target.lexically_relative(fs::absolute(to).lexically_normal());
+    const fs::path target = (AbsoluteDir(from) / p).lexically_normal();
+    const fs::path rel = target.lexically_relative(AbsoluteDir(to));
     value = (rel.empty() ? target : rel).generic_string();
   } else if (value.IsMap()) {
     for (auto it = value.begin(); it != value.end(); ++it)
@@ -124,7 +128,7 @@ void Apply(YAML::Node& root, const Override& o, Diagnostics& diags, const fs::pa
   if (!value.IsDefined()) return;
   const bool from_file = o.where.line > 0 && !o.where.file.empty();
   const fs::path from = from_file ? fs::path(o.where.file).parent_path() : fs::current_path();
-  if (!(from_file && fs::absolute(from).lexically_normal() == fs::absolute(base_dir).lexically_normal()))
+  if (!(from_file && AbsoluteDir(from) == AbsoluteDir(base_dir)))
     RebasePaths(value, o.key, from, base_dir);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   YAML::Node cur;

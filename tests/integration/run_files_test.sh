@@ -83,6 +83,13 @@ sed -i 's|library: ./missing.so|library: ./libfaulty.so|' "$tmp/ext/extends.yaml
 [ "$rc" = 2 ]; check "--set controller.library=./nowhere.so refused (exit $rc)" $?
 grep -q "^--set controller.library=./nowhere.so: error: controller plug-in '$tmp/nowhere.so' does not exist" "$tmp/err"
 check "the error points at the flag, the path from the current folder: $(tail -c 300 "$tmp/err")" $?
+# An extending world named without a folder (`formsim run extends.yaml` in its folder): its folder is the
+# current one (it was 'filesystem error: cannot make absolute path', exit 1, for any set: entry).
+(cd "$tmp/ext" && "$bin" run extends.yaml --out "$tmp/o9" --progress off >"$tmp/out" 2>"$tmp/err"); rc=$?
+[ "$rc" = 0 ]; check "an extending world named without a folder runs (exit $rc: $(tail -c 200 "$tmp/err"))" $?
+printf 'extends: world.yaml\nset:\n  duration: 0.3\n' > "$tmp/base/short.yaml"
+(cd "$tmp/base" && "$bin" run short.yaml --set duration=0.2 --out "$tmp/o10" --progress off >"$tmp/out" 2>"$tmp/err"); rc=$?
+[ "$rc" = 0 ]; check "... and one whose base is named without a folder, with a --set (exit $rc: $(tail -c 200 "$tmp/err"))" $?
 
 # team.weight: 0 with 300 robots: a working run (rho(G^-1 T) = 0; it was "TridiagEigen: eigen decomposition failed").
 expect_exit "team.weight 0 with 300 robots runs" 0 "$bin" run "$src/worlds/swarm_100.yaml" --set team.count=300 \
