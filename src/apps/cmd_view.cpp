@@ -23,6 +23,8 @@ namespace formsim::apps {
 namespace fs = std::filesystem;
 namespace {
 
+constexpr double kMaxViewMb = 4096.0;  // --max-mb's upper bound
+
 struct ViewArgs {
   std::string run_dir, out;
   bool allow_partial = false;
@@ -99,7 +101,9 @@ std::string WriteRunView(const std::string& run_dir, const std::string& out_file
                      "the run is still being written (status 'running'" + (partial.empty() ? std::string() : "; " + partial) +
                          "): view it when it has ended, or pass --allow-partial to view what it has recorded so far");
   }
-  if (!(max_mb > 0.0)) throw InputError(SourceLocation{"--max-mb", 0, 0, {}}, "must be positive");
+  // At most 4 GB of arrays (a page no browser opens; inf or 1e300 overflowed the byte count).
+  if (!(max_mb > 0.0 && max_mb <= kMaxViewMb))
+    throw InputError(SourceLocation{"--max-mb", 0, 0, {}}, "must be in (0, " + std::to_string(static_cast<int>(kMaxViewMb)) + "] MB");
   const fs::path out = out_file.empty() ? dir / "view.html" : fs::path(out_file);
   CheckOutput(out);
   auto lap = [last = start]() mutable {

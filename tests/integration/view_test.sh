@@ -125,6 +125,11 @@ expect_exit "an output that cannot be written" 2 "$bin" view "$tmp/paper" --out 
 grep -q "\-\-out: error: cannot create the folder '/proc/nope'" "$tmp/err"; check "unwritable --out named" $?
 expect_exit "an output that is a folder" 2 "$bin" view "$tmp/paper" --out "$tmp/pages"
 grep -q "is a folder; name a file" "$tmp/err"; check "a folder as --out named" $?
+for mb in 0 -1 nan inf 1e300 4097; do
+  expect_exit "--max-mb $mb" 2 "$bin" view "$tmp/paper" --out "$tmp/pages/mb.html" --max-mb "$mb"
+  grep -q -- "--max-mb: error: must be in (0, 4096\] MB" "$tmp/err" && [ ! -e "$tmp/pages/mb.html" ]
+  check "--max-mb $mb refused, nothing written: $(tail -c 200 "$tmp/err")" $?
+done
 
 # A run still being written: refused (exit 2, nothing written) unless --allow-partial.
 cat >"$tmp/long.yaml" <<YAML
