@@ -136,7 +136,7 @@ struct RunData {
 RunData ReadRun(const SweepDir& dir, const RunRecord& r) {
   RunData d;
   const fs::path run_dir = dir.dir / r.out;
-  if (ReadRunState(run_dir, r.world_hash) != RunState::kComplete) return d;
+  if (CheckRun(dir.dir, r).state != RunState::kComplete) return d;  // the state formsim sweep and report tell
   try {
     d.summary = Json::parse(ReadFile((run_dir / "summary.json").string()));
     d.run = Json::parse(ReadFile((run_dir / "run.json").string()));

@@ -101,13 +101,14 @@ ResolvedWorld Accept(const std::string& path) { return {7, Fnv1a64Hex(ReadFile(p
 void WriteRun(const SweepDir& sd, const RunRecord& r, double settle, bool world_expect_passed) {
   const fs::path d = sd.dir / r.out;
   fs::create_directories(d);
+  WriteFileAtomically((d / "trace.csv").string(), "tick,t,robot,x,y,yaw\n");  // what CheckRun asks of a complete run
   WriteFileAtomically((d / "run.json").string(),
-                      std::string("{\"status\": \"complete\", \"world_hash_fnv1a64\": \"") + r.world_hash +
+                      std::string("{\"format_version\": 1, \"status\": \"complete\", \"world_hash_fnv1a64\": \"") + r.world_hash +
                           "\", \"expectations\": [{\"metric\": \"settle_time_max\", \"passed\": " +
                           (world_expect_passed ? "true" : "false") + "}]}\n");
   const std::string value = std::isfinite(settle) ? std::to_string(settle) : "\"never\"";
   WriteFileAtomically((d / "summary.json").string(),
-                      "{\"verdict\": {\"status\": \"" + std::string(std::isfinite(settle) ? "converged" : "not_converged") +
+                      "{\"status\": \"complete\", \"robots\": [], \"edges\": [], \"verdict\": {\"status\": \"" + std::string(std::isfinite(settle) ? "converged" : "not_converged") +
                           "\"}, \"metrics\": {\"settle_time_max\": {\"value\": " + value +
                           ", \"whose\": \"edge r1-r2\"}, \"estimation_error_rms_max\": null}}\n");
 }
