@@ -25,6 +25,7 @@ include(cmake/FormsimTarget.cmake)
 
 add_subdirectory(src/core)
 add_subdirectory(src/path)
+add_subdirectory(src/geom)
 add_subdirectory(src/scenario)
 add_subdirectory(src/sim)
 add_subdirectory(src/estimation)

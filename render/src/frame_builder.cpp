@@ -286,6 +286,15 @@ Frame FrameBuilder::Build() const {
     for (const auto& q : p.points) v.points.push_back({q[0], q[1]});
     f.paths.push_back(std::move(v));
   }
+  for (const SceneObstacle& o : scene_.obstacles)
+    for (const SceneObstacleShape& sh : o.shapes) {
+      ObstacleView v;
+      v.is_circle = sh.is_circle;
+      v.center = {sh.center[0], sh.center[1]};
+      v.radius = sh.radius;
+      for (const auto& q : sh.points) v.polygon.push_back({q[0], q[1]});
+      f.obstacles.push_back(std::move(v));
+    }
 
   bool any_ghost = false;
   for (std::size_t k = 0; k < scene_.robots.size(); ++k) {

@@ -531,6 +531,18 @@ void DrawStatic(const Frame& frame, Painter& p, Batch& sb, double major, double 
       sb.Stroke(cur, 1.3 * s, {col}, false);
     }
   }
+  // Obstacles: slate fill with a darker outline.
+  const Rgba fill{0.42F, 0.45F, 0.50F, 1.0F}, edge{0.22F, 0.24F, 0.28F, 1.0F};
+  for (const ObstacleView& o : frame.obstacles) {
+    std::vector<Vec2> pts;
+    if (o.is_circle) {
+      pts = Batch::CirclePoints(view.ToPixel(o.center), o.radius * ppm, 48);
+    } else {
+      for (const Vec2& q : o.polygon) pts.push_back(view.ToPixel(q));
+    }
+    sb.FillPolygon(pts, fill);
+    sb.Stroke(pts, 1.5 * s, {edge}, true);
+  }
 }
 
 // Trails: fading from transparent (oldest) to the robot's colour; simplified in pixel space first
@@ -785,6 +797,7 @@ struct Renderer::Impl {
   Camera bg_camera;
   bool bg_grid = false;
   std::vector<PathView> bg_paths;
+  std::vector<ObstacleView> bg_obstacles;
   std::vector<TextItem> texts;
 
   double bg_px_per_m = 0.0;
@@ -798,10 +811,12 @@ struct Renderer::Impl {
   bool StaticLayerIs(const Frame& f, const ViewTransform& view) const {
     if (!bg_valid || f.grid != bg_grid || view.px_per_m != bg_px_per_m || view.origin_px.x != bg_origin_px.x ||
         view.origin_px.y != bg_origin_px.y || f.camera.center.x != bg_camera.center.x ||
-        f.camera.center.y != bg_camera.center.y || f.paths.size() != bg_paths.size())
+        f.camera.center.y != bg_camera.center.y || f.paths.size() != bg_paths.size() || f.obstacles.size() != bg_obstacles.size())
       return false;
     for (std::size_t i = 0; i < f.paths.size(); ++i)
       if (!(f.paths[i] == bg_paths[i])) return false;
+    for (std::size_t i = 0; i < f.obstacles.size(); ++i)
+      if (!(f.obstacles[i] == bg_obstacles[i])) return false;
     return true;
   }
 
@@ -839,6 +854,7 @@ struct Renderer::Impl {
         bg_origin_px = last_view->origin_px;
         bg_grid = frame.grid;
         bg_paths = frame.paths;
+        bg_obstacles = frame.obstacles;
       }
       // The moving parts over transparent black; with these blend factors the result is premultiplied
       // colour and coverage, composited over the static layer on the CPU below.

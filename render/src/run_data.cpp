@@ -373,6 +373,35 @@ std::optional<ScenePath> ParsePath(const json& p, const std::string& where, cons
   return path;
 }
 
+// An obstacle's shapes (older scene.json files have no obstacles).
+SceneObstacle ParseObstacle(const json& o, const std::string& where, const std::string& file) {
+  SceneObstacle ob;
+  ob.name = GetOr<std::string>(o, "name", "", file, where);
+  const json& shapes = ListOr(o, "shapes", file, where);
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    const json& s = shapes[k];
+    const std::string at = where + "shapes[" + std::to_string(k) + "].";
+    SceneObstacleShape sh;
+    sh.kind = Get<std::string>(s, "kind", file, at);
+    sh.height = GetOr<double>(s, "height_m", 0.0, file, at);
+    if (IsSet(s, "radius_m")) {
+      sh.is_circle = true;
+      sh.center = Get<std::array<double, 2>>(s, "center", file, at);
+      sh.radius = Get<double>(s, "radius_m", file, at);
+      if (!std::isfinite(sh.center[0]) || !std::isfinite(sh.center[1]) || !(sh.radius > 0) || !std::isfinite(sh.radius))
+        throw InputError(SourceLocation{file, 0, 0, at + "radius_m"}, "an obstacle circle needs a finite centre and a radius > 0");
+    } else {
+      sh.points = Get<std::vector<std::array<double, 2>>>(s, "points", file, at);
+      if (sh.points.size() < 3) throw InputError(SourceLocation{file, 0, 0, at + "points"}, "an obstacle polygon needs at least 3 points");
+      for (const auto& q : sh.points)
+        if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
+          throw InputError(SourceLocation{file, 0, 0, at + "points"}, "an obstacle point is not finite");
+    }
+    ob.shapes.push_back(std::move(sh));
+  }
+  return ob;
+}
+
 }  // namespace
 
 Scene ParseScene(const std::string& text, const std::string& file) {
@@ -386,6 +415,9 @@ Scene ParseScene(const std::string& text, const std::string& file) {
   for (std::size_t k = 0; k < paths.size(); ++k) {
     if (auto path = ParsePath(paths[k], "paths[" + std::to_string(k) + "].", file)) scene.paths.push_back(*path);
   }
+  const json& obstacles = ListOr(j, "obstacles", file, "");
+  for (std::size_t k = 0; k < obstacles.size(); ++k)
+    scene.obstacles.push_back(ParseObstacle(obstacles[k], "obstacles[" + std::to_string(k) + "].", file));
   const json& edges = ListOr(j, "edges", file, "");
   for (std::size_t k = 0; k < edges.size(); ++k) {
     const json& e = edges[k];

@@ -21,9 +21,19 @@ constexpr double kStartOverlapToleranceM = 1e-3;
 // every robot as a run would and asks Bullet's collision detection which robots intersect.
 void CheckStartOverlaps(const PreparedWorld& pw, const sim::PhysicsSettings& settings, Diagnostics& diags) {
   const scenario::Scenario& sc = pw.scenario;
-  if (sc.plant != "bullet" || pw.models.size() != sc.robots.size()) return;
+  if (pw.models.size() != sc.robots.size()) return;
   sim::PhysicsWorld check(settings, sim::GroundSettings{});  // materials do not change what intersects
   for (std::size_t i = 0; i < sc.robots.size(); ++i) check.AddRobot(pw.models[i], sc.robots[i].start, {});
+  // Obstacles on a start pose, on either plant (the unicycle's robots would start inside them).
+  for (const scenario::ObstacleSpec& o : sc.obstacles) check.AddStatic(o.body);
+  for (const auto& [robot, body] : check.OverlappingStatics(kStartOverlapToleranceM)) {
+    const scenario::RobotSpec& r = sc.robots[static_cast<std::size_t>(robot)];
+    const scenario::ObstacleSpec& o = sc.obstacles[static_cast<std::size_t>(body)];
+    diags.Error(o.location, "obstacle '" + o.body.name + "' overlaps robot '" + r.name + "' (" + r.location.file + ":" +
+                                std::to_string(r.location.line) + ":" + std::to_string(r.location.column) +
+                                ") at its start pose: their collision shapes intersect at t = 0; move one of them");
+  }
+  if (sc.plant != "bullet") return;
   for (const auto& [a, b] : check.OverlappingRobots(kStartOverlapToleranceM)) {
     const scenario::RobotSpec& ra = sc.robots[static_cast<std::size_t>(a)];
     const scenario::RobotSpec& rb = sc.robots[static_cast<std::size_t>(b)];

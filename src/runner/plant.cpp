@@ -9,8 +9,10 @@ namespace {
 
 class PhysicsPlant final : public Plant {
  public:
-  PhysicsPlant(const sim::PhysicsSettings& physics, const sim::GroundSettings& ground, const std::vector<PlantRobot>& robots)
+  PhysicsPlant(const sim::PhysicsSettings& physics, const sim::GroundSettings& ground, const std::vector<PlantRobot>& robots,
+               std::span<const geom::StaticBodyDef> statics)
       : world_(physics, ground) {
+    for (const geom::StaticBodyDef& b : statics) world_.AddStatic(b);
     for (const PlantRobot& r : robots) {
       world_.AddRobot(*r.model, r.start, r.surfaces);
       drives_.push_back(&r.model->drive);
@@ -36,6 +38,8 @@ class PhysicsPlant final : public Plant {
   }
   std::size_t MaxWheels() const override { return max_wheels_; }
   bool physical() const override { return true; }
+  std::span<const sim::Contact> Contacts() const override { return world_.Contacts(); }
+  bool contacts_simulated() const override { return true; }
   const sim::PhysicsWorld* physics_world() const override { return &world_; }
 
  private:
@@ -75,8 +79,8 @@ class UnicyclePlant final : public Plant {
 }  // namespace
 
 std::unique_ptr<Plant> MakePhysicsPlant(const sim::PhysicsSettings& physics, const sim::GroundSettings& ground,
-                                        const std::vector<PlantRobot>& robots) {
-  return std::make_unique<PhysicsPlant>(physics, ground, robots);
+                                        const std::vector<PlantRobot>& robots, std::span<const geom::StaticBodyDef> statics) {
+  return std::make_unique<PhysicsPlant>(physics, ground, robots, statics);
 }
 
 std::unique_ptr<Plant> MakeUnicyclePlant(double dt, const std::vector<PlantRobot>& robots) {

@@ -15,6 +15,7 @@
 #include "formsim/core/version.hpp"
 #include "formsim/estimation/estimator.hpp"
 #include "formsim/runner/exchange.hpp"
+#include "formsim/runner/proximity.hpp"
 #include "formsim/runner/simulation.hpp"
 #include "formsim/sim/health.hpp"
 #include "formsim/sim/sensors.hpp"
@@ -97,7 +98,64 @@ RobotSummary SummarizeRobot(const Simulation& sim, std::size_t i) {
   if (st.tipped) r.tipped_at = st.tipped_at;
   r.stalled_steps = sim.health() ? sim.health()->stalled_steps(static_cast<int>(i)) : 0;
   r.health = SummarizeHealth(sim.health(), static_cast<int>(i));
+  const RobotProximity& p = sim.proximity().robots()[i];
+  const scenario::Scenario& sc = sim.world().scenario;
+  if (std::isfinite(p.min_separation)) {
+    r.min_separation = p.min_separation;
+    r.nearest_robot = sc.robots[static_cast<std::size_t>(p.nearest_robot)].name;
+  }
+  if (std::isfinite(p.min_clearance)) {
+    r.min_clearance = p.min_clearance;
+    r.nearest_obstacle = sc.obstacles[static_cast<std::size_t>(p.nearest_obstacle)].body.name;
+  }
+  r.contact_events = p.contact_events;
   return r;
+}
+
+ProximitySummary SummarizeProximity(const Simulation& sim) {
+  const scenario::Scenario& sc = sim.world().scenario;
+  const ProximityMonitor& pm = sim.proximity();
+  const double dt = sc.physics.dt;
+  ProximitySummary s;
+  s.source = ToString(pm.source());
+  s.obstacles = sc.obstacles.size();
+  for (const PairRecord& p : pm.Pairs()) {
+    const bool rr = p.kind == sim::Contact::Kind::kRobotRobot;
+    PairSummary out;
+    out.kind = rr ? "robot_robot" : "robot_obstacle";
+    out.a = sc.robots[static_cast<std::size_t>(p.a)].name;
+    out.b = rr ? sc.robots[static_cast<std::size_t>(p.b)].name : sc.obstacles[static_cast<std::size_t>(p.b)].body.name;
+    if (std::isfinite(p.min_distance)) {
+      out.min_distance = p.min_distance;
+      out.min_distance_at = p.min_distance_t;
+    }
+    out.events = p.events;
+    if (p.first_contact_t >= 0) out.first_contact = p.first_contact_t;
+    out.contact_time = static_cast<double>(p.contact_steps) * dt;
+    out.max_impulse = p.max_impulse;
+    ContactTotals& tot = rr ? s.robot_robot : s.robot_obstacle;
+    tot.events += p.events;
+    if (p.events > 0) ++tot.pairs;
+    if (p.first_contact_t >= 0 && (!tot.first_contact || p.first_contact_t < *tot.first_contact)) tot.first_contact = p.first_contact_t;
+    tot.contact_time += out.contact_time;
+    s.pairs.push_back(std::move(out));
+  }
+  for (std::size_t i = 0; i < pm.robots().size(); ++i) {
+    const RobotProximity& r = pm.robots()[i];
+    if (std::isfinite(r.min_separation) && (!s.min_separation || r.min_separation < *s.min_separation)) {
+      s.min_separation = r.min_separation;
+      s.min_separation_at = r.min_separation_t;
+      const std::size_t j = static_cast<std::size_t>(r.nearest_robot);
+      s.min_separation_pair = sc.robots[std::min(i, j)].name + "-" + sc.robots[std::max(i, j)].name;
+    }
+    if (std::isfinite(r.min_clearance) && (!s.min_clearance || r.min_clearance < *s.min_clearance)) {
+      s.min_clearance = r.min_clearance;
+      s.min_clearance_at = r.min_clearance_t;
+      s.min_clearance_robot = sc.robots[i].name;
+      s.min_clearance_obstacle = sc.obstacles[static_cast<std::size_t>(r.nearest_obstacle)].body.name;
+    }
+  }
+  return s;
 }
 
 std::optional<std::vector<LinkSummary>> SummarizeLinks(const Simulation& sim) {
@@ -166,6 +224,12 @@ ExpectationResult JudgeVerdict(const RunSummary& s, const scenario::Expectation&
   return r;
 }
 
+bool IsLowerBound(const std::string& metric) {
+  for (const auto& k : scenario::ExpectationMetrics())
+    if (metric == k.name) return k.lower_bound;
+  return false;
+}
+
 ExpectationResult JudgeMetric(const RunSummary& s, const scenario::Expectation& e) {
   const ExpectationMeasure* row = FindExpectationMeasure(e.metric);
   FORMSIM_ASSERT(row != nullptr, "Judge: no measure for the expectation metric " + e.metric);
@@ -174,18 +238,20 @@ ExpectationResult JudgeMetric(const RunSummary& s, const scenario::Expectation& 
   ExpectationResult r;
   r.metric = e.metric;
   r.limit = e.limit;
+  r.lower_bound = IsLowerBound(e.metric);
   if (m) {
     r.measured = m->value;
     r.worst = m->whose;
   }
-  r.passed = m && m->value <= e.limit;
+  r.passed = m && (r.lower_bound ? m->value >= e.limit : m->value <= e.limit);
+  const char* op = r.lower_bound ? ">=" : "<=";
   char buf[256];
   if (!m)
-    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: this run has nothing to measure it on", e.metric.c_str(), e.limit, unit.c_str());
+    std::snprintf(buf, sizeof buf, "expect: %s %s %g %s: this run has nothing to measure it on", e.metric.c_str(), op, e.limit, unit.c_str());
   else if (!std::isfinite(m->value))
-    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s never settles", e.metric.c_str(), e.limit, unit.c_str(), m->whose.c_str());
+    std::snprintf(buf, sizeof buf, "expect: %s %s %g %s: %s never settles", e.metric.c_str(), op, e.limit, unit.c_str(), m->whose.c_str());
   else
-    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s measured %.6g %s", e.metric.c_str(), e.limit, unit.c_str(),
+    std::snprintf(buf, sizeof buf, "expect: %s %s %g %s: %s measured %.6g %s", e.metric.c_str(), op, e.limit, unit.c_str(),
                   m->whose.c_str(), m->value, unit.c_str());
   r.message = Where(e.location) + buf;
   return r;
@@ -208,6 +274,27 @@ std::function<std::optional<Measured>(const RunSummary&)> WorstOf(std::vector<It
     }
     return worst;
   };
+}
+
+// The smallest value(robot) over the robots and whose it is (lower-bound metrics).
+template <class F>
+std::function<std::optional<Measured>(const RunSummary&)> LeastOf(F value) {
+  return [value](const RunSummary& s) {
+    std::optional<Measured> least;
+    for (const RobotSummary& x : s.robots) {
+      const std::optional<double> v = value(x);
+      if (v && (!least || *v < least->value)) least = Measured{*v, Whose(x)};
+    }
+    return least;
+  };
+}
+
+// When the run's first contact happened [s] (+inf: never).
+double FirstContact(const ProximitySummary& p) {
+  double t = std::numeric_limits<double>::infinity();
+  for (const auto* c : {&p.robot_robot, &p.robot_obstacle})
+    if (c->first_contact) t = std::min(t, *c->first_contact);
+  return t;
 }
 
 // A robot's tracking statistic of one component (formation worlds).
@@ -236,6 +323,20 @@ const std::vector<ExpectationMeasure>& MeasureTable() {
          if (!s.controller) return std::nullopt;
          return Measured{static_cast<double>(s.controller->not_converged_steps), "controller"};
        }},
+      {"collisions_max",
+       [](const RunSummary& s) -> std::optional<Measured> {
+         const ProximitySummary& p = s.proximity;
+         std::string whose = "the run";
+         const double first = FirstContact(p);
+         for (const PairSummary& x : p.pairs)  // the pair that touched first
+           if (x.first_contact && *x.first_contact == first) {
+             whose = (x.kind == "robot_robot" ? "robots " : "robot and obstacle ") + x.a + "-" + x.b + " (first)";
+             break;
+           }
+         return Measured{static_cast<double>(p.robot_robot.events + p.robot_obstacle.events), whose};
+       }},
+      {"min_separation_m", LeastOf([](const RobotSummary& r) { return r.min_separation; })},
+      {"min_clearance_m", LeastOf([](const RobotSummary& r) { return r.min_clearance; })},
   };
   return kTable;
 }
@@ -280,7 +381,46 @@ Json RobotSummaryJson(const RobotSummary& r) {
   j["slip_max_abs"] = r.slip_max_abs;
   j["tipped"] = r.tipped;
   if (r.stalled_steps > 0) j["stalled_steps"] = r.stalled_steps;  // only when a motor stalled (docs/run-directory.md)
+  j["min_separation_m"] = Nullable(r.min_separation);
+  if (r.min_separation) j["nearest_robot"] = r.nearest_robot;
+  j["min_clearance_m"] = Nullable(r.min_clearance);
+  if (r.min_clearance) j["nearest_obstacle"] = r.nearest_obstacle;
+  j["contact_events"] = r.contact_events;
   return j;
+}
+
+Json TotalsJson(const ContactTotals& c) {
+  return {{"events", c.events}, {"pairs", c.pairs}, {"first_contact_s", Nullable(c.first_contact)}, {"contact_time_s", c.contact_time}};
+}
+
+// summary.json's "contacts" and "distances" (docs/run-directory.md).
+void ProximityJson(const ProximitySummary& p, Json& j) {
+  j["contacts"] = {{"source", p.source},
+                   {"contact_distance_m", sim::kContactDistanceM},
+                   {"events", p.robot_robot.events + p.robot_obstacle.events},
+                   {"robot_robot", TotalsJson(p.robot_robot)},
+                   {"robot_obstacle", TotalsJson(p.robot_obstacle)}};
+  Json pairs = Json::array();
+  for (const PairSummary& x : p.pairs)
+    pairs.push_back({{"kind", x.kind},
+                     {"from", x.a},
+                     {"to", x.b},
+                     {"min_distance_m", Nullable(x.min_distance)},
+                     {"min_distance_at_s", Nullable(x.min_distance_at)},
+                     {"events", x.events},
+                     {"first_contact_s", Nullable(x.first_contact)},
+                     {"contact_time_s", x.contact_time},
+                     {"max_impulse_ns", x.max_impulse}});
+  j["distances"] = {{"obstacles", p.obstacles},
+                    {"near_pair_m", kNearPairM},
+                    {"min_separation_m", Nullable(p.min_separation)},
+                    {"min_separation_at_s", Nullable(p.min_separation_at)},
+                    {"min_separation_pair", p.min_separation_pair},
+                    {"min_clearance_m", Nullable(p.min_clearance)},
+                    {"min_clearance_at_s", Nullable(p.min_clearance_at)},
+                    {"min_clearance_robot", p.min_clearance_robot},
+                    {"min_clearance_obstacle", p.min_clearance_obstacle},
+                    {"pairs", pairs}};
 }
 
 Json ControllerJson(const ControllerSummary& c) {
@@ -362,6 +502,7 @@ Json ExpectationJson(const ExpectationResult& e) {
     return r;
   }
   r["limit"] = e.limit;
+  r["bound"] = e.lower_bound ? "min" : "max";
   r["measured"] = e.measured ? (std::isfinite(*e.measured) ? Json(*e.measured) : Json("never")) : Json(nullptr);
   r["passed"] = e.passed;
   if (e.measured) r["worst"] = e.worst;
@@ -413,6 +554,7 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
   s.verdict = OverallVerdict(s.edges);
   for (std::size_t i = 0; i < sim.state().robots.size(); ++i) s.robots.push_back(SummarizeRobot(sim, i));
   s.controller = SummarizeController(sim);
+  s.proximity = SummarizeProximity(sim);
   s.warnings = std::move(warnings);
   return s;
 }
@@ -476,6 +618,7 @@ std::string ToSummaryJson(const RunSummary& s) {
       j["rounds_per_period"] = c->rounds_per_period;
     }
   }
+  ProximityJson(s.proximity, j);
   return j.dump(2) + "\n";
 }
 
@@ -506,6 +649,13 @@ std::string ToRunJson(const RunSummary& s, const RunJudgement& judgement) {
   run["robots"] = robots;
   run["warnings"] = s.warnings;
   run["verdict"] = judgement.verdict.empty() ? Json(nullptr) : Json(judgement.verdict);
+  // What the expectations on contacts and distances judge (collisions_max, min_separation_m, min_clearance_m).
+  run["safety"] = {{"contact_source", s.proximity.source},
+                   {"contact_events", s.proximity.robot_robot.events + s.proximity.robot_obstacle.events},
+                   {"robot_robot_events", s.proximity.robot_robot.events},
+                   {"robot_obstacle_events", s.proximity.robot_obstacle.events},
+                   {"min_separation_m", Nullable(s.proximity.min_separation)},
+                   {"min_clearance_m", Nullable(s.proximity.min_clearance)}};
   Json expectations = Json::array();
   for (const ExpectationResult& e : judgement.expectations) expectations.push_back(ExpectationJson(e));
   run["expectations"] = expectations;

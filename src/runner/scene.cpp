@@ -159,8 +159,40 @@ std::string SceneJson(const PreparedWorld& world) {
     if (!base.closed()) fj["reference_stops_at_s"] = g.reference.StopTime();
     scene["formation"] = fj;
   }
+  // Obstacles: each static body with its shapes as given and their footprints in the world frame (a polygon
+  // counter-clockwise, or a cylinder's centre and radius), what the renderer and plots draw.
+  Json obstacles = Json::array();
+  for (const scenario::ObstacleSpec& o : sc.obstacles) {
+    const geom::StaticBodyDef& b = o.body;
+    const std::vector<geom::Convex2> feet = b.Footprints();
+    Json shapes = Json::array();
+    for (std::size_t k = 0; k < b.shapes.size(); ++k) {
+      const geom::ShapeDef& sh = b.shapes[k];
+      const geom::Convex2& f = feet[k];
+      Json j{{"kind", geom::ToString(sh.kind)}, {"height_m", sh.height}};
+      if (sh.kind == geom::ShapeKind::kCylinder) {
+        j["center"] = {f.vertices[0].x, f.vertices[0].y};
+        j["radius_m"] = sh.radius;
+      } else {
+        Json pts = Json::array();
+        for (const geom::Vec2& v : f.vertices) pts.push_back({v.x, v.y});
+        j["points"] = pts;
+      }
+      const geom::Aabb2 box = geom::Bounds(f);
+      xmin = std::min(xmin, box.min_x);
+      xmax = std::max(xmax, box.max_x);
+      ymin = std::min(ymin, box.min_y);
+      ymax = std::max(ymax, box.max_y);
+      shapes.push_back(j);
+    }
+    obstacles.push_back({{"name", b.name},
+                         {"pose", {b.pose.x, b.pose.y, b.pose.yaw}},
+                         {"friction", b.material.friction},
+                         {"shapes", shapes}});
+  }
   scene["paths"] = paths;
   scene["edges"] = edges;
+  scene["obstacles"] = obstacles;
   scene["bounds"] = {{"min", {xmin, ymin}}, {"max", {xmax, ymax}}};
   return scene.dump(1);
 }

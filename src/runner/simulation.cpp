@@ -31,9 +31,11 @@ std::unique_ptr<Plant> MakePlant(const PreparedWorld& world) {
   std::vector<PlantRobot> robots;
   for (std::size_t i = 0; i < sc.robots.size(); ++i)
     robots.push_back({&world.models[i], sc.robots[i].start, ToSurfaces(sc.robots[i])});
+  std::vector<geom::StaticBodyDef> statics;
+  for (const scenario::ObstacleSpec& o : sc.obstacles) statics.push_back(o.body);
   if (sc.plant == "bullet")
     return MakePhysicsPlant(ToPhysics(sc.physics), {ToMaterial(sc.ground.surface), sc.ground.contact_stiffness, sc.ground.contact_damping},
-                            robots);
+                            robots, statics);
   return MakeUnicyclePlant(sc.physics.dt, robots);
 }
 
@@ -50,7 +52,17 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
   plant_ = MakePlant(world);
   if (plant_->physics_world()) health_ = MakeHealth(world, ToPhysics(sc.physics));
   state_.robots.resize(n_);
+  truth_poses_.resize(n_);
   ReadTruth();
+  {
+    std::vector<geom::Convex2> footprints;
+    for (const sim::RobotModel& m : world.models) footprints.push_back(sim::RobotFootprint(m, sc.physics.sphere_wheels));
+    std::vector<geom::StaticBodyDef> statics;
+    for (const scenario::ObstacleSpec& o : sc.obstacles) statics.push_back(o.body);
+    proximity_ = std::make_unique<ProximityMonitor>(std::move(footprints), statics,
+                                                    plant_->contacts_simulated() ? ContactSource::kManifolds : ContactSource::kFootprintOverlap);
+    proximity_->Update(0.0, 0.0, truth_poses_, {});
+  }
   std::vector<Pose2> initial(n_);
   for (std::size_t i = 0; i < n_; ++i) initial[i] = state_.robots[i].truth.pose;
   if (sc.formation.enabled) {
@@ -142,7 +154,10 @@ const estimation::Estimator* Simulation::estimator(std::size_t i) const {
 // on the thread count).
 void Simulation::ReadTruth() {
   parallel_->For(n_, [this](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) state_.robots[i].truth = plant_->Truth(i);
+    for (std::size_t i = begin; i < end; ++i) {
+      state_.robots[i].truth = plant_->Truth(i);
+      truth_poses_[i] = state_.robots[i].truth.pose;
+    }
   });
 }
 
@@ -304,6 +319,9 @@ void Simulation::Advance() {
   }
 }
 
+// Proximity: the step's contacts and the footprint distances at the new tick (proximity.hpp).
+void Simulation::Proximity() { proximity_->Update(state_.t, dt_, truth_poses_, plant_->Contacts()); }
+
 void Simulation::Step() {
   FORMSIM_ASSERT(!Done() && !failed(), "Simulation::Step after the last tick or a failure");
   using Clock = std::chrono::steady_clock;
@@ -329,6 +347,8 @@ void Simulation::Step() {
     lap(st.health);
     if (failure_) return;
   }
+  Proximity();
+  lap(st.proximity);
   UpdateTruthErrors();
   lap(st.errors);
   Sense();

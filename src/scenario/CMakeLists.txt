@@ -1,3 +1,3 @@
 formsim_add_module(scenario
-  SOURCES scenario.cpp formation.cpp yaml_reader.cpp ranges.cpp overrides.cpp team.cpp
-  PUBLIC_DEPS formsim::core formsim::path yaml-cpp)
+  SOURCES scenario.cpp formation.cpp yaml_reader.cpp ranges.cpp overrides.cpp team.cpp obstacles.cpp
+  PUBLIC_DEPS formsim::core formsim::path formsim::geom yaml-cpp)

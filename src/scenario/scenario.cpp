@@ -13,6 +13,7 @@
 #include "formsim/scenario/ranges.hpp"
 #include "formsim/scenario/yaml_reader.hpp"
 #include "formation.hpp"
+#include "obstacles.hpp"
 #include "overrides.hpp"
 #include "team.hpp"
 
@@ -501,6 +502,8 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     }
   }
   detail::CheckFormation(sc, diags);  // formation.cpp: cusps, starts far from their paths
+  detail::ReadObstacles(top, sc, diags);   // obstacles.cpp: static bodies
+  detail::CheckObstacles(sc, diags);
   if (sc.plant == "unicycle" && sc.estimator == "ekf" && top.Has("estimator"))
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
   if (sc.plant == "unicycle") sc.estimator = "ground_truth";
@@ -573,6 +576,9 @@ const std::vector<ExpectationMetric>& ExpectationMetrics() {
       {"estimation_error_rms_max", "m", "every robot's estimated-position error RMS over the run"},
       {"saturated_ticks_max", "ticks", "every robot's ticks with its wheel command limited"},
       {"not_converged_steps_max", "steps", "control steps that ended on the iteration limit"},
+      {"collisions_max", "events", "contact events of the run, robot-robot and robot-obstacle (Bullet's contact manifolds)"},
+      {"min_separation_m", "m", "every robot's smallest footprint distance to another robot over the run (a lower bound)", true},
+      {"min_clearance_m", "m", "every robot's smallest footprint distance to an obstacle over the run (a lower bound)", true},
       {"verdict", "", "the run's verdict is this or better: converged | not_converged"},
   };
   return kMetrics;

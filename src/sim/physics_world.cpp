@@ -21,9 +21,12 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
+#include <tuple>
 #include <unordered_map>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/core/geometry.hpp"
 #include "shard_layout.hpp"
 
 namespace formsim::sim {
@@ -45,6 +48,9 @@ constexpr double kSlipSpeedFloorMps = 0.01;
 constexpr double kFrictionSmoothingRadps = 0.01;
 // Smallest principal inertia given to a body [kg*m^2] (Bullet needs positive inertia).
 constexpr double kMinInertia = 1e-9;
+
+// What a collision object is (its user index 2); its user index is the robot's or static body's index.
+enum ObjectTag : int { kTagGround = 1, kTagRobot = 2, kTagStatic = 3 };
 
 btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z())); }
 Eigen::Vector3d Eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
@@ -72,6 +78,25 @@ bool ContactAdded(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, i
   cp.m_combinedSpinningFriction = btScalar(ma->spinning_friction * mb->lateral_friction + mb->spinning_friction * ma->lateral_friction);
   cp.m_combinedRestitution = btScalar(ma->restitution * mb->restitution);
   return true;
+}
+
+// Sorts contacts by (kind, a, b) and merges entries of one pair (several link pairs): the deepest distance,
+// the summed impulse.
+void MergeContacts(std::vector<Contact>& cs) {
+  auto key = [](const Contact& c) { return std::tuple(static_cast<int>(c.kind), c.a, c.b); };
+  std::sort(cs.begin(), cs.end(), [&](const Contact& x, const Contact& y) {
+    return key(x) < key(y) || (key(x) == key(y) && (x.distance < y.distance || (x.distance == y.distance && x.impulse < y.impulse)));
+  });
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    if (out > 0 && key(cs[out - 1]) == key(cs[k])) {
+      cs[out - 1].distance = std::min(cs[out - 1].distance, cs[k].distance);
+      cs[out - 1].impulse += cs[k].impulse;
+    } else {
+      cs[out++] = cs[k];
+    }
+  }
+  cs.resize(out);
 }
 
 // A joint motor whose applied impulse can be read safely: Bullet allocates a constraint's rows only when
@@ -177,10 +202,20 @@ struct Shard {
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btCollisionShape> ground_shape;
   std::unique_ptr<btCollisionObject> ground;
+  std::vector<std::unique_ptr<btCollisionObject>> statics;  // this shard's objects of the static bodies' shapes
   std::vector<int> robots;  // robot indices, ascending
+  std::vector<Contact> contacts;  // after the last step
   ~Shard() {
+    for (auto& o : statics) world->removeCollisionObject(o.get());
     if (world && ground) world->removeCollisionObject(ground.get());
   }
+};
+
+// A static body's Bullet shapes (shared by every shard's objects) and their placements.
+struct StaticSim {
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<btTransform> placements;  // world transform of each shape
+  SurfaceMaterial material;             // its friction and restitution (lateral = friction)
 };
 
 // A robot's reach box grows by this beyond Bullet's own AABB margin (the contact breaking threshold) [m]:
@@ -198,7 +233,9 @@ struct PhysicsWorld::Impl {
   GroundSettings ground;
   SurfaceMaterial ground_material;
   std::vector<std::unique_ptr<RobotSim>> robots;  // destroyed after the shards (declared first)
+  std::deque<StaticSim> statics;                   // likewise; stable addresses for the material pointers
   std::vector<std::unique_ptr<Shard>> shards;
+  std::vector<Contact> contacts;                   // every shard's, merged after a step
   int attached = 0;  // robots [0, attached) are in a shard; later ones wait for the next layout
   std::vector<int> shard_of;
   std::vector<detail::Box2> boxes;
@@ -208,6 +245,8 @@ struct PhysicsWorld::Impl {
 
   ~Impl();
   std::unique_ptr<Shard> MakeShard() const;
+  void AddStaticTo(Shard& shard, int body) const;
+  static void CollectContacts(Shard& shard);
   void Layout();
   void ComputeBoxes();
   void Attach(int robot, int shard);
@@ -274,9 +313,69 @@ std::unique_ptr<Shard> PhysicsWorld::Impl::MakeShard() const {
   w.ground->setFriction(btScalar(g.material.lateral_friction));
   w.ground->setRestitution(btScalar(g.material.restitution));
   if (g.contact_stiffness > 0) w.ground->setContactStiffnessAndDamping(btScalar(g.contact_stiffness), btScalar(g.contact_damping));
+  w.ground->setUserIndex(0);
+  w.ground->setUserIndex2(kTagGround);
   w.world->addCollisionObject(w.ground.get(), btBroadphaseProxy::StaticFilter,
                               btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+  for (int b = 0; b < static_cast<int>(statics.size()); ++b) AddStaticTo(w, b);
   return out;
+}
+
+// One collision object per shape of static body `body` in `shard`'s world (the shapes are shared).
+void PhysicsWorld::Impl::AddStaticTo(Shard& shard, int body) const {
+  const StaticSim& st = statics[static_cast<std::size_t>(body)];
+  for (std::size_t k = 0; k < st.shapes.size(); ++k) {
+    auto o = std::make_unique<btCollisionObject>();
+    o->setCollisionShape(st.shapes[k].get());
+    o->setWorldTransform(st.placements[k]);
+    o->setCollisionFlags(btCollisionObject::CF_STATIC_OBJECT | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+    o->setFriction(btScalar(st.material.lateral_friction));
+    o->setRestitution(btScalar(st.material.restitution));
+    o->setUserIndex(body);
+    o->setUserIndex2(kTagStatic);
+    shard.world->addCollisionObject(o.get(), btBroadphaseProxy::StaticFilter,
+                                    btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+    shard.statics.push_back(std::move(o));
+  }
+}
+
+// The shard's robot-robot and robot-static contacts from its dispatcher's manifolds (sorted, one per pair).
+void PhysicsWorld::Impl::CollectContacts(Shard& shard) {
+  shard.contacts.clear();
+  btDispatcher* d = shard.world->getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+    const int n = pm->getNumContacts();
+    if (n == 0) continue;
+    const btCollisionObject* o0 = pm->getBody0();
+    const btCollisionObject* o1 = pm->getBody1();
+    const int t0 = o0->getUserIndex2(), t1 = o1->getUserIndex2();
+    if (t0 != kTagRobot && t1 != kTagRobot) continue;
+    Contact c;
+    if (t0 == kTagRobot && t1 == kTagRobot) {
+      if (o0->getUserIndex() == o1->getUserIndex()) continue;
+      c.kind = Contact::Kind::kRobotRobot;
+      c.a = std::min(o0->getUserIndex(), o1->getUserIndex());
+      c.b = std::max(o0->getUserIndex(), o1->getUserIndex());
+    } else if (t0 == kTagStatic || t1 == kTagStatic) {
+      c.kind = Contact::Kind::kRobotObstacle;
+      c.a = t0 == kTagRobot ? o0->getUserIndex() : o1->getUserIndex();
+      c.b = t0 == kTagStatic ? o0->getUserIndex() : o1->getUserIndex();
+    } else {
+      continue;  // the ground
+    }
+    double deepest = std::numeric_limits<double>::infinity(), impulse = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const btManifoldPoint& p = pm->getContactPoint(k);
+      deepest = std::min(deepest, double(p.getDistance()));
+      impulse += double(p.getAppliedImpulse());
+    }
+    if (deepest > kContactDistanceM) continue;
+    c.distance = deepest;
+    c.impulse = impulse;
+    shard.contacts.push_back(c);
+  }
+  MergeContacts(shard.contacts);
 }
 
 PhysicsWorld::Impl::~Impl() {
@@ -464,6 +563,59 @@ SurfaceMaterial MaterialFor(const PlacedShape& ps, const RobotSurfaces& surf) {
 
 }  // namespace
 
+geom::Convex2 RobotFootprint(const RobotModel& m, bool sphere_wheels) {
+  constexpr int kSides = 16;
+  const double grow = 1.0 / std::cos(3.141592653589793 / kSides);  // circumscribed polygon
+  const Eigen::Isometry3d robot_from_root = m.drive.root_to_robot.inverse();
+  struct P {
+    double x, y;
+  };
+  std::vector<P> pts;
+  auto circle = [&](const Eigen::Vector3d& c, double r) {
+    for (int k = 0; k < kSides; ++k) {
+      const double a = 2.0 * 3.141592653589793 * k / kSides;
+      pts.push_back({c.x() + grow * r * std::cos(a), c.y() + grow * r * std::sin(a)});
+    }
+  };
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+    for (const PlacedShape& ps : CollisionShapes(m, static_cast<int>(b), sphere_wheels)) {
+      const Eigen::Isometry3d t = robot_from_root * m.body_in_root[b] * ps.pose;
+      const Shape& sh = ps.shape;
+      switch (sh.type) {
+        case ShapeType::kBox:
+          for (int k = 0; k < 8; ++k) {
+            const Eigen::Vector3d c(((k & 1) ? 0.5 : -0.5) * sh.box_size.x(), ((k & 2) ? 0.5 : -0.5) * sh.box_size.y(),
+                                    ((k & 4) ? 0.5 : -0.5) * sh.box_size.z());
+            const Eigen::Vector3d q = t * c;
+            pts.push_back({q.x(), q.y()});
+          }
+          break;
+        case ShapeType::kSphere:
+          circle(t.translation(), sh.radius);
+          break;
+        case ShapeType::kCylinder:  // its two end discs (axis z of the shape frame), each as a 16-gon in 3-D
+          for (double z : {-0.5 * sh.length, 0.5 * sh.length})
+            for (int k = 0; k < kSides; ++k) {
+              const double a = 2.0 * 3.141592653589793 * k / kSides;
+              const Eigen::Vector3d q = t * Eigen::Vector3d(grow * sh.radius * std::cos(a), grow * sh.radius * std::sin(a), z);
+              pts.push_back({q.x(), q.y()});
+            }
+          break;
+        case ShapeType::kConvexHull:
+          for (const auto& p : sh.points) {
+            const Eigen::Vector3d q = t * p;
+            pts.push_back({q.x(), q.y()});
+          }
+          break;
+      }
+    }
+  }
+  geom::Convex2 out;
+  for (const P& p : ConvexHull2D(pts)) out.vertices.push_back({p.x, p.y});
+  if (out.vertices.empty()) out.vertices.push_back({0.0, 0.0});  // no collision geometry: its origin
+  return out;
+}
+
 SurfaceMaterial SurfaceOverride::Apply(SurfaceMaterial m) const {
   if (lateral_friction) m.lateral_friction = *lateral_friction;
   if (rolling_friction) m.rolling_friction = *rolling_friction;
@@ -563,6 +715,8 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
     collider->setCollisionShape(used);
     collider->setCollisionFlags(collider->getCollisionFlags() | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
     collider->setFriction(btScalar(MaterialFor(shapes[0], surfaces).lateral_friction));
+    collider->setUserIndex(static_cast<int>(w.robots.size()));  // the index this robot gets
+    collider->setUserIndex2(kTagRobot);
     if (b == 0) r->mb->setBaseCollider(collider.get());
     else r->mb->getLink(b - 1).m_collider = collider.get();
     r->colliders.push_back(std::move(collider));
@@ -720,7 +874,62 @@ void PhysicsWorld::Step() {
     for (int i : s.robots) ApplyDrive(*w.robots[i], dt);
     s.world->stepSimulation(btScalar(dt), 0, btScalar(dt));
     for (int i : s.robots) ReadState(*w.robots[i], dt, settings_.tip_angle, true);
+    Impl::CollectContacts(s);
   });
+  // Robots are in one shard each and robot pairs that touch share one, so the shards' lists are disjoint.
+  w.contacts.clear();
+  for (const auto& s : w.shards) w.contacts.insert(w.contacts.end(), s->contacts.begin(), s->contacts.end());
+  if (w.shards.size() > 1) MergeContacts(w.contacts);
+}
+
+const std::vector<Contact>& PhysicsWorld::Contacts() const { return impl_->contacts; }
+
+int PhysicsWorld::StaticCount() const { return static_cast<int>(impl_->statics.size()); }
+
+int PhysicsWorld::AddStatic(const geom::StaticBodyDef& body) {
+  Impl& w = *impl_;
+  StaticSim& st = w.statics.emplace_back();
+  st.material = {body.material.friction, 0.0, 0.0, body.material.restitution};
+  const double c = std::cos(body.pose.yaw), sn = std::sin(body.pose.yaw);
+  for (const geom::ShapeDef& sh : body.shapes) {
+    std::unique_ptr<btCollisionShape> shape;
+    const double hz = 0.5 * sh.height;
+    geom::Vec2 centre{0.0, 0.0};  // the shape's origin in the body frame
+    switch (sh.kind) {
+      case geom::ShapeKind::kBox:
+      case geom::ShapeKind::kWall:
+        shape = std::make_unique<btBoxShape>(btVector3(btScalar(0.5 * sh.size.x), btScalar(0.5 * sh.size.y), btScalar(hz)));
+        shape->setMargin(btScalar(kShapeMarginM));
+        break;
+      case geom::ShapeKind::kCylinder:
+        shape = std::make_unique<btCylinderShapeZ>(btVector3(btScalar(sh.radius), btScalar(sh.radius), btScalar(hz)));
+        shape->setMargin(btScalar(kShapeMarginM));
+        break;
+      case geom::ShapeKind::kPolygon: {
+        auto hull = std::make_unique<btConvexHullShape>();
+        hull->setMargin(0);
+        for (const geom::Vec2& p : sh.points) {
+          hull->addPoint(btVector3(btScalar(p.x), btScalar(p.y), btScalar(-hz)), false);
+          hull->addPoint(btVector3(btScalar(p.x), btScalar(p.y), btScalar(hz)), false);
+        }
+        hull->setMargin(btScalar(kHullMarginM));
+        hull->recalcLocalAabb();
+        shape = std::move(hull);
+        break;
+      }
+    }
+    shape->setUserPointer(&st.material);
+    btTransform t;
+    t.setIdentity();
+    t.setRotation(btQuaternion(btVector3(0, 0, 1), btScalar(body.pose.yaw)));
+    t.setOrigin(btVector3(btScalar(body.pose.x + c * centre.x - sn * centre.y), btScalar(body.pose.y + sn * centre.x + c * centre.y),
+                          btScalar(hz)));
+    st.placements.push_back(t);
+    st.shapes.push_back(std::move(shape));
+  }
+  const int id = static_cast<int>(w.statics.size()) - 1;
+  for (auto& shard : w.shards) w.AddStaticTo(*shard, id);
+  return id;
 }
 
 int PhysicsWorld::ShardCount() {
@@ -758,6 +967,30 @@ std::vector<std::pair<int, int>> PhysicsWorld::OverlappingRobots(double toleranc
     const std::pair<int, int> pair{std::min(a, b), std::max(a, b)};
     if (deep && std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
   }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::pair<int, int>> PhysicsWorld::OverlappingStatics(double tolerance) {
+  Impl& w = *impl_;
+  w.Layout();
+  std::vector<std::pair<int, int>> out;
+  for (const auto& shard : w.shards) {
+    shard->world->performDiscreteCollisionDetection();
+    btDispatcher* d = shard->world->getDispatcher();
+    for (int m = 0; m < d->getNumManifolds(); ++m) {
+      const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+      const btCollisionObject* o0 = pm->getBody0();
+      const btCollisionObject* o1 = pm->getBody1();
+      const bool r0 = o0->getUserIndex2() == kTagRobot, r1 = o1->getUserIndex2() == kTagRobot;
+      const bool s0 = o0->getUserIndex2() == kTagStatic, s1 = o1->getUserIndex2() == kTagStatic;
+      if (!((r0 && s1) || (r1 && s0))) continue;
+      bool deep = false;
+      for (int c = 0; c < pm->getNumContacts(); ++c) deep = deep || pm->getContactPoint(c).getDistance() < -tolerance;
+      const std::pair<int, int> pair{r0 ? o0->getUserIndex() : o1->getUserIndex(), s0 ? o0->getUserIndex() : o1->getUserIndex()};
+      if (deep && std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
+    }
   }
   std::sort(out.begin(), out.end());
   return out;

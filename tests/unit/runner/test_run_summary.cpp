@@ -67,6 +67,17 @@ RunSummary HandMade() {
   s.robots[1].saturated_ticks = 40, s.robots[2].saturated_ticks = 40;  // a tie: the first of equal ones is named
   s.controller.emplace();
   s.controller->not_converged_steps = 3;
+  // Proximity: b is nearest another robot (0.04 m), c nearest an obstacle (0.07 m); robots a-b touched
+  // first (at 2 s), b and the wall later: 3 events.
+  s.robots[0].min_separation = 0.05, s.robots[1].min_separation = 0.04, s.robots[2].min_separation = 0.06;
+  s.robots[0].min_clearance = 0.09, s.robots[1].min_clearance = 0.08, s.robots[2].min_clearance = 0.07;
+  s.proximity.robot_robot = {2, 1, 2.0, 0.1};
+  s.proximity.robot_obstacle = {1, 1, 5.0, 0.05};
+  PairSummary ab_touch;
+  ab_touch.kind = "robot_robot", ab_touch.a = "a", ab_touch.b = "b", ab_touch.events = 2, ab_touch.first_contact = 2.0;
+  PairSummary b_wall;
+  b_wall.kind = "robot_obstacle", b_wall.a = "b", b_wall.b = "wall", b_wall.events = 1, b_wall.first_contact = 5.0;
+  s.proximity.pairs = {ab_touch, b_wall};
   return s;
 }
 
@@ -83,6 +94,7 @@ struct MetricCase {
   double worst;
   const char* whose;
   const char* unit;
+  bool lower = false;  // a lower bound: a limit above the worst fails
 };
 void PrintTo(const MetricCase& c, std::ostream* os) { *os << c.metric; }
 // The worst value of each numeric metric on HandMade() and whose it is.
@@ -92,16 +104,19 @@ const MetricCase kMetricCases[] = {
     {"y_e_rms_max", 0.006, "robot b", "m"},           {"alpha_e_rms_max", 0.03, "robot c", "rad"},
     {"estimation_error_rms_max", 0.011, "robot a", "m"}, {"saturated_ticks_max", 40.0, "robot b", "ticks"},
     {"not_converged_steps_max", 3.0, "controller", "steps"},
+    {"collisions_max", 3.0, "robots a-b (first)", "events"},
+    {"min_separation_m", 0.04, "robot b", "m", true}, {"min_clearance_m", 0.07, "robot c", "m", true},
 };
 
 class JudgeMetric : public ::testing::TestWithParam<MetricCase> {};
 
 // Each metric measures the worst field; a limit at that value passes (limits are inclusive), one below fails
-// with the line the CLI prints: the expectation's place, the metric, limit, whose and the measured value.
+// (above, for a lower bound) with the line the CLI prints: the expectation's place, the metric, limit, whose
+// and the measured value.
 TEST_P(JudgeMetric, MeasuresTheWorstFieldAndFailsBelowIt) {
   const MetricCase& c = GetParam();
   const RunSummary s = HandMade();
-  const double below = c.worst / 2;
+  const double below = c.lower ? c.worst * 2 : c.worst / 2;  // a limit the worst value fails
   const std::vector<scenario::Expectation> expect = {Expect(c.metric, c.worst), Expect(c.metric, below)};
   const RunJudgement j = Judge(s, expect);
   ASSERT_EQ(j.expectations.size(), 2u);
@@ -115,8 +130,8 @@ TEST_P(JudgeMetric, MeasuresTheWorstFieldAndFailsBelowIt) {
   EXPECT_TRUE(at.passed);
   EXPECT_FALSE(under.passed);
   char line[256];
-  std::snprintf(line, sizeof line, "w.yaml:12:3: expect: %s <= %g %s: %s measured %.6g %s", c.metric, below, c.unit, c.whose,
-                c.worst, c.unit);
+  std::snprintf(line, sizeof line, "w.yaml:12:3: expect: %s %s %g %s: %s measured %.6g %s", c.metric, c.lower ? ">=" : "<=", below,
+                c.unit, c.whose, c.worst, c.unit);
   EXPECT_EQ(under.message, line);
   EXPECT_EQ(j.Failures(), std::vector<std::string>{line});
   EXPECT_FALSE(j.Passed());

@@ -68,6 +68,22 @@ struct PathView {
   }
 };
 
+// A static obstacle's footprint (world metres): a circle (a cylinder) or a convex polygon.
+struct ObstacleView {
+  bool is_circle = false;
+  Vec2 center;                // circle [m]
+  double radius = 0.0;        // circle [m]
+  std::vector<Vec2> polygon;  // counter-clockwise [m]
+  bool operator==(const ObstacleView& o) const {
+    if (is_circle != o.is_circle || center.x != o.center.x || center.y != o.center.y || radius != o.radius ||
+        polygon.size() != o.polygon.size())
+      return false;
+    for (std::size_t k = 0; k < polygon.size(); ++k)
+      if (polygon[k].x != o.polygon[k].x || polygon[k].y != o.polygon[k].y) return false;
+    return true;
+  }
+};
+
 struct EdgeView {
   Vec2 a;                // world position of robot i [m]
   Vec2 b;                // world position of robot j [m]
@@ -112,6 +128,7 @@ struct Frame {
   Camera camera;
   double time_s = 0.0;
   std::vector<PathView> paths;
+  std::vector<ObstacleView> obstacles;  // drawn over the paths, under the robots
   std::vector<EdgeView> edges;
   std::vector<RobotView> robots;
   std::vector<TextLine> hud;        // top-left panel

@@ -46,6 +46,20 @@ struct ScenePath {
   bool closed = false;                        // polyline: a closed loop
 };
 
+// One shape of a static obstacle (scene.json -> obstacles[].shapes[]): its footprint in the world frame.
+struct SceneObstacleShape {
+  std::string kind;                           // box, cylinder, wall, polygon
+  bool is_circle = false;                     // a cylinder: `center` and `radius`
+  std::array<double, 2> center{};             // [m]
+  double radius = 0.0;                        // [m]
+  std::vector<std::array<double, 2>> points;  // the other kinds: a convex polygon, counter-clockwise [m]
+  double height = 0.0;                        // [m]
+};
+struct SceneObstacle {
+  std::string name;
+  std::vector<SceneObstacleShape> shapes;
+};
+
 struct SceneEdge {
   int i = 0, j = 0;
   double desired_m = 0.0;  // s^R_ij [m]
@@ -54,6 +68,7 @@ struct SceneEdge {
 struct Scene {
   std::vector<SceneRobot> robots;  // in id order: robots[k].id == k
   std::vector<ScenePath> paths;
+  std::vector<SceneObstacle> obstacles;
   std::vector<SceneEdge> edges;
   std::array<double, 2> bounds_min{-1, -1}, bounds_max{1, 1};  // [m]
 };

@@ -2,6 +2,7 @@
 // Both take a command per robot and report each robot's ground truth; the simulation does not know which.
 #pragma once
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "formsim/control/robot_controller.hpp"
@@ -41,6 +42,10 @@ class Plant {
   virtual TruthState Truth(std::size_t i) const = 0;
   virtual std::size_t MaxWheels() const { return 0; }  // wheel columns of the trace
   virtual bool physical() const = 0;
+  // The robot-robot and robot-obstacle contacts of the last Step() (sorted, one per pair), when the plant
+  // simulates contacts (contacts_simulated()); plain data, from the physics engine's contact manifolds.
+  virtual std::span<const sim::Contact> Contacts() const { return {}; }
+  virtual bool contacts_simulated() const { return false; }
   // The Bullet world behind a physical plant (health checks read it); nullptr otherwise.
   virtual const sim::PhysicsWorld* physics_world() const { return nullptr; }
 };
@@ -51,11 +56,14 @@ struct PlantRobot {
   sim::RobotSurfaces surfaces;
 };
 
-// Robots as btMultiBody articulated bodies on a ground plane (sim::PhysicsWorld).
+// Robots as btMultiBody articulated bodies on a ground plane (sim::PhysicsWorld), with the world's static
+// bodies (obstacles) as Bullet static objects.
 std::unique_ptr<Plant> MakePhysicsPlant(const sim::PhysicsSettings& physics, const sim::GroundSettings& ground,
-                                        const std::vector<PlantRobot>& robots);
+                                        const std::vector<PlantRobot>& robots,
+                                        std::span<const geom::StaticBodyDef> statics = {});
 // The kinematic unicycle of eq. 1 (RK4 over each physics step); wheel-speed commands go through the
-// forward kinematics of each robot's drive, unsaturated.
+// forward kinematics of each robot's drive, unsaturated. Robots pass through obstacles and each other (no
+// contacts are simulated; the runner counts footprint overlaps instead).
 std::unique_ptr<Plant> MakeUnicyclePlant(double dt, const std::vector<PlantRobot>& robots);
 
 }  // namespace formsim::runner

@@ -100,6 +100,12 @@ struct RobotSummary {
   bool tipped = false;
   std::optional<double> tipped_at;  // [s], when tipped
   long long stalled_steps = 0;      // physics steps with a stalled drive motor (sim/health.hpp)
+  // Proximity (every run, proximity.hpp): smallest footprint distances over the run and contact events.
+  std::optional<double> min_separation;     // to the nearest robot [m]; none when alone
+  std::string nearest_robot;
+  std::optional<double> min_clearance;      // to the nearest obstacle [m]; none without obstacles
+  std::string nearest_obstacle;
+  long long contact_events = 0;             // of the pairs it is in
   std::optional<HealthSummary> health;  // physical plants
 };
 
@@ -128,6 +134,35 @@ struct ControllerSummary {
   int rounds_per_period = 0;
 };
 
+// One pair of bodies that touched or came within kNearPairM (proximity.hpp).
+struct PairSummary {
+  std::string kind;  // "robot_robot" | "robot_obstacle"
+  std::string a, b;  // robot names; for robot_obstacle b is the obstacle's name
+  std::optional<double> min_distance, min_distance_at;  // [m], [s]; when it came within kNearPairM
+  long long events = 0;
+  std::optional<double> first_contact;  // [s]
+  double contact_time = 0.0;            // [s]
+  double max_impulse = 0.0;             // [N s] in one step (manifolds)
+};
+
+struct ContactTotals {
+  long long events = 0, pairs = 0;      // contact events; pairs that touched
+  std::optional<double> first_contact;  // [s]
+  double contact_time = 0.0;            // summed over pairs [s]
+};
+
+// Contacts and clearances of the run (every run, every controller).
+struct ProximitySummary {
+  std::string source;  // "bullet_manifolds" | "footprint_overlap" (a plant without contacts)
+  std::size_t obstacles = 0;
+  ContactTotals robot_robot, robot_obstacle;
+  std::optional<double> min_separation, min_separation_at;  // the smallest over robot pairs [m], [s]
+  std::string min_separation_pair;                           // "r1-r2"
+  std::optional<double> min_clearance, min_clearance_at;    // the smallest robot-obstacle distance
+  std::string min_clearance_robot, min_clearance_obstacle;
+  std::vector<PairSummary> pairs;  // sorted: robot pairs, then robot-obstacle pairs
+};
+
 struct RunSummary {
   RunHeader header;
   std::string status;  // "complete" | "interrupted" | "failed"
@@ -146,6 +181,7 @@ struct RunSummary {
   std::optional<VerdictSummary> verdict;  // worlds with formation edges
   std::vector<RobotSummary> robots;
   std::optional<ControllerSummary> controller;  // formation controllers (not scripted commands)
+  ProximitySummary proximity;
   std::vector<std::string> warnings;
 };
 
@@ -159,7 +195,8 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
 // One expectation judged.
 struct ExpectationResult {
   std::string metric;
-  double limit = 0.0;                 // numeric metrics: the upper bound, in the metric's unit
+  double limit = 0.0;                 // numeric metrics: the bound, in the metric's unit
+  bool lower_bound = false;           // the limit is a lower bound (min_separation_m, min_clearance_m)
   std::string required;               // "verdict": the verdict required
   std::optional<double> measured;     // numeric metrics: the worst value (+inf: never settles); nullopt: nothing to measure
   std::string measured_verdict;       // "verdict": the run's ("none" without formation edges)

@@ -10,6 +10,8 @@
 //   Record    - on record ticks, the state at t goes to the metrics and to every observer (trace.csv,
 //               formation.csv, a live renderer...).
 //   Advance   - the plant moves from t to t + dt; the tick becomes k + 1.
+//   Proximity - the step's contacts (the plant's) and the footprint distances at k + 1 into the run's
+//               contact and clearance figures (proximity.hpp), for every run and every controller.
 //   Sense     - the ground truth at k + 1 is read; each robot's sensors sample it and its estimator
 //               predicts and updates: the belief the next Control stage sees.
 // There is no hidden delay: a command computed at tick k drives the wheels from tick k on. After the
@@ -32,6 +34,7 @@
 #include "formsim/runner/controllers.hpp"
 #include "formsim/runner/metrics.hpp"
 #include "formsim/runner/plant.hpp"
+#include "formsim/runner/proximity.hpp"
 #include "formsim/runner/world.hpp"
 
 namespace formsim::sim { class RobotSensors; class WorldHealth; }
@@ -84,12 +87,13 @@ struct StageTimes {
   double record = 0.0;   // metrics and the observers (trace, video) on record ticks
   double physics = 0.0;  // the plant step and reading its state
   double health = 0.0;   // the physics health check
+  double proximity = 0.0;  // contacts and footprint distances
   double errors = 0.0;   // the true path errors
   double sense = 0.0;    // sensors and estimators
   // The stages by name, in the order of Step (run.json's stage_wall_time_s, Python's stage_times).
-  std::array<std::pair<const char*, double>, 7> Named() const {
+  std::array<std::pair<const char*, double>, 8> Named() const {
     return {{{"control", control}, {"actuate", actuate}, {"record", record}, {"physics", physics}, {"health", health},
-             {"errors", errors}, {"sense", sense}}};
+             {"proximity", proximity}, {"errors", errors}, {"sense", sense}}};
   }
 };
 
@@ -166,6 +170,8 @@ class Simulation {
   control::Figures ControllerFigures() const;
   const ControllerMeter* controller_meter() const { return ctl_.meter.get(); }  // messages sent, time per step
   const Exchange* exchange() const { return exchange_.get(); }
+  // Contacts and footprint distances so far (every run).
+  const ProximityMonitor& proximity() const { return *proximity_; }
   const sim::RobotSensors* sensors(std::size_t i) const;
   const estimation::Estimator* estimator(std::size_t i) const;
 
@@ -184,6 +190,7 @@ class Simulation {
   void Actuate();
   void Record();
   void Advance();
+  void Proximity();
   void Sense();
   void SenseRobot(std::size_t i);
   void ReadTruth();
@@ -206,6 +213,8 @@ class Simulation {
   std::vector<control::ControlInput> inputs_;
   std::vector<control::Command> commands_;
   std::vector<Pose2> positions_;
+  std::vector<Pose2> truth_poses_;            // ground-truth poses at the current tick (proximity)
+  std::unique_ptr<ProximityMonitor> proximity_;
   RunMetrics metrics_;
   RecordedTick recorded_;
   StageTimes stage_times_;

@@ -12,6 +12,7 @@
 
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/types.hpp"
+#include "formsim/geom/obstacle.hpp"
 #include "formsim/path/path.hpp"
 
 namespace formsim::scenario {
@@ -231,6 +232,13 @@ struct Expectation {
   SourceLocation location;
 };
 
+// One entry of `obstacles:`: a static body with one shape (geom::StaticBodyDef), and where it was given
+// (worlds/README.md, "obstacles").
+struct ObstacleSpec {
+  geom::StaticBodyDef body;
+  SourceLocation location;  // its entry in the world file
+};
+
 struct OutputSpec {
   double trace_rate = 60.0;  // [Hz]; 0 = every physics step
 };
@@ -253,6 +261,7 @@ struct Scenario {
   SensorSpec sensors;
   std::string estimator = "ekf";       // "ekf" | "ground_truth"
   CommsSpec comms;
+  std::vector<ObstacleSpec> obstacles;  // static bodies, in the order given
   std::vector<Expectation> expect;
   // Where sections were given, so that checks made after parsing (controller parameters, sensor
   // definitions) can name the place.
@@ -273,6 +282,7 @@ struct ExpectationMetric {
   const char* name;
   const char* unit;
   const char* meaning;
+  bool lower_bound = false;  // the limit is a lower bound (the measure must be >= it); else an upper bound
 };
 const std::vector<ExpectationMetric>& ExpectationMetrics();
 // Parses "METRIC=VALUE" (the --expect flag) into an Expectation; throws InputError naming `where`.

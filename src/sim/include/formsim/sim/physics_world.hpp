@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "formsim/core/types.hpp"
+#include "formsim/geom/obstacle.hpp"
 #include "formsim/sim/robot_model.hpp"
 
 namespace formsim::sim {
@@ -91,10 +92,28 @@ struct RobotState {
   double tilt = 0.0;                   // current tilt of the robot's z axis from vertical [rad]
 };
 
+// Two bodies touching after a step, from Bullet's contact manifolds: a manifold between them holds a point
+// closer than kContactDistanceM. Robot pairs have a < b; a robot-obstacle pair has the robot in `a` and the
+// static body's index (AddStatic) in `b`. Ground contacts are not listed.
+struct Contact {
+  enum class Kind { kRobotRobot, kRobotObstacle };
+  Kind kind = Kind::kRobotRobot;
+  int a = 0, b = 0;
+  double distance = 0.0;  // the deepest point's signed distance [m] (negative: penetration)
+  double impulse = 0.0;   // normal impulse the solver applied over the pair's points in the step [N s]
+};
+// A manifold point this close or closer is a touch [m]: the 1 mm collision margin of boxes and cylinders.
+inline constexpr double kContactDistanceM = 1e-3;
+
 // Bullet's globals: gContactAddedCallback (set by every PhysicsWorld to the same function) and
 // gContactBreakingThreshold (set before each step from the settings). Two PhysicsWorlds may be stepped
 // from two threads at once only if their contact_breaking_threshold is the same; one world steps its own
 // shards on several threads (PhysicsSettings::threads) safely.
+// A robot's footprint: the convex hull of its collision shapes (as the physics world builds them, with
+// `sphere_wheels`) at joint positions 0, projected on the ground, in the robot frame. Round shapes are taken
+// as their circumscribed 16-gons (at most 2 % of their radius outside the circle).
+geom::Convex2 RobotFootprint(const RobotModel& model, bool sphere_wheels);
+
 class PhysicsWorld {
  public:
   PhysicsWorld(const PhysicsSettings& settings, const GroundSettings& ground);
@@ -105,6 +124,11 @@ class PhysicsWorld {
   // Adds a robot standing on its wheels with its robot frame at `start` (z from the geometry).
   // `model` must outlive the world. Returns the robot's index (0, 1, ...).
   int AddRobot(const RobotModel& model, const Pose2& start, const RobotSurfaces& surfaces);
+
+  // Adds a static body (an obstacle: its shapes as prisms on the ground, its material) to every shard. Returns
+  // its index (0, 1, ...). Static bodies never join a robot's island, so they do not tie shards together.
+  int AddStatic(const geom::StaticBodyDef& body);
+  int StaticCount() const;
 
   // Sets the wheel joint speed commands [rad/s] of robot `robot`, one per DriveModel::wheels entry.
   // With a motor lag tau the motor target follows the command as a first-order system; with a maximum
@@ -118,6 +142,8 @@ class PhysicsWorld {
   void StepEngineOnly();
 
   const RobotState& State(int robot) const;
+  // The contacts after the last Step() (not StepEngineOnly), sorted by kind, a, b; one entry per pair.
+  const std::vector<Contact>& Contacts() const;
   int RobotCount() const;
   const PhysicsSettings& settings() const { return settings_; }
   // Replaces PhysicsSettings::threads (not during a Step): the results are the same for every value.
@@ -131,6 +157,8 @@ class PhysicsWorld {
   // before the first Step: overlapping start poses). Runs Bullet's collision detection, so use it on a
   // world made for the check, not on one being simulated.
   std::vector<std::pair<int, int>> OverlappingRobots(double tolerance);
+  // (robot, static body) pairs whose shapes intersect by more than `tolerance` [m] now (as OverlappingRobots).
+  std::vector<std::pair<int, int>> OverlappingStatics(double tolerance);
 
   struct Impl;
 
