@@ -33,7 +33,7 @@ void CheckStartOverlaps(const PreparedWorld& pw, const sim::PhysicsSettings& set
                                 std::to_string(r.location.line) + ":" + std::to_string(r.location.column) +
                                 ") at its start pose: their collision shapes intersect at t = 0; move one of them");
   }
-  if (sc.plant != "bullet") return;
+  if (sc.plant != scenario::Plant::kBullet) return;
   for (const auto& [a, b] : check.OverlappingRobots(kStartOverlapToleranceM)) {
     const scenario::RobotSpec& ra = sc.robots[static_cast<std::size_t>(a)];
     const scenario::RobotSpec& rb = sc.robots[static_cast<std::size_t>(b)];

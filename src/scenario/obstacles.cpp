@@ -69,14 +69,15 @@ ObstacleSpec ReadObstacle(const YAML::Node& node, std::size_t index, const std::
   geom::StaticBodyDef& b = o.body;
   b.name = m.String("name", "obstacle" + std::to_string(index + 1));
   geom::ShapeDef s;
-  const auto kind = m.RequiredString("kind");
-  if (!kind) return o;  // its other keys depend on the kind: not checked
-  if (kind && *kind != "box" && *kind != "cylinder" && *kind != "wall" && *kind != "polygon") {
-    m.Error("kind", "unknown obstacle kind '" + *kind + "' (known: box, cylinder, wall, polygon)");
+  if (!m.Has("kind")) {
+    m.Error("kind", "missing required key 'kind' (one of: box, cylinder, wall, polygon)");
     return o;  // its other keys depend on the kind: not checked
-  } else if (kind) {
-    if (*kind == "box") {
-      s.kind = geom::ShapeKind::kBox;
+  }
+  const std::size_t before = diags.All().size();
+  s.kind = m.Enum("kind", geom::ShapeKind::kBox, kObstacleKindNames);
+  if (diags.All().size() > before) return o;  // an unknown kind: its other keys are not checked
+  {
+    if (s.kind == geom::ShapeKind::kBox) {
       if (const auto size = m.NumberList("size", 3, Range::Positive(), "m")) {
         s.size = {(*size)[0], (*size)[1]};
         s.height = (*size)[2];
@@ -88,13 +89,11 @@ ObstacleSpec ReadObstacle(const YAML::Node& node, std::size_t index, const std::
         b.pose = {p.Number("x", 0.0, {}, "m"), p.Number("y", 0.0, {}, "m"), p.Number("yaw", 0.0, {}, "rad")};
         p.Finish();
       }
-    } else if (*kind == "cylinder") {
-      s.kind = geom::ShapeKind::kCylinder;
+    } else if (s.kind == geom::ShapeKind::kCylinder) {
       s.radius = m.RequiredNumber("radius", Range::Positive(), "m");
       s.height = m.Number("height", kDefaultHeightM, Range::Positive(), "m");
       if (const auto p = Point(m, "position", true)) b.pose = {p->x, p->y, 0.0};
-    } else if (*kind == "wall") {
-      s.kind = geom::ShapeKind::kWall;
+    } else if (s.kind == geom::ShapeKind::kWall) {
       const auto from = Point(m, "from", true), to = Point(m, "to", true);
       const double thickness = m.Number("thickness", kDefaultThicknessM, Range::Positive(), "m");
       s.height = m.Number("height", kDefaultHeightM, Range::Positive(), "m");
@@ -105,7 +104,6 @@ ObstacleSpec ReadObstacle(const YAML::Node& node, std::size_t index, const std::
         s.size = {geom::Norm(d), thickness};
       }
     } else {
-      s.kind = geom::ShapeKind::kPolygon;
       s.points = Polygon(m);
       s.height = m.Number("height", kDefaultHeightM, Range::Positive(), "m");
     }

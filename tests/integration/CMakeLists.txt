@@ -45,3 +45,5 @@ if(TARGET formsim_render)
   add_test(NAME viewer_lint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_lint.sh ${PROJECT_SOURCE_DIR})
   set_tests_properties(viewer_lint PROPERTIES LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
+# Obstacles: contacts from Bullet's manifolds and footprint overlaps, distances, their expect: metrics.
+formsim_add_gtest(test_obstacles SOURCES test_obstacles.cpp DEPS formsim::runner LABELS integration)
