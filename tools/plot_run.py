@@ -205,6 +205,18 @@ def main():
             ax.plot(pts[:, 0], pts[:, 1], **style)
     ax.plot([], [], color="0.4", linestyle="--", linewidth=1.1, label="reference paths")
     ax.plot([], [], color="0.45", linestyle=":", linewidth=0.9, label="base path")
+    # Obstacles (scene.json's footprints): slate, under the trajectories.
+    drawn = False
+    for o in scene.get("obstacles", []):
+        for sh in o.get("shapes", []):
+            style = dict(facecolor=(0.42, 0.45, 0.50), edgecolor=(0.22, 0.24, 0.28), linewidth=0.8, alpha=0.85, zorder=1.5)
+            if "radius_m" in sh:
+                ax.add_patch(plt.Circle(sh["center"], sh["radius_m"], **style))
+            elif sh.get("points"):
+                ax.add_patch(plt.Polygon(np.asarray(sh["points"], dtype=float), closed=True, **style))
+            drawn = True
+    if drawn:
+        ax.fill([], [], facecolor=(0.42, 0.45, 0.50), edgecolor=(0.22, 0.24, 0.28), label="obstacles")
     for k in ids:
         x, y = thin(per[k]["x"], per[k]["y"])
         c = colors.get(k)

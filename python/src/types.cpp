@@ -17,6 +17,7 @@
 #include "formsim/control/reference.hpp"
 #include "formsim/path/path.hpp"
 #include "formsim/control/robot_controller.hpp"
+#include "formsim/geom/convex.hpp"
 
 namespace formsim::python {
 namespace {
@@ -127,6 +128,26 @@ void BindTask(py::module_& m) {
       .def_readonly("track", &control::DriveLimits::track, "distance between left and right wheel contacts [m]")
       .def_readonly("max_wheel_speed", &control::DriveLimits::max_wheel_speed, "[rad/s] (inf = none)")
       .def_readonly("max_wheel_acceleration", &control::DriveLimits::max_wheel_acceleration, "[rad/s^2] (0 = none)");
+  py::class_<geom::Convex2>(m, "Footprint",
+                            "A convex region of the ground (geom::Convex2): a polygon (vertices counter-clockwise; one "
+                            "vertex is a point) grown by a radius. An obstacle's in the world frame, a robot's in its body "
+                            "frame [m].")
+      .def_property_readonly(
+          "vertices",
+          [](const geom::Convex2& c) {
+            std::vector<std::pair<double, double>> v;
+            for (const geom::Vec2& p : c.vertices) v.emplace_back(p.x, p.y);
+            return v;
+          },
+          "list of (x, y) [m], counter-clockwise")
+      .def_readonly("radius", &geom::Convex2::radius, "[m] (a cylinder's; 0 for polygons)")
+      .def(
+          "distance_to",
+          [](const geom::Convex2& c, double x, double y) { return geom::ClosestToPoint(c, {x, y}).distance; },
+          py::arg("x"), py::arg("y"), "signed distance from the region to the point (x, y) [m], negative inside")
+      .def("__repr__", [](const geom::Convex2& c) {
+        return "Footprint(vertices=" + std::to_string(c.vertices.size()) + ", radius=" + Fmt(c.radius) + ")";
+      });
   py::class_<control::RobotTask>(m, "RobotTask",
                                  "What one robot is asked to do, fixed for the run (control::RobotTask): its id, its path, the "
                                  "formation's reference motion, its formation edges (in the order round() hears them), "
@@ -141,6 +162,10 @@ void BindTask(py::module_& m) {
       .def_readonly("period", &control::RobotTask::period, "control period T [s]")
       .def_readonly("drive", &control::RobotTask::drive, "DriveLimits")
       .def_readonly("initial_belief", &control::RobotTask::initial_belief, "its belief at t = 0 (Pose2)")
+      .def_readonly("obstacles", &control::RobotTask::obstacles,
+                    "the map: list of Footprint, every static obstacle's in the world frame (other robots are known only "
+                    "from their messages)")
+      .def_readonly("footprint", &control::RobotTask::footprint, "its own Footprint, in its body frame")
       .def("__repr__", [](const control::RobotTask& t) {
         return "RobotTask(id=" + std::to_string(t.id) + ", offset=" + Fmt(t.path.offset()) + ", edges=" + std::to_string(t.edges.size()) + ")";
       });

@@ -9,6 +9,7 @@
 #include "formsim/runner/formation_geometry.hpp"
 #include "formsim/runner/plugin.hpp"
 #include "formsim/sim/diff_drive.hpp"
+#include "formsim/sim/physics_world.hpp"
 
 namespace formsim::runner {
 namespace {
@@ -234,6 +235,9 @@ std::vector<control::RobotTask> RobotTasks(const PreparedWorld& world, std::span
     t.period = sc.controller.enabled ? sc.controller.period : sc.physics.dt;
     t.drive = {d.wheel_radius, d.track, d.max_speed, d.max_acceleration};
     t.initial_belief = initial[i];
+    for (const scenario::ObstacleSpec& o : sc.obstacles)
+      for (geom::Convex2& f : o.body.Footprints()) t.obstacles.push_back(std::move(f));
+    t.footprint = sim::RobotFootprint(world.models[i], sc.physics.sphere_wheels);
   }
   AddFormationEdges(sc, tasks);
   return tasks;

@@ -555,6 +555,22 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
   for (std::size_t i = 0; i < sim.state().robots.size(); ++i) s.robots.push_back(SummarizeRobot(sim, i));
   s.controller = SummarizeController(sim);
   s.proximity = SummarizeProximity(sim);
+  if (const SafetyLayer* layer = sim.safety()) {
+    SafetySummary& f = s.safety.emplace();
+    const scenario::SafetySpec& spec = layer->spec();
+    f.min_distance = spec.min_distance, f.gamma = spec.gamma, f.offset = spec.offset, f.horizon = spec.horizon;
+    double change = 0.0;
+    for (std::size_t i = 0; i < layer->robots().size(); ++i) {
+      const RobotSafety& r = layer->robots()[i];
+      f.ticks += r.ticks;
+      f.active_ticks += r.active_ticks;
+      f.infeasible_ticks += r.infeasible_ticks;
+      change += r.change_sum;
+      f.max_change = std::max(f.max_change, r.change_max);
+      if (r.infeasible_ticks > 0) f.stopped_robots.push_back(sim.world().scenario.robots[i].name);
+    }
+    f.mean_change = f.active_ticks > 0 ? change / static_cast<double>(f.active_ticks) : 0.0;
+  }
   s.warnings = std::move(warnings);
   return s;
 }
@@ -619,6 +635,19 @@ std::string ToSummaryJson(const RunSummary& s) {
     }
   }
   ProximityJson(s.proximity, j);
+  if (const auto& f = s.safety) {
+    j["safety"] = {{"min_distance_m", f->min_distance},
+                   {"gamma_per_s", f->gamma},
+                   {"offset_m", f->offset},
+                   {"horizon_m", f->horizon},
+                   {"robot_ticks", f->ticks},
+                   {"active_ticks", f->active_ticks},
+                   {"active_fraction", f->ticks > 0 ? static_cast<double>(f->active_ticks) / static_cast<double>(f->ticks) : 0.0},
+                   {"infeasible_ticks", f->infeasible_ticks},
+                   {"mean_change_mps", f->mean_change},
+                   {"max_change_mps", f->max_change},
+                   {"stopped_robots", f->stopped_robots}};
+  }
   return j.dump(2) + "\n";
 }
 
@@ -655,7 +684,9 @@ std::string ToRunJson(const RunSummary& s, const RunJudgement& judgement) {
                    {"robot_robot_events", s.proximity.robot_robot.events},
                    {"robot_obstacle_events", s.proximity.robot_obstacle.events},
                    {"min_separation_m", Nullable(s.proximity.min_separation)},
-                   {"min_clearance_m", Nullable(s.proximity.min_clearance)}};
+                   {"min_clearance_m", Nullable(s.proximity.min_clearance)},
+                   {"safety_layer", s.safety.has_value()},
+                   {"safety_infeasible_ticks", s.safety ? s.safety->infeasible_ticks : 0}};
   Json expectations = Json::array();
   for (const ExpectationResult& e : judgement.expectations) expectations.push_back(ExpectationJson(e));
   run["expectations"] = expectations;

@@ -57,11 +57,26 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
   {
     std::vector<geom::Convex2> footprints;
     for (const sim::RobotModel& m : world.models) footprints.push_back(sim::RobotFootprint(m, sc.physics.sphere_wheels));
+    const std::vector<geom::Convex2> footprints_for_safety = footprints;
     std::vector<geom::StaticBodyDef> statics;
     for (const scenario::ObstacleSpec& o : sc.obstacles) statics.push_back(o.body);
     proximity_ = std::make_unique<ProximityMonitor>(std::move(footprints), statics,
                                                     plant_->contacts_simulated() ? ContactSource::kManifolds : ContactSource::kFootprintOverlap);
     proximity_->Update(0.0, 0.0, truth_poses_, {});
+    if (sc.safety.enabled) {
+      std::vector<double> radii;
+      std::vector<control::DriveLimits> drives;
+      for (std::size_t i = 0; i < n_; ++i) {
+        radii.push_back(geom::BoundingRadius(footprints_for_safety[i], {0.0, 0.0}));
+        const sim::DriveModel& d = world.models[i].drive;
+        drives.push_back({d.wheel_radius, d.track, d.max_speed, d.max_acceleration});
+      }
+      std::vector<geom::Convex2> map;
+      for (const scenario::ObstacleSpec& o : sc.obstacles)
+        for (geom::Convex2& f : o.body.Footprints()) map.push_back(std::move(f));
+      safety_ = std::make_unique<SafetyLayer>(sc.safety, std::move(radii), drives, std::move(map));
+      beliefs_.resize(n_);
+    }
   }
   std::vector<Pose2> initial(n_);
   for (std::size_t i = 0; i < n_; ++i) initial[i] = state_.robots[i].truth.pose;
@@ -319,6 +334,22 @@ void Simulation::Advance() {
   }
 }
 
+// Safety: every robot's command in force (commands_, the controller's or script's) through its CBF-QP filter,
+// with its belief, the positions broadcast at the last control tick, and the map (safety_layer.hpp).
+// Scripted robots have no estimator: they know their true pose (as their script does not need one).
+void Simulation::Safety() {
+  if (!safety_) return;
+  const bool est = has_estimates();
+  auto own = [&](std::size_t i) -> const Pose2& { return est ? state_.robots[i].belief : state_.robots[i].truth.pose; };
+  if (state_.tick % control_every_ == 0) {
+    for (std::size_t i = 0; i < n_; ++i) beliefs_[i] = own(i);
+    safety_->Broadcast(beliefs_);
+  }
+  parallel_->For(n_, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) state_.robots[i].command = safety_->Filter(i, own(i), commands_[i]);
+  });
+}
+
 // Proximity: the step's contacts and the footprint distances at the new tick (proximity.hpp).
 void Simulation::Proximity() { proximity_->Update(state_.t, dt_, truth_poses_, plant_->Contacts()); }
 
@@ -334,6 +365,8 @@ void Simulation::Step() {
   StageTimes& st = stage_times_;
   Control();
   lap(st.control);
+  Safety();
+  lap(st.safety);
   Actuate();
   lap(st.actuate);
   if (state_.tick % record_every_ == 0) {

@@ -140,6 +140,24 @@ void ReadObstacles(YamlMap& top, Scenario& sc, Diagnostics& diags) {
   }
 }
 
+void ReadSafety(YamlMap& top, Scenario& sc, Diagnostics& diags) {
+  const YAML::Node node = top.Child("safety");
+  if (!node.IsDefined() || node.IsNull()) return;
+  SafetySpec& s = sc.safety;
+  s.location = top.Location("safety");
+  if (node.IsScalar()) {
+    s.enabled = top.Bool("safety", false);
+    return;
+  }
+  YamlMap m(node, "safety", top.file(), diags);
+  s.enabled = m.Bool("enabled", true);
+  s.min_distance = m.Number("min_distance", s.min_distance, Range::NonNegative(), "m");
+  s.gamma = m.Number("gamma", s.gamma, Range::Positive(), "1/s");
+  s.offset = m.Number("offset", s.offset, Range::Positive(), "m");
+  s.horizon = m.Number("horizon", s.horizon, Range::Positive(), "m");
+  m.Finish();
+}
+
 void CheckObstacles(const Scenario& sc, Diagnostics& diags) {
   if (sc.obstacles.empty() || sc.robots.empty()) return;
   geom::Aabb2 scene{sc.robots[0].start.x, sc.robots[0].start.y, sc.robots[0].start.x, sc.robots[0].start.y};

@@ -10,6 +10,8 @@
 namespace formsim::scenario::detail {
 
 void ReadObstacles(YamlMap& top, Scenario& sc, Diagnostics& diags);
+// `safety:` (a mapping; `safety: true` is the defaults).
+void ReadSafety(YamlMap& top, Scenario& sc, Diagnostics& diags);
 
 // After the robots and the formation: obstacles far outside the scene (the robots' starts and paths) are
 // warned - farther from its bounding box than the larger of kFarObstacleM and the box's diagonal.

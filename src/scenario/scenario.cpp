@@ -497,6 +497,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
   detail::CheckFormation(sc, diags);  // formation.cpp: cusps, starts far from their paths
   detail::ReadObstacles(top, sc, diags);   // obstacles.cpp: static bodies
   detail::CheckObstacles(sc, diags);
+  detail::ReadSafety(top, sc, diags);
   if (sc.plant == Plant::kUnicycle && sc.estimator == EstimatorKind::kEkf && top.Has("estimator"))
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
   if (sc.plant == Plant::kUnicycle) sc.estimator = EstimatorKind::kGroundTruth;

@@ -4,7 +4,9 @@
 // footprint overlaps. summary.json and run.json carry them and the expect: metrics judge them.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "formsim/runner/run_summary.hpp"
 #include "formsim/runner/runner.hpp"
@@ -99,6 +101,36 @@ TEST(Obstacles, ExpectationsOnContactsAndDistancesFailTheRun) {
   EXPECT_NE(j.expectations[2].message.find("expect: min_clearance_m >= 0.05 m: robot r1 measured"), std::string::npos)
       << j.expectations[2].message;
   EXPECT_TRUE(j.expectations[3].passed);
+}
+
+// With the safety layer (safety: true) the same drives end without a contact: each robot stops or turns
+// short of the wall, the pillar and the robot coming at it, keeping at least its min_distance (0.1 m; the
+// layer's disc about each robot covers its footprint, so footprints keep more: measured 0.26 m).
+TEST(Safety, TheSameDrivesUnderTheSafetyLayerTouchNothing) {
+  const RunSummary s = RunIt({scenario::ParseOverride("safety=true", {"--set safety", 0, 0, ""})});
+  EXPECT_EQ(s.proximity.robot_robot.events + s.proximity.robot_obstacle.events, 0);
+  ASSERT_TRUE(s.proximity.min_separation && s.proximity.min_clearance);
+  EXPECT_GE(*s.proximity.min_separation, 0.1);
+  EXPECT_GE(*s.proximity.min_clearance, 0.1);
+  ASSERT_TRUE(s.safety.has_value());
+  EXPECT_GT(s.safety->active_ticks, 0);
+  EXPECT_LT(s.safety->active_ticks, s.safety->ticks);
+  EXPECT_EQ(s.safety->infeasible_ticks, 0);
+  EXPECT_GT(s.safety->mean_change, 0.0);
+}
+
+// Boxed in between two walls nearer than the minimum distance the filter's QP is infeasible: the robot is
+// stopped every tick (it does not move) and every such tick is counted, naming the robot.
+TEST(Safety, AnInfeasibleFilterStopsTheRobotAndIsCounted) {
+  const PreparedWorld w = Prepare(std::string(FORMSIM_SOURCE_DIR) + "/tests/data/worlds/boxed_in.yaml");
+  Simulation sim(w);
+  sim.Run();
+  const RunSummary s = Summarize(sim, "complete", {}, {});
+  ASSERT_TRUE(s.safety.has_value());
+  EXPECT_EQ(s.safety->infeasible_ticks, s.safety->ticks);
+  EXPECT_EQ(s.safety->stopped_robots, std::vector<std::string>{"r1"});
+  EXPECT_LT(std::abs(sim.state().robots[0].truth.pose.x), 1e-3);  // scripted 0.5 m/s for 1 s: it stayed
+  EXPECT_EQ(s.proximity.robot_obstacle.events, 0);
 }
 
 // An obstacle far outside the scene is a warning naming it, not an error.

@@ -17,7 +17,9 @@
 // Bumped whenever RobotController, RobotTask, ControlInput, Message, Heard, Command or Figure change
 // layout. 2: RobotTask gives the robot's path (path::ParallelPath, any path kind) and the reference motion
 // instead of a CirclePath, and a Figure carries its Aggregate (Report() returned name-value pairs in 1).
-#define FORMSIM_PLUGIN_ABI_VERSION 2
+// 3: RobotTask carries the map (obstacles, geom::Convex2 footprints in the world frame) and the robot's own
+// footprint.
+#define FORMSIM_PLUGIN_ABI_VERSION 3
 
 namespace formsim::control {
 using PluginParams = std::map<std::string, double>;

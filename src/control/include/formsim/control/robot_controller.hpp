@@ -8,7 +8,9 @@
 //     - what it heard from its neighbours: the newest message from each (Heard), per exchange round.
 //   Fixed for the run (RobotTask): its id, its path (the parallel of the team's base path at its offset), the
 //   formation's reference motion along the base path, its formation edges (neighbour, desired separation on the
-//   base path, weight, the neighbour's path), the control period, and its drive limits.
+//   base path, weight, the neighbour's path), the control period, its drive limits, its own footprint and
+//   the map: the world's static obstacles as footprints in the world frame. Other robots are not on the
+//   map: what a robot knows of them is what it hears from them (positions in their messages).
 //   Outputs: a command (a body twist, or left/right wheel speeds) and the messages it sends.
 //
 // One control step is an exchange: Begin() writes the message every neighbour hears first (round 0); then
@@ -35,6 +37,7 @@
 
 #include "formsim/control/error_state.hpp"
 #include "formsim/control/figures.hpp"
+#include "formsim/geom/convex.hpp"
 #include "formsim/path/path.hpp"
 #include "formsim/path/reference.hpp"
 
@@ -92,6 +95,10 @@ struct RobotTask {
   double period = 0.15;       // control period T [s]
   DriveLimits drive;
   Pose2 initial_belief;       // its belief at t = 0 (e.g. to start unwrapping angles)
+  // The map: every static obstacle's footprint on the ground (world frame, REP-103), one per shape, in the
+  // world file's order. Known exactly and fixed for the run (docs/obstacles.md).
+  std::vector<geom::Convex2> obstacles;
+  geom::Convex2 footprint;    // its own collision shapes projected on the ground, in its body frame [m]
 };
 
 struct ControlInput {

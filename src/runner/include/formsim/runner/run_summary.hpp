@@ -163,6 +163,17 @@ struct ProximitySummary {
   std::vector<PairSummary> pairs;  // sorted: robot pairs, then robot-obstacle pairs
 };
 
+// The safety layer's figures (safety:), over every robot and physics tick.
+struct SafetySummary {
+  double min_distance = 0.0, gamma = 0.0, offset = 0.0, horizon = 0.0;  // its parameters [m], [1/s], [m], [m]
+  long long ticks = 0;             // robot-ticks filtered
+  long long active_ticks = 0;      // robot-ticks the filter changed the command
+  long long infeasible_ticks = 0;  // robot-ticks stopped on an infeasible QP
+  double mean_change = 0.0;        // ||u - u_nom|| over the active ticks [m/s]
+  double max_change = 0.0;         // [m/s]
+  std::vector<std::string> stopped_robots;  // robots that were stopped on an infeasible QP at least once
+};
+
 struct RunSummary {
   RunHeader header;
   std::string status;  // "complete" | "interrupted" | "failed"
@@ -182,6 +193,7 @@ struct RunSummary {
   std::vector<RobotSummary> robots;
   std::optional<ControllerSummary> controller;  // formation controllers (not scripted commands)
   ProximitySummary proximity;
+  std::optional<SafetySummary> safety;  // worlds with safety:
   std::vector<std::string> warnings;
 };
 

@@ -35,6 +35,7 @@
 #include "formsim/runner/metrics.hpp"
 #include "formsim/runner/plant.hpp"
 #include "formsim/runner/proximity.hpp"
+#include "formsim/runner/safety_layer.hpp"
 #include "formsim/runner/world.hpp"
 
 namespace formsim::sim { class RobotSensors; class WorldHealth; }
@@ -87,13 +88,14 @@ struct StageTimes {
   double record = 0.0;   // metrics and the observers (trace, video) on record ticks
   double physics = 0.0;  // the plant step and reading its state
   double health = 0.0;   // the physics health check
+  double safety = 0.0;     // the safety layer's filters (safety:)
   double proximity = 0.0;  // contacts and footprint distances
   double errors = 0.0;   // the true path errors
   double sense = 0.0;    // sensors and estimators
   // The stages by name, in the order of Step (run.json's stage_wall_time_s, Python's stage_times).
-  std::array<std::pair<const char*, double>, 8> Named() const {
-    return {{{"control", control}, {"actuate", actuate}, {"record", record}, {"physics", physics}, {"health", health},
-             {"proximity", proximity}, {"errors", errors}, {"sense", sense}}};
+  std::array<std::pair<const char*, double>, 9> Named() const {
+    return {{{"control", control}, {"safety", safety}, {"actuate", actuate}, {"record", record}, {"physics", physics},
+             {"health", health}, {"proximity", proximity}, {"errors", errors}, {"sense", sense}}};
   }
 };
 
@@ -172,6 +174,8 @@ class Simulation {
   const Exchange* exchange() const { return exchange_.get(); }
   // Contacts and footprint distances so far (every run).
   const ProximityMonitor& proximity() const { return *proximity_; }
+  // The safety layer (safety:), nullptr without one.
+  const SafetyLayer* safety() const { return safety_.get(); }
   const sim::RobotSensors* sensors(std::size_t i) const;
   const estimation::Estimator* estimator(std::size_t i) const;
 
@@ -190,6 +194,7 @@ class Simulation {
   void Actuate();
   void Record();
   void Advance();
+  void Safety();
   void Proximity();
   void Sense();
   void SenseRobot(std::size_t i);
@@ -215,6 +220,8 @@ class Simulation {
   std::vector<Pose2> positions_;
   std::vector<Pose2> truth_poses_;            // ground-truth poses at the current tick (proximity)
   std::unique_ptr<ProximityMonitor> proximity_;
+  std::unique_ptr<SafetyLayer> safety_;
+  std::vector<Pose2> beliefs_;  // the safety layer's broadcast
   RunMetrics metrics_;
   RecordedTick recorded_;
   StageTimes stage_times_;

@@ -278,6 +278,17 @@ struct ObstacleSpec {
   SourceLocation location;  // its entry in the world file
 };
 
+// `safety:` (worlds/README.md, "safety"; docs/obstacles.md): a CBF-QP filter over every robot's command
+// (control::SafetyFilter), whatever the controller. Off unless given.
+struct SafetySpec {
+  bool enabled = false;
+  double min_distance = 0.1;  // kept between footprints [m]
+  double gamma = 2.0;         // barrier gain [1/s]
+  double offset = 0.05;       // the steered point ahead of the axle [m]
+  double horizon = 3.0;       // neighbours and obstacles farther (clearance) are left out [m]
+  SourceLocation location;
+};
+
 struct OutputSpec {
   double trace_rate = 60.0;  // [Hz]; 0 = every physics step
 };
@@ -301,6 +312,7 @@ struct Scenario {
   EstimatorKind estimator = EstimatorKind::kEkf;
   CommsSpec comms;
   std::vector<ObstacleSpec> obstacles;  // static bodies, in the order given
+  SafetySpec safety;
   std::vector<Expectation> expect;
   // Where sections were given, so that checks made after parsing (controller parameters, sensor
   // definitions) can name the place.
