@@ -44,7 +44,7 @@ SKIPPED_SUMMARY_KEYS = {"format_version", "status", "world", "plant", "rule", "r
                         "time_per_step_us", "time_per_step_mean_us"}
 UNITS = {"formation_rms_max": "m", "formation_max": "m", "formation_run_max": "m", "settle_time_max": "s",
          "y_e_rms_max": "m", "alpha_e_rms_max": "rad", "estimation_error_rms_max": "m", "saturated_ticks_max": "ticks",
-         "not_converged_steps_max": "steps"}
+         "not_converged_steps_max": "steps", "collisions_max": "events", "min_separation_m": "m", "min_clearance_m": "m"}
 
 
 class BadInput(Exception):
@@ -109,6 +109,14 @@ def summary_metrics(summary):
     controller = summary.get("controller")
     if isinstance(controller, dict) and isinstance(controller.get("not_converged_steps"), (int, float)):
         m["not_converged_steps_max"] = float(controller["not_converged_steps"])
+    # Contacts and distances (every run since issue 21), named as their expect: metrics.
+    contacts, distances = summary.get("contacts"), summary.get("distances")
+    if isinstance(contacts, dict) and isinstance(contacts.get("events"), (int, float)):
+        m["collisions_max"] = float(contacts["events"])
+    if isinstance(distances, dict):
+        for k in ("min_separation_m", "min_clearance_m"):
+            if isinstance(distances.get(k), (int, float)):
+                m[k] = float(distances[k])
     if "verdict" in summary:
         m["converged"] = 1 if summary["verdict"].get("status") == "converged" else 0
     links = summary.get("links", [])

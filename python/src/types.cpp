@@ -163,7 +163,7 @@ void BindTask(py::module_& m) {
       .def_readonly("drive", &control::RobotTask::drive, "DriveLimits")
       .def_readonly("initial_belief", &control::RobotTask::initial_belief, "its belief at t = 0 (Pose2)")
       .def_readonly("obstacles", &control::RobotTask::obstacles,
-                    "the map: list of Footprint, every static obstacle's in the world frame (other robots are known only "
+                    "list of Footprint, every static obstacle's in the world frame (the map; other robots are known only "
                     "from their messages)")
       .def_readonly("footprint", &control::RobotTask::footprint, "its own Footprint, in its body frame")
       .def("__repr__", [](const control::RobotTask& t) {

@@ -57,9 +57,10 @@ def test_sweep_report_metrics_agree_with_the_judged_expectations(tmp_path):
     comes is "never" in run.json and empty in the report."""
     sys.path.insert(0, str(SOURCE_DIR / "tools"))
     import sweep_report
-    metrics = [name for name, _, _ in sweep_report.AGGREGATES] + ["not_converged_steps_max"]
+    lower = ["min_separation_m", "min_clearance_m"]  # lower bounds (issue 21)
+    metrics = [name for name, _, _ in sweep_report.AGGREGATES] + ["not_converged_steps_max", "collisions_max"] + lower
     assert sorted(metrics) == sorted(m for m in sweep_report.UNITS)
-    expect = "expect:\n" + "".join(f"  {m}: 1000\n" for m in metrics)
+    expect = "expect:\n" + "".join(f"  {m}: {0 if m in lower else 1000}\n" for m in metrics)
     for name, base in (("kinematic", KINEMATIC), ("lossy", PAPER.parent / "paper_consensus_lossy.yaml")):
         world = write_world(tmp_path, base, name + ".yaml", [("duration: 45.0", "duration: 12.0")], append=expect)
         run = formsim.run(world, out=tmp_path / name)
