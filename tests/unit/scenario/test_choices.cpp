@@ -82,6 +82,7 @@ TEST(Choices, TheKeysTableListsEachTablesNamesAndDefault) {
   in_prose("plant", Names(kPlantNames));
   in_prose("estimator", Names(kEstimatorNames));
   in_prose("camera", Names(kCameraNames));
+  in_prose("kind", Names(kObstacleKindNames));  // obstacles[].kind (the paths' `kind` row comes first)
 }
 
 const std::string kUrdf = std::string(FORMSIM_SOURCE_DIR) + "/models/formsim_diffbot.urdf";

@@ -13,6 +13,7 @@
 
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/types.hpp"
+#include "formsim/geom/obstacle.hpp"
 #include "formsim/path/path.hpp"
 #include "formsim/scenario/choice.hpp"
 
@@ -41,6 +42,12 @@ inline constexpr std::array<Choice<PhysicsSolver>, 2> kSolverNames{
     {{PhysicsSolver::kMlcpDantzig, "mlcp_dantzig"}, {PhysicsSolver::kPgs, "pgs"}}};
 inline constexpr std::array<Choice<CameraChoice>, 3> kCameraNames{
     {{CameraChoice::kAuto, "auto"}, {CameraChoice::kFit, "fit"}, {CameraChoice::kFollow, "follow"}}};
+
+// An obstacle's `kind` (obstacles.cpp; geom::ShapeKind).
+inline constexpr std::array<Choice<geom::ShapeKind>, 4> kObstacleKindNames{{{geom::ShapeKind::kBox, "box"},
+                                                                            {geom::ShapeKind::kCylinder, "cylinder"},
+                                                                            {geom::ShapeKind::kWall, "wall"},
+                                                                            {geom::ShapeKind::kPolygon, "polygon"}}};
 
 inline const char* ToString(Plant v) { return NameOf(v, kPlantNames); }
 inline const char* ToString(EstimatorKind v) { return NameOf(v, kEstimatorNames); }
@@ -265,6 +272,24 @@ struct Expectation {
   SourceLocation location;
 };
 
+// One entry of `obstacles:`: a static body with one shape (geom::StaticBodyDef), and where it was given
+// (worlds/README.md, "obstacles").
+struct ObstacleSpec {
+  geom::StaticBodyDef body;
+  SourceLocation location;  // its entry in the world file
+};
+
+// `safety:` (worlds/README.md, "safety"; docs/obstacles.md): a CBF-QP filter over every robot's command
+// (control::SafetyFilter), whatever the controller. Off unless given.
+struct SafetySpec {
+  bool enabled = false;
+  double min_distance = 0.1;  // kept between footprints [m]
+  double gamma = 2.0;         // barrier gain [1/s]
+  double offset = 0.05;       // the steered point ahead of the axle [m]
+  double horizon = 3.0;       // neighbours and obstacles farther (clearance) are left out [m]
+  SourceLocation location;
+};
+
 struct OutputSpec {
   double trace_rate = 60.0;  // [Hz]; 0 = every physics step
 };
@@ -287,6 +312,8 @@ struct Scenario {
   SensorSpec sensors;
   EstimatorKind estimator = EstimatorKind::kEkf;
   CommsSpec comms;
+  std::vector<ObstacleSpec> obstacles;  // static bodies, in the order given
+  SafetySpec safety;
   std::vector<Expectation> expect;
   // Where sections were given, so that checks made after parsing (controller parameters, sensor
   // definitions) can name the place.
@@ -307,6 +334,7 @@ struct ExpectationMetric {
   const char* name;
   const char* unit;
   const char* meaning;
+  bool lower_bound = false;  // the limit is a lower bound (the measure must be >= it); else an upper bound
 };
 const std::vector<ExpectationMetric>& ExpectationMetrics();
 // Parses "METRIC=VALUE" (the --expect flag) into an Expectation; throws InputError naming `where`.
