@@ -102,13 +102,23 @@ void ReadEntry(const YAML::Node& node, const std::string& key_path, const std::s
       if (!KnownStatistic(stat)) {
         diags.Error(scenario::NodeLocation(st.first, file, path + "." + stat),
                     "unknown statistic '" + stat + "' (median, mean, min, max, or q1..q99 for a quantile)");
-      } else if (!st.second.IsScalar() || !ParseNumber(st.second.Scalar(), &limit) || !std::isfinite(limit) || limit < 0.0) {
-        diags.Error(sat, "the limit of " + metric + " " + stat + " must be a finite number >= 0");
+      } else if (!st.second.IsScalar() || !ParseNumber(st.second.Scalar(), &limit) || !std::isfinite(limit) ||
+                 (limit < 0.0 && !FindMetric(metric)->lower_bound)) {
+        diags.Error(sat, "the limit of " + metric + " " + stat + " must be a finite number" +
+                             (FindMetric(metric)->lower_bound ? "" : " >= 0"));
       } else {
         out.push_back({metric, stat, limit, where, sat});
       }
     }
   }
+}
+
+// A metric whose limit is a lower bound (min_separation_m, ...) and the two fractions: the statistic must
+// reach the limit; the others must stay within it.
+bool LowerBound(const SweepExpectation& e) {
+  if (e.statistic.empty()) return true;
+  const auto* m = FindMetric(e.metric);
+  return m && m->lower_bound;
 }
 
 std::string Unit(const std::string& metric) {
@@ -123,7 +133,8 @@ std::string Where(const SourceLocation& l) {
 std::string Describe(const SweepExpectation& e) {
   char buf[160];
   if (e.statistic.empty()) std::snprintf(buf, sizeof buf, "%s >= %g", e.metric.c_str(), e.limit);
-  else std::snprintf(buf, sizeof buf, "%s %s <= %g %s", e.metric.c_str(), e.statistic.c_str(), e.limit, Unit(e.metric).c_str());
+  else std::snprintf(buf, sizeof buf, "%s %s %s %g %s", e.metric.c_str(), e.statistic.c_str(), LowerBound(e) ? ">=" : "<=", e.limit,
+                     Unit(e.metric).c_str());
   return buf;
 }
 
@@ -273,7 +284,7 @@ StudyJudgement JudgeStudy(const std::vector<SweepExpectation>& expect, const Swe
       } else {
         const double s = Statistic(e.statistic, values);
         res.measured = s;
-        res.passed = s <= e.limit;
+        res.passed = LowerBound(e) ? s >= e.limit : s <= e.limit;
         if (std::isfinite(s)) std::snprintf(buf, sizeof buf, "measured %.6g %s over %zu runs", s, Unit(e.metric).c_str(), values.size());
         else std::snprintf(buf, sizeof buf, "measured never (a run that never settles) over %zu runs", values.size());
       }
@@ -295,7 +306,7 @@ std::string ToJson(const StudyJudgement& j) {
     for (const Assignment& w : e.where) where[w.key] = w.value.text;
     list.push_back({{"metric", e.metric},
                     {"statistic", e.statistic.empty() ? Json(nullptr) : Json(e.statistic)},
-                    {"bound", e.statistic.empty() ? "at least" : "at most"},
+                    {"bound", LowerBound(e) ? "at least" : "at most"},
                     {"limit", e.limit},
                     {"where", where},
                     {"cell", r.cell},

@@ -171,5 +171,33 @@ TEST(SweepExpect, JudgesEachCellFromItsRunsFiles) {
   EXPECT_NE(json.find("\"measured\": 12.0"), std::string::npos) << json;
 }
 
+
+// min_separation_m is a lower bound, in a sweep as in a world: its statistics must reach the limit.
+TEST(SweepExpect, LowerBoundMetricsMustReachTheirLimit) {
+  const test_support::ScratchDir dir;
+  const SweepSpec s = Parse("expect:\n  min_separation_m: {min: 0.05, median: 0.1}\n");
+  ASSERT_EQ(s.expect.size(), 2u);
+  EXPECT_EQ(ErrorOf("expect:\n  min_separation_m: {min: -0.01}\n"), "");  // overlapping footprints are negative
+  const SweepDir sd = PrepareSweepDir(s, Expand(s), dir.path(), Accept);
+  const double sep[6] = {0.2, 0.15, 0.12, 0.3, 0.04, 0.2};  // loss 0.3: one run comes within 4 cm
+  for (std::size_t i = 0; i < 6; ++i) {
+    WriteRun(sd, sd.runs[i], 5.0, true);
+    const fs::path f = dir.path() / sd.runs[i].out / "summary.json";
+    std::string text = ReadFile(f.string());
+    text.replace(text.find("\"estimation_error_rms_max\": null"), 32,
+                 "\"min_separation_m\": {\"value\": " + std::to_string(sep[i]) + ", \"whose\": \"robot r1\"}");
+    WriteFileAtomically(f.string(), text);
+  }
+  const StudyJudgement j = JudgeStudy(s.expect, ReadSweepDir(dir.path()));
+  ASSERT_EQ(j.results.size(), 4u);
+  EXPECT_TRUE(j.results[0].passed);   // min, loss 0: 0.12 >= 0.05
+  EXPECT_FALSE(j.results[1].passed);  // min, loss 0.3: 0.04
+  EXPECT_NE(j.results[1].message.find("expect: min_separation_m min >= 0.05 m: cell comms.loss=0.3: measured 0.04 m"), std::string::npos)
+      << j.results[1].message;
+  EXPECT_TRUE(j.results[2].passed);   // median, loss 0: 0.15 >= 0.1
+  EXPECT_TRUE(j.results[3].passed);   // median, loss 0.3: 0.2
+  EXPECT_NE(ToJson(j).find("\"bound\": \"at least\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace formsim::study

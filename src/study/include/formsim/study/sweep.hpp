@@ -48,7 +48,8 @@ inline constexpr const char* kPassedFraction = "passed_fraction";        // runs
 struct SweepExpectation {
   std::string metric;     // a numeric metric of scenario::ExpectationMetrics(), or one of the fractions above
   std::string statistic;  // "median", "mean", "min", "max" or "qNN" (NN in 1..99); empty for the fractions
-  double limit = 0.0;     // numeric metrics: an upper bound on the statistic (the metric's unit); fractions: a lower bound
+  double limit = 0.0;     // a bound on the statistic (the metric's unit): upper, but lower for the fractions and for
+                          // the metrics whose `lower_bound` is set (min_separation_m, min_clearance_m)
   std::vector<Assignment> where;  // the cells it applies to (each key's value as the axis gives it); empty: every cell
   SourceLocation location;        // the statistic's place in the sweep file
 };
