@@ -19,6 +19,13 @@ std::string Fmt(double v) {
   return buf;
 }
 
+// A step [s] as 1/n when it is the reciprocal of a whole number of Hz (1/60), else as a number.
+std::string FmtStep(double dt) {
+  const double hz = 1.0 / dt, n = std::round(hz);
+  if (n >= 1 && std::abs(hz - n) <= 1e-6 * n) return "1/" + Fmt(n);
+  return Fmt(dt);
+}
+
 // The node at a key path such as "robots[1].start.x" (undefined if any part is missing). Read-only: a
 // YAML::Node's operator= and non-const operator[] would write into the tree, so reset() and const access.
 YAML::Node NodeAt(const YAML::Node& root, const std::string& path) {
@@ -93,6 +100,7 @@ class RangeChecker {
 
   void Run() {
     Physics();
+    PhysicsRate();
     Robots();
     Times();
   }
@@ -110,6 +118,16 @@ class RangeChecker {
     if (sc_.plant == Plant::kBullet && !(g[2] < 0))
       Error("physics.gravity", "gravity must pull down (its z component " + Fmt(g[2]) +
                                    " m/s^2 must be negative): robots drive by pressing their wheels onto the ground");
+  }
+
+  // A physics step coarser than the study supports (docs/physics-rate.md): a warning with the figure.
+  void PhysicsRate() {
+    const double dt = sc_.physics.dt;
+    if (sc_.plant != Plant::kBullet || !(dt > kCoarsestAccurateDtS * (1.0 + 1e-9))) return;
+    Warn("physics.dt", "physics.dt " + FmtStep(dt) + " s is coarser than " + FmtStep(kCoarsestAccurateDtS) +
+                           " s, the coarsest step the physics-rate study supports: at " + FmtStep(kFirstDegradedDtS) +
+                           " s the paper world's formation error RMS is " + Fmt(kFormationRmsBeyondDtLimitMm) + " mm against " +
+                           Fmt(kFormationRmsAtDefaultDtMm) + " mm at 1/240 s, and 2 of 3 seeds no longer settle (docs/physics-rate.md)");
   }
 
   void Robots() {

@@ -24,6 +24,19 @@ inline constexpr double kMaxGravityMps2 = 981.0;
 inline constexpr double kMinLengthM = 1e-3, kMaxLengthM = 10.0;
 // Motor torque override [N*m].
 inline constexpr double kMaxTorqueNm = 1e5;
+// The coarsest physics step [s] the physics-rate study supports (docs/physics-rate.md, sweeps/physics_rate.yaml,
+// 2026-12-22): a Bullet world with a coarser physics.dt is warned, naming the figure below. Scripted circles
+// come out within 0.13 mm of v / omega at every step from 1/60 to 1/1000 s, so the radius sets no limit; the
+// closed loop does: the paper's world (EKF, Nash DMPC) gives a formation error RMS (worst edge, last 10 s,
+// mean of 3 seeds) of 4.7 mm at 1/240 s, 6.1 mm at 1/120 s (every seed settles), 8.1 mm at 1/80 s (1 of 3
+// settles) and 24 mm at 1/60 s (none). The limit is 1/120 s: the margin is one step of the study, a factor
+// 1.5 in dt, below the coarsest step measured to degrade (1/80 s).
+inline constexpr double kCoarsestAccurateDtS = 1.0 / 120.0;
+// The study's figures the warning quotes [mm]: the paper world's formation error RMS at 1/80 s, the first
+// studied step coarser than the limit, and at the default 1/240 s.
+inline constexpr double kFormationRmsBeyondDtLimitMm = 8.1;
+inline constexpr double kFormationRmsAtDefaultDtMm = 4.7;
+inline constexpr double kFirstDegradedDtS = 1.0 / 80.0;
 // Longest time [s] and slowest rate [Hz] any key may give: a day, so that every tick count fits.
 inline constexpr double kMaxTimeS = 86400.0;
 inline constexpr double kMinRateHz = 1.0 / kMaxTimeS;
