@@ -10,8 +10,7 @@ duration: 45.0
 plant: bullet
 ground:
   friction: 0.3             # wheel 1.0 x ground 0.3: mu = 0.3, mu g = 2.94 m/s^2 against the 4.5 m/s^2 the 2 m circle needs
-# physics.dt 1/240 s (docs/physics-rate.md): the outer robots slide at every step from 1/60 to 1/1000 s (slip RMS 0.78-0.81); kept equal to paper_three_robots'.
-physics:
+physics:   # 1/240 s (docs/physics-rate.md): the outer robots slide at every step from 1/60 to 1/1000 s (slip RMS 0.78-0.81); kept equal to paper_three_robots'.
   dt: 0.004166666666666667   # 1/240 s; the controller runs every T = 0.15 s = 36 steps and holds its command
 formation:
   center: [0.0, 0.0]

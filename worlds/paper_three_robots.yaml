@@ -8,8 +8,7 @@ name: paper_three_robots
 seed: 1
 duration: 45.0
 plant: bullet
-# physics.dt 1/240 s by the physics-rate study (docs/physics-rate.md): formation RMS 4.7 mm here, 5.0 at 1/480 s for 1.8x the cost, 6.1 at 1/120 s, 24 at 1/60 s.
-physics:
+physics:   # 1/240 s by the physics-rate study (docs/physics-rate.md): formation RMS 4.7 mm here, 5.0 at 1/480 s for 1.8x the cost, 6.1 at 1/120 s, 24 at 1/60 s.
   dt: 0.004166666666666667   # 1/240 s; the controller runs every T = 0.15 s = 36 steps and holds its command
 formation:
   center: [0.0, 0.0]

@@ -6,8 +6,7 @@
 name: swarm_100
 seed: 100
 duration: 10.0
-# physics.dt 1/240 s (docs/physics-rate.md): formation RMS 122-123 mm at every step from 1/60 to 1/1000 s; 1/120 s would cost 0.48x but move the regression results.
-physics:
+physics:   # 1/240 s (docs/physics-rate.md): formation RMS 122-123 mm at every step from 1/60 to 1/1000 s; 1/120 s would cost 0.48x but move the regression results.
   dt: 0.004166666666666667
 formation:
   center: [0.0, 0.0]

@@ -4,8 +4,7 @@
 name: turtlebot3_team
 seed: 4
 duration: 120.0
-# physics.dt 1/240 s (docs/physics-rate.md): this world's formation RMS is 3.9-4.9 mm at every step from 1/60 to 1/1000 s; the default, which the paper's world needs.
-physics:
+physics:   # 1/240 s (docs/physics-rate.md): this world's formation RMS is 3.9-4.9 mm at every step from 1/60 to 1/1000 s; the default, which the paper's world needs.
   dt: 0.004166666666666667
 formation:
   center: [0.0, 0.0]
