@@ -292,13 +292,24 @@ std::optional<std::string> CheckRunFiles(const fs::path& run_dir) {
   return std::nullopt;
 }
 
+// The string at `key` of `o`, "" when absent or not a string (never a const operator[], which asserts, and
+// is undefined without assertions, on a key that is not there: exits/<id>.json from a Slurm task has no
+// `state`).
+namespace {
+std::string StringAt(const std::optional<Json>& o, const char* key) {
+  if (!o) return "";
+  const auto it = o->find(key);
+  return it != o->end() && it->is_string() ? it->get<std::string>() : "";
+}
+}  // namespace
+
 RunCheck CheckRun(const fs::path& sweep_dir, const RunRecord& r) {
   RunCheck c;
   const fs::path run_dir = sweep_dir / r.out;
   std::string why, ex_why;
   const std::optional<Json> run = ReadObject(run_dir / "run.json", why);
-  const std::string status = run && (*run)["status"].is_string() ? (*run)["status"].get<std::string>() : "";
-  const std::string error = run && run->contains("error") && (*run)["error"].is_string() ? (*run)["error"].get<std::string>() : "";
+  const std::string status = StringAt(run, "status");
+  const std::string error = StringAt(run, "error");
   auto complete_or_damaged = [&] {
     if (const auto bad = CheckRunFiles(run_dir)) {
       c.state = RunState::kDamaged;
@@ -308,10 +319,10 @@ RunCheck CheckRun(const fs::path& sweep_dir, const RunRecord& r) {
     }
   };
   const std::optional<Json> ex = ReadObject(sweep_dir / kExitsDir / (r.id + ".json"), ex_why);
-  if (ex && (*ex)["exit_code"].is_number_integer()) {
-    const int code = (*ex)["exit_code"].get<int>();
-    const std::string engine_state = (*ex)["state"].is_string() ? (*ex)["state"].get<std::string>() : "";
-    const std::string message = (*ex)["message"].is_string() ? (*ex)["message"].get<std::string>() : "";
+  if (ex && ex->contains("exit_code") && ex->at("exit_code").is_number_integer()) {
+    const int code = ex->at("exit_code").get<int>();
+    const std::string engine_state = StringAt(ex, "state");
+    const std::string message = StringAt(ex, "message");
     c.exit_code = code;
     if (engine_state == "interrupted" || code == kExitSigint || code == kExitSigterm) {
       c.state = RunState::kInterrupted;

@@ -158,8 +158,9 @@ TEST(SweepDir, ExpandedWorldExtendsTheBaseRelativeToItsFolder) {
   EXPECT_NE(text.find("\nextends: ../../../worlds/paper_three_robots.yaml\n"), std::string::npos) << text;
   // ... elsewhere (a relative path would climb to the root): the absolute path.
   const std::string far = ExpandedWorldText(s, r, fs::path(dir.path()) / "worlds", "base bytes");
-  if (fs::path(kPaper).begin()->string() == "/" && *std::next(fs::path(kPaper).begin()) != *std::next(dir.path().begin()))
+  if (fs::path(kPaper).begin()->string() == "/" && *std::next(fs::path(kPaper).begin()) != *std::next(dir.path().begin())) {
     EXPECT_NE(far.find("\nextends: " + kPaper + "\n"), std::string::npos) << far;
+  }
   EXPECT_NE(text.find("\nset:\n  comms.enabled: true\n  comms.loss: 0.2\n  seed: 3\n"), std::string::npos) << text;
   EXPECT_NE(text.find(Fnv1a64Hex("base bytes")), std::string::npos);
 }
@@ -286,6 +287,12 @@ TEST(SweepDir, TheExitRecordDecidesOverARunJsonLeftRunning) {
   EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kDamaged);  // exit 0, but run.json says running
   WriteCompleteRun(dir.path() / r.out, "h");
   EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kComplete);
+  // The record run_task.sh writes (GNU parallel, Slurm) has no `state` and may lack `message`: read as such
+  // (a const operator[] on the missing key asserted in the asan build and is undefined in release).
+  WriteFileAtomically((dir.path() / kExitsDir / (r.id + ".json")).string(), "{\"exit_code\": 3, \"engine\": \"slurm\"}\n");
+  EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kComplete);
+  WriteFileAtomically((dir.path() / kExitsDir / (r.id + ".json")).string(), "{\"exit_code\": \"3\"}\n");
+  EXPECT_EQ(CheckRun(dir.path(), r).state, RunState::kComplete);  // no usable exit code: run.json decides
 }
 
 // A manifest line copied or deleted by hand is refused with its place (it gave "9 complete" for 8 runs, or
