@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates tests/regression/goldens.json from fresh runs of the golden worlds, and the digests of every
 # shipped world's results (tests/regression/digests.json). The regression test
-# never writes goldens: run this on purpose, look at the diff, and commit it with the reason.
+# never writes goldens: run this on purpose, look at the diff, and commit it with the reason. It also rewrites
+# the docs' figure blocks made from fresh runs (tools/doc_figures.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${FORMSIM:-build/src/apps/formsim}
@@ -31,3 +32,7 @@ PY
 echo "wrote tests/regression/goldens.json"
 # Digests of every shipped world's values (tests/regression/digests.json), by column and key name.
 /usr/bin/python3 tools/world_digests.py --formsim "$bin" write tests/regression/digests.json
+# The figures the docs quote from fresh runs (tools/doc_figures.py; DocFigures.FromFreshRuns checks them). The
+# blocks made from sweeps (docs/sweeps.md, docs/paths.md, README's 20 seeds) need their sweeps re-run:
+#   tools/doc_figures.py --write --sweep paper_seeds=DIR README.md docs   (and --sweep NAME=DIR for the others)
+/usr/bin/python3 tools/doc_figures.py --write --formsim "$bin" --only paper_seed1 --only constrained_table README.md docs
