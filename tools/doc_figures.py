@@ -114,11 +114,13 @@ def gen_constrained_table(ctx):
 
 # ---- generators over a sweep folder ----
 
-def sweep_runs(ctx, name):
+def sweep_jobs(ctx, name):
+    """Every manifest run of the sweep folder given as --sweep NAME=DIR: (manifest line, run.json, summary.json);
+    a run that is not complete is bad input (the figures would be of part of the study)."""
     d = ctx.sweeps.get(name)
     if not d:
         raise BadInput("this block needs --sweep %s=DIR (a folder of `formsim sweep sweeps/%s.yaml`)" % (name, name))
-    runs = []
+    jobs = []
     with open(os.path.join(d, "jobs.jsonl")) as f:
         for line in f:
             j = json.loads(line)
@@ -131,8 +133,12 @@ def sweep_runs(ctx, name):
                 raise BadInput("%s: run %s is not complete" % (d, j["id"]))
             if r.get("status") != "complete":
                 raise BadInput("%s: run %s is %s" % (d, j["id"], r.get("status")))
-            runs.append((r, s))
-    return runs
+            jobs.append((j, r, s))
+    return jobs
+
+
+def sweep_runs(ctx, name):
+    return [(r, s) for _, r, s in sweep_jobs(ctx, name)]
 
 
 def median(v):
@@ -229,23 +235,9 @@ SWEEP_TABLES = {
 
 
 def sweep_cells(ctx, name):
-    d = ctx.sweeps.get(name)
-    if not d:
-        raise BadInput("this block needs --sweep %s=DIR (a folder of `formsim sweep sweeps/%s.yaml`)" % (name, name))
     cells = {}
-    with open(os.path.join(d, "jobs.jsonl")) as f:
-        for line in f:
-            j = json.loads(line)
-            try:
-                with open(os.path.join(d, j["out"], "run.json")) as g:
-                    r = json.load(g)
-                with open(os.path.join(d, j["out"], "summary.json")) as g:
-                    s = json.load(g)
-            except OSError:
-                raise BadInput("%s: run %s is not complete" % (d, j["id"]))
-            if r.get("status") != "complete":
-                raise BadInput("%s: run %s is %s" % (d, j["id"], r.get("status")))
-            cells.setdefault(j["cell"], {"axes": j["axes"], "runs": []})["runs"].append(s)
+    for j, _, s in sweep_jobs(ctx, name):
+        cells.setdefault(j["cell"], {"axes": j["axes"], "runs": []})["runs"].append(s)
     return list(cells.values())
 
 

@@ -2,7 +2,7 @@
 # 3 m/s on the 2 m circles needs v^2/R = 4.5 m/s^2 of lateral grip and the floor gives mu g = 2.94 m/s^2, so
 # the outer robots slide sideways whenever they are on their circle (the pre-run check warns). The wheels slip
 # and the encoders lie; the EKF must see it in its uncertainty (gyro against encoder yaw rate, gated fixes) and
-# keep its estimate within the issue-10 targets (tests/integration/test_low_grip.cpp). Otherwise the same
+# keep its estimate within the estimation targets (tests/integration/test_low_grip.cpp). Otherwise the same
 # robots, controller and start as paper_three_robots.yaml.
 name: low_grip
 seed: 1

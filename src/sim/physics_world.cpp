@@ -253,7 +253,25 @@ struct PhysicsWorld::Impl {
   void Detach(int robot);
   template <class F>
   void ForEachShard(const F& f);
+  // Runs collision detection on every shard and calls f(body0, body1) for each manifold with a point deeper
+  // than `tolerance` [m] (the start-pose overlap checks).
+  template <class F>
+  void ForEachDeepManifold(double tolerance, const F& f);
 };
+
+template <class F>
+void PhysicsWorld::Impl::ForEachDeepManifold(double tolerance, const F& f) {
+  for (const auto& shard : shards) {
+    shard->world->performDiscreteCollisionDetection();
+    btDispatcher* d = shard->world->getDispatcher();
+    for (int m = 0; m < d->getNumManifolds(); ++m) {
+      const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+      bool deep = false;
+      for (int c = 0; c < pm->getNumContacts(); ++c) deep = deep || pm->getContactPoint(c).getDistance() < -tolerance;
+      if (deep) f(pm->getBody0(), pm->getBody1());
+    }
+  }
+}
 
 PhysicsWorld::PhysicsWorld(const PhysicsSettings& s, const GroundSettings& g) : settings_(s), impl_(std::make_unique<Impl>()) {
   FORMSIM_ASSERT(s.threads >= 0, "PhysicsSettings::threads is 0 (the caller's TBB arena) or a thread count");
@@ -955,19 +973,12 @@ std::vector<std::pair<int, int>> PhysicsWorld::OverlappingRobots(double toleranc
     return it == index.end() ? -1 : it->second;
   };
   std::vector<std::pair<int, int>> out;
-  for (const auto& shard : w.shards) {
-  shard->world->performDiscreteCollisionDetection();
-  btDispatcher* d = shard->world->getDispatcher();
-  for (int m = 0; m < d->getNumManifolds(); ++m) {
-    const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
-    const int a = robot_of(pm->getBody0()), b = robot_of(pm->getBody1());
-    if (a < 0 || b < 0 || a == b) continue;
-    bool deep = false;
-    for (int c = 0; c < pm->getNumContacts(); ++c) deep = deep || pm->getContactPoint(c).getDistance() < -tolerance;
+  w.ForEachDeepManifold(tolerance, [&](const btCollisionObject* o0, const btCollisionObject* o1) {
+    const int a = robot_of(o0), b = robot_of(o1);
+    if (a < 0 || b < 0 || a == b) return;
     const std::pair<int, int> pair{std::min(a, b), std::max(a, b)};
-    if (deep && std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
-  }
-  }
+    if (std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
+  });
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -976,22 +987,13 @@ std::vector<std::pair<int, int>> PhysicsWorld::OverlappingStatics(double toleran
   Impl& w = *impl_;
   w.Layout();
   std::vector<std::pair<int, int>> out;
-  for (const auto& shard : w.shards) {
-    shard->world->performDiscreteCollisionDetection();
-    btDispatcher* d = shard->world->getDispatcher();
-    for (int m = 0; m < d->getNumManifolds(); ++m) {
-      const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
-      const btCollisionObject* o0 = pm->getBody0();
-      const btCollisionObject* o1 = pm->getBody1();
-      const bool r0 = o0->getUserIndex2() == kTagRobot, r1 = o1->getUserIndex2() == kTagRobot;
-      const bool s0 = o0->getUserIndex2() == kTagStatic, s1 = o1->getUserIndex2() == kTagStatic;
-      if (!((r0 && s1) || (r1 && s0))) continue;
-      bool deep = false;
-      for (int c = 0; c < pm->getNumContacts(); ++c) deep = deep || pm->getContactPoint(c).getDistance() < -tolerance;
-      const std::pair<int, int> pair{r0 ? o0->getUserIndex() : o1->getUserIndex(), s0 ? o0->getUserIndex() : o1->getUserIndex()};
-      if (deep && std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
-    }
-  }
+  w.ForEachDeepManifold(tolerance, [&](const btCollisionObject* o0, const btCollisionObject* o1) {
+    const bool r0 = o0->getUserIndex2() == kTagRobot, r1 = o1->getUserIndex2() == kTagRobot;
+    const bool s0 = o0->getUserIndex2() == kTagStatic, s1 = o1->getUserIndex2() == kTagStatic;
+    if (!((r0 && s1) || (r1 && s0))) return;
+    const std::pair<int, int> pair{r0 ? o0->getUserIndex() : o1->getUserIndex(), s0 ? o0->getUserIndex() : o1->getUserIndex()};
+    if (std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
+  });
   std::sort(out.begin(), out.end());
   return out;
 }
