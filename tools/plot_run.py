@@ -9,6 +9,10 @@ atomically (NAME.partial, then renamed):
   separations.png        s_ij of every formation edge against time with its desired value, and the error
   trajectories.png       XY paths with start and end markers over the reference paths (and the base path)
   estimation_error.png   position and heading error of each robot's estimate against time
+  recovery.png           (worlds with events) the formation error max |s_ij - s^R_ij| over the edges in force,
+                         on a log axis with the 1 cm tolerance
+Worlds with events (scene.json events[], docs/events.md): every time axis has a line at each event (red: a
+fault, blue: a formation change) with its label.
 Exit codes: 0 done, 2 bad input (missing file, other format version, missing column), 1 other failure.
 Needs Debian's python3-matplotlib and python3-numpy.
 """
@@ -89,6 +93,34 @@ def save(fig, out_dir, name, dpi):
     print(f"wrote {path}")
 
 
+def mark_events(axes, events, label=True):
+    """A vertical line at each event of scene.json (red: a fault, blue: a formation change), its label on the
+    first of `axes`."""
+    for ax in axes:
+        for e in events:
+            ax.axvline(e["t"], color=(0.75, 0.12, 0.12) if e.get("fault", True) else (0.12, 0.32, 0.70),
+                       linestyle="-.", linewidth=1.0, alpha=0.8, zorder=0.5)
+    if label and events and axes:
+        ax = axes[0]
+        for e in events:
+            ax.annotate(e.get("label", e.get("action", "")), xy=(e["t"], 1.0), xycoords=("data", "axes fraction"),
+                        xytext=(2, -2), textcoords="offset points", rotation=90, va="top", ha="left", fontsize=8,
+                        color=(0.75, 0.12, 0.12) if e.get("fault", True) else (0.12, 0.32, 0.70))
+
+
+def with_gaps(np, t, *series):
+    """NaN between samples more than 1.5 recording intervals apart (an edge out of the formation for a while),
+    so that the plot does not join across the gap."""
+    if len(t) < 3:
+        return (t,) + series
+    step = np.median(np.diff(t))
+    cut = np.nonzero(np.diff(t) > 1.5 * step)[0]
+    if not len(cut):
+        return (t,) + series
+    out = [np.insert(np.asarray(a, dtype=float), cut + 1, np.nan) for a in (t,) + series]
+    return tuple(out)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run_dir")
@@ -143,6 +175,7 @@ def main():
     for k in ids:
         rows = trace["robot"] == k
         per[k] = {c: v[rows] for c, v in trace.items()}
+    events = scene.get("events", [])
     world = os.path.basename(run.get("world_file", "")) or os.path.basename(os.path.abspath(run_dir))
     subtitle = f"{world}  ·  seed {run.get('seed', '?')}  ·  dt {run.get('dt_s', float('nan')):.4g} s"
 
@@ -156,6 +189,7 @@ def main():
                 ax.plot(t, v, color=colors.get(k), label=names.get(k, str(k)))
             ax.axhline(0.0, color="0.3", linewidth=0.8)
             ax.set_ylabel(label)
+        mark_events(list(axes), events)
         axes[0].set_title("Path-following errors")
         axes[0].legend(loc="upper right", ncol=min(len(ids), 6))
         axes[-1].set_xlabel("time t [s]")
@@ -174,20 +208,48 @@ def main():
             i, j = edge["i"], edge["j"]
             name = (f"$s_{{{i + 1}{j + 1}}}$" if i < 9 and j < 9 else f"$s_{{{i + 1},{j + 1}}}$")
             c = cmap(e % 10)
-            t, s, err = thin(form["t"][rows], form["s_ij"][rows], form["error"][rows])
+            if not np.any(rows):
+                continue
+            if events and "desired" in form:  # the desired separation may change with the events
+                t, s, err, want = with_gaps(np, *thin(form["t"][rows], form["s_ij"][rows], form["error"][rows],
+                                                      form["desired"][rows]))
+                ax1.plot(t, want, color=c, linestyle="--", linewidth=1.1, alpha=0.8)
+            else:
+                t, s, err = thin(form["t"][rows], form["s_ij"][rows], form["error"][rows])
+                ax1.axhline(edge.get("desired_m", float("nan")), color=c, linestyle="--", linewidth=1.1, alpha=0.8)
             ax1.plot(t, s, color=c, label=f"{name} ({names.get(i, i)}–{names.get(j, j)})")
-            ax1.axhline(edge.get("desired_m", float("nan")), color=c, linestyle="--", linewidth=1.1, alpha=0.8)
             ax2.plot(t, err, color=c, label=name)
         ax1.plot([], [], color="0.3", linestyle="--", linewidth=1.1, label=r"desired $s^R_{ij}$")
         ax1.set_ylabel(r"arc separation $s_{ij}$ [m]")
         ax1.set_title("Formation: arc separations")
         ax1.legend(loc="best", ncol=2 if len(edges) > 3 else 1)
         ax2.axhline(0.0, color="0.3", linewidth=0.8)
+        mark_events([ax1, ax2], events)
         ax2.set_ylabel(r"$s_{ij} - s^R_{ij}$ [m]")
         ax2.set_xlabel("time t [s]")
         fig.suptitle(subtitle, fontsize=9, color="0.35")
         fig.align_ylabels((ax1, ax2))
         save(fig, out_dir, "separations.png", args.dpi)
+        plt.close(fig)
+
+    # 2b. Recovery: the team's formation error through the events.
+    if form is not None and events:
+        ticks, inv = np.unique(form["tick"], return_inverse=True)
+        worst = np.zeros(len(ticks))
+        np.maximum.at(worst, inv, np.abs(form["error"]))
+        t_of = np.zeros(len(ticks))
+        t_of[inv] = form["t"]
+        fig, ax = plt.subplots(figsize=(9.0, 4.2))
+        t, w = thin(t_of, worst)
+        ax.semilogy(t, np.maximum(w, 1e-6), color="0.15", label=r"max over edges $|s_{ij} - s^R_{ij}|$")
+        ax.axhline(0.01, color=(0.16, 0.63, 0.30), linestyle="--", linewidth=1.0, label="settle tolerance 1 cm")
+        mark_events([ax], events)
+        ax.set_ylabel("formation error [m]")
+        ax.set_xlabel("time t [s]")
+        ax.set_title("Recovery from the events")
+        ax.legend(loc="lower left")
+        fig.suptitle(subtitle, fontsize=9, color="0.35")
+        save(fig, out_dir, "recovery.png", args.dpi)
         plt.close(fig)
 
     # 3. XY trajectories.
@@ -237,6 +299,7 @@ def main():
         ax1.set_ylabel(r"$\|\hat p - p\|$ [m]")
         ax2.set_ylabel(r"$|\hat\psi - \psi|$ [rad]")
         ax2.set_xlabel("time t [s]")
+        mark_events([ax1, ax2], events)
         ax1.set_title("Estimation error (estimate − ground truth)")
         ax1.legend(loc="upper right", ncol=min(len(ids), 6))
         ax1.set_ylim(bottom=0)

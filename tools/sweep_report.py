@@ -44,7 +44,9 @@ SKIPPED_SUMMARY_KEYS = {"format_version", "status", "world", "plant", "rule", "r
                         "time_per_step_us", "time_per_step_mean_us"}
 UNITS = {"formation_rms_max": "m", "formation_max": "m", "formation_run_max": "m", "settle_time_max": "s",
          "y_e_rms_max": "m", "alpha_e_rms_max": "rad", "estimation_error_rms_max": "m", "saturated_ticks_max": "ticks",
-         "not_converged_steps_max": "steps"}
+         "not_converged_steps_max": "steps", "recovery_time_max": "s", "recovery_peak_max": "m"}
+# The per-event metrics (worlds with events; docs/events.md): the worst over the events.
+EVENT_METRICS = ["recovery_time_max", "recovery_peak_max"]
 
 
 class BadInput(Exception):
@@ -97,6 +99,8 @@ def summary_metrics(summary):
     for name, section, path in AGGREGATES:
         values, missing = [], False
         for item in summary.get(section, []):
+            if item.get("active") is False and name != "formation_run_max":
+                continue  # an edge an event removed is not judged on the final window (as the runner)
             v = item
             for p in path:
                 v = v.get(p) if isinstance(v, dict) else None
@@ -111,6 +115,21 @@ def summary_metrics(summary):
         m["not_converged_steps_max"] = float(controller["not_converged_steps"])
     if "verdict" in summary:
         m["converged"] = 1 if summary["verdict"].get("status") == "converged" else 0
+    # Worlds with events (docs/events.md): the worst recovery over the events, as the expect: metrics
+    # recovery_time_max (empty when an event's formation never settles again) and recovery_peak_max; per event
+    # event.<name or index>.recovery.* and recovered (1/0).
+    recoveries = [e for e in summary.get("events", []) if isinstance(e, dict) and isinstance(e.get("recovery"), dict)]
+    if recoveries:
+        times = [e["recovery"].get("settle_time_s") for e in recoveries]
+        m["recovery_time_max"] = None if any(t is None for t in times) else max(float(t) for t in times)
+        m["recovery_peak_max"] = max(float(e["recovery"].get("peak_m", 0.0)) for e in recoveries)
+    for e in summary.get("events", []):
+        if not isinstance(e, dict):
+            continue
+        key = "event.%s" % (e.get("name") or e.get("index"))
+        if isinstance(e.get("recovery"), dict):
+            flatten(key + ".recovery", e["recovery"], m)
+            m[key + ".recovered"] = 0 if e["recovery"].get("settle_time_s") is None else 1
     links = summary.get("links", [])
     for field in ("sent", "delivered", "dropped", "late"):
         if links:
@@ -125,6 +144,8 @@ def summary_metrics(summary):
         elif k == "robots":
             for r in v:
                 flatten("robot.%s" % r.get("name"), {x: y for x, y in r.items() if x != "name"}, m)
+        elif k in ("events", "phases"):
+            continue  # above: the recovery figures per event
         elif k not in SKIPPED_SUMMARY_KEYS:
             flatten(k, v, m)
     return m

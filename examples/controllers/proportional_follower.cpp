@@ -6,7 +6,8 @@
 //   omega = omega_r + v_r (k_y y_e + k_theta sin(alpha_e))
 // (v_r, omega_r) is the reference of the robot's virtual vehicle over the control period and g its progress
 // gain (base-path metres per metre of its own path): on the paper's circles |omega_r| R_i, omega_r and R / R_i.
-// It works on every path kind the same way.
+// It works on every path kind the same way. A formation change during the run (world events) hands it its new
+// task: it takes the new edges over and keeps its path state (OnTaskChange).
 // Parameters (world file, controller.params): k_x [1/s], k_y [1/m^2], k_theta [1/m], k_arc [1/s].
 #include <cmath>
 #include <stdexcept>
@@ -50,6 +51,12 @@ class ProportionalFollower final : public RobotController {
       coupling_ += sigma_ - heard[k].msg->scalar - task_.edges[k].separation;
     }
     return {.converged = true, .change = 0.0, .send = false};
+  }
+
+  // New separations or neighbours (a formation change): the next Round reads them from task_.edges.
+  bool OnTaskChange(const RobotTask& task, const TaskChange& /*change*/) override {
+    task_ = task;
+    return true;
   }
 
   Command Decide() override {

@@ -60,6 +60,11 @@ class ArcFollower(formsim.Controller):
             self.coupling += self.sigma - h.message.scalar - edge.separation
         return None  # converged, nothing more to send
 
+    def on_task_change(self, task, change):
+        """A formation change (world events): new separations or neighbours, read from self.task next round."""
+        self.task = task
+        return True
+
     def decide(self):
         v_r, omega_r = self.ref
         v = (v_r - self.k_arc * self.coupling / self.gain) * math.cos(self.error[2]) + self.k_x * self.error[0]

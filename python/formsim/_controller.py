@@ -27,6 +27,17 @@ class Controller:
                         (number, "sum" | "mean" | "max" | "min") pair: how the team's figure is made
                         from the robots' (a count of one robot's control steps: "max").
 
+      on_task_change(task, change)
+                        optional: a formation change of the world's events gave the robot a new task
+                        (new separations, neighbours added or removed); change is a TaskChange
+                        (t, edges, neighbours). Called between control steps, before the next begin().
+                        Return True when the controller has taken the new task over (e.g. set
+                        self.task = task); False (the default) and the simulation makes a new
+                        controller for the robot with cls(task, params) (a list of instances: the same
+                        instance with its task attribute set again). Faults - a dead motor, a silent
+                        radio, lost pose fixes - are never announced: a controller sees them only in
+                        what it senses and hears (docs/events.md).
+
     The simulation constructs it as cls(task, params): task is this robot's RobotTask (id, path, edges,
     period, drive limits, initial belief), params the world's controller.params (a dict of numbers).
     Be deterministic: the same inputs must give the same outputs (runs are byte-reproducible).
@@ -52,6 +63,10 @@ class Controller:
     def decide(self):
         """The command once the step has ended."""
         raise NotImplementedError(f"{type(self).__name__}.decide() must return the robot's command")
+
+    def on_task_change(self, task, change):
+        """A formation change gave this robot a new task: True = taken over, False = make a new controller."""
+        return False
 
     def report(self):
         """Figures for summary.json at the end of the run: a dict of numbers (summed over the robots) or

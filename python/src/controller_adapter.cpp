@@ -3,6 +3,7 @@
 
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <string>
 
 namespace formsim::python {
@@ -142,20 +143,46 @@ control::Figures PyController::Report() const {
   return f;
 }
 
+bool PyController::OnTaskChange(const control::RobotTask& task, const control::TaskChange& change) {
+  py::gil_scoped_acquire gil;
+  if (!py::hasattr(obj_, "on_task_change")) return false;
+  const py::object res = obj_.attr("on_task_change")(task, change);
+  if (!py::isinstance<py::bool_>(res))
+    throw py::type_error(Who(id_, "on_task_change") + " must return True (taken over) or False (make the controller anew), not " +
+                         py::repr(py::type::of(res)).cast<std::string>());
+  return res.cast<bool>();
+}
+
+namespace {
+// What the factory holds of Python: copies of the factory (the simulation keeps one to make a controller anew
+// after a formation change) share it, and the last one lets it go with the GIL taken (a simulation may be
+// destroyed with the GIL released).
+struct FactoryState {
+  py::object make;
+  py::dict params;
+  bool instances = false;
+};
+}  // namespace
+
 runner::Simulation::ControllerFactory PythonFactory(py::object make, py::dict params) {
   const bool instances = py::isinstance<py::sequence>(make) && !py::isinstance<py::str>(make);
-  return [make, params, instances](const control::RobotTask& task) -> std::unique_ptr<control::RobotController> {
+  std::shared_ptr<FactoryState> state(new FactoryState{std::move(make), std::move(params), instances}, [](FactoryState* s) {
+    py::gil_scoped_acquire gil;
+    delete s;
+  });
+  return [state](const control::RobotTask& task) -> std::unique_ptr<control::RobotController> {
+    py::gil_scoped_acquire gil;  // also called between steps (a formation change), with the GIL released
     py::object obj;
-    if (instances) {
-      const auto seq = make.cast<py::sequence>();
+    if (state->instances) {
+      const auto seq = state->make.cast<py::sequence>();
       if (static_cast<int>(py::len(seq)) != task.team_size)
         throw py::value_error("controllers: " + std::to_string(py::len(seq)) + " instances for " + std::to_string(task.team_size) +
                               " robots");
       obj = seq[static_cast<std::size_t>(task.id)];
       obj.attr("task") = task;
-      obj.attr("params") = params.attr("copy")();
+      obj.attr("params") = state->params.attr("copy")();
     } else {
-      obj = make(task, params.attr("copy")());
+      obj = state->make(task, state->params.attr("copy")());
     }
     return std::make_unique<PyController>(std::move(obj), task);
   };

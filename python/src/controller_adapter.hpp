@@ -49,6 +49,9 @@ class PyController final : public control::RobotController {
   control::RoundOutput Round(int r, std::span<const control::Heard> heard, control::Message& out) override;
   control::Command Decide() override;
   control::Figures Report() const override;
+  // on_task_change(task, change) if the object has it: True = taken over; False (or no such method) and the
+  // simulation makes the robot's controller anew from the factory.
+  bool OnTaskChange(const control::RobotTask& task, const control::TaskChange& change) override;
 
  private:
   py::object obj_, begin_, round_, decide_;

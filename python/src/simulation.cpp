@@ -39,6 +39,7 @@ py::dict CountersDict(const comms::LinkCounters& c) {
   d["delivered"] = c.delivered;
   d["dropped_loss"] = c.dropped_loss;
   d["dropped_range"] = c.dropped_range;
+  d["dropped_down"] = c.dropped_down;
   d["late"] = c.late;
   d["in_flight"] = c.in_flight();
   return d;
@@ -362,7 +363,7 @@ void BindSimulationClass(py::module_& m) {
       .def_property_readonly("separations", [](const S& s) { return s.EdgeValues(1); }, "per edge: s_ij at the last record tick [m]")
       .def_property_readonly("desired_separations", [](const S& s) { return s.EdgeValues(2); }, "per edge: the desired s^R_ij [m]")
       .def_property_readonly("link_counters", &S::LinkCounters,
-                             "radio totals (sent, delivered, dropped_loss, dropped_range, late, in_flight), None in process")
+                             "radio totals (sent, delivered, dropped_loss, dropped_range, dropped_down, late, in_flight), None in process")
       .def("link_counter_matrix", &S::LinkMatrix, py::arg("counter") = "sent",
            "N x N counts of one radio counter per directed link (row = sender), None in process")
       .def_property_readonly("control", &S::Control, "the exchange's counters: steps, rounds, convergence")

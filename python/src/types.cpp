@@ -128,7 +128,7 @@ void BindTask(py::module_& m) {
       .def_readonly("max_wheel_speed", &control::DriveLimits::max_wheel_speed, "[rad/s] (inf = none)")
       .def_readonly("max_wheel_acceleration", &control::DriveLimits::max_wheel_acceleration, "[rad/s^2] (0 = none)");
   py::class_<control::RobotTask>(m, "RobotTask",
-                                 "What one robot is asked to do, fixed for the run (control::RobotTask): its id, its path, the "
+                                 "What one robot is asked to do (control::RobotTask; a formation change gives it a new one: Controller.on_task_change): its id, its path, the "
                                  "formation's reference motion, its formation edges (in the order round() hears them), "
                                  "control period and drive limits.")
       .def_readonly("id", &control::RobotTask::id)
@@ -147,6 +147,17 @@ void BindTask(py::module_& m) {
 }
 
 void BindInputs(py::module_& m) {
+  py::class_<control::TaskChange>(m, "TaskChange",
+                                  "What changed in a robot's task (Controller.on_task_change): t [s] when the formation changed, "
+                                  "edges (separations, weights or neighbours changed), neighbours (neighbours came or went).")
+      .def_readonly("t", &control::TaskChange::t)
+      .def_readonly("edges", &control::TaskChange::edges)
+      .def_readonly("neighbours", &control::TaskChange::neighbours)
+      .def("__repr__", [](const control::TaskChange& c) {
+        return "TaskChange(t=" + Fmt(c.t) + ", edges=" + (c.edges ? "True" : "False") +
+               ", neighbours=" + (c.neighbours ? "True" : "False") + ")";
+      });
+
   py::class_<control::ControlInput>(m, "ControlInput",
                                     "What a controller is given at the start of a control step: time t [s], step index, "
                                     "its belief (Pose2, the estimator's - never the ground truth) and covariance (3x3, "

@@ -20,6 +20,7 @@ constexpr double kVerticalAxisTol = 1e-6;
 constexpr int kCylinderSegments = 32;
 constexpr std::size_t kMaxLabelledEdges = 12;
 constexpr std::size_t kMaxLabelledRobots = 24;  // beyond this, names would hide the robots
+constexpr std::size_t kHudEvents = 3;           // the latest events the HUD lists
 
 using Mat3 = std::array<std::array<double, 3>, 3>;
 struct Vec3 {
@@ -297,6 +298,7 @@ Frame FrameBuilder::Build() const {
     rv.color = {static_cast<float>(sr.color[0]), static_cast<float>(sr.color[1]), static_cast<float>(sr.color[2]), 1.0F};
     rv.shapes = footprints_[k];
     rv.pose = {rs.x, rs.y, rs.yaw};
+    rv.faulted = rs.faults != 0;
     if (!std::isnan(rs.est_x) && !std::isnan(rs.est_y) && !std::isnan(rs.est_yaw)) {
       rv.has_ghost = true;
       rv.ghost = {rs.est_x, rs.est_y, rs.est_yaw};
@@ -319,6 +321,8 @@ Frame FrameBuilder::Build() const {
   for (std::size_t k = 0; k < scene_.edges.size(); ++k) {
     const SceneEdge& e = scene_.edges[k];
     const EdgeSample& es = s.edges[k];
+    // A run with events: an edge without a sample is not in the formation now (removed, or not yet added).
+    if (!scene_.events.empty() && std::isnan(es.error)) continue;
     const RobotSample& a = s.robots[static_cast<std::size_t>(e.i)];
     const RobotSample& b = s.robots[static_cast<std::size_t>(e.j)];
     EdgeView ev;
@@ -333,6 +337,19 @@ Frame FrameBuilder::Build() const {
 
   const Rgba ink{0.10F, 0.11F, 0.13F, 1.0F}, muted{0.38F, 0.40F, 0.44F, 1.0F};
   f.hud.push_back({"t = " + Format("%.2f", s.t) + " s", ink, true});
+  // The world's events so far: the latest few, each with its time (a fault in red, a formation change in blue).
+  if (!scene_.events.empty()) {
+    std::vector<const SceneEvent*> past;
+    for (const SceneEvent& e : scene_.events)
+      if (e.t <= s.t + kTimeEpsS) past.push_back(&e);
+    f.hud.push_back({"Events", ink, true});
+    if (past.empty()) f.hud.push_back({"  none yet (next at " + Format("%.2f", scene_.events.front().t) + " s)", muted, false});
+    const std::size_t first = past.size() > kHudEvents ? past.size() - kHudEvents : 0;
+    for (std::size_t k = first; k < past.size(); ++k) {
+      const Rgba c = past[k]->fault ? Rgba{0.75F, 0.12F, 0.12F, 1.0F} : Rgba{0.12F, 0.32F, 0.70F, 1.0F};
+      f.hud.push_back({"  " + Format("%.2f", past[k]->t) + " s  " + past[k]->label, c, false});
+    }
+  }
   if (!scene_.edges.empty()) {
     std::vector<EdgeErr> shown = errs;
     std::string header = "Formation error  s − sᴿ";
@@ -391,6 +408,8 @@ Frame FrameBuilder::Build() const {
     f.legend.push_back({LegendSymbol::kTrail, muted, "trail, last " + Format("%g", options_.trail_seconds) + " s"});
   if (!f.paths.empty()) f.legend.push_back({LegendSymbol::kPath, muted, "reference path"});
   if (!f.edges.empty()) f.legend.push_back({LegendSymbol::kEdgeScale, muted, "edge |s − sᴿ|"});
+  if (std::any_of(f.robots.begin(), f.robots.end(), [](const RobotView& r) { return r.faulted; }))
+    f.legend.push_back({LegendSymbol::kRobot, kFaultedBody, "robot with a fault"});
   return f;
 }
 

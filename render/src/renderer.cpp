@@ -587,10 +587,11 @@ void DrawRobots(const Frame& frame, const std::vector<RobotSize>& sizes, Painter
       const double rad = std::max(z.extent * ppm, 2.5 * s), c = std::cos(r.pose.yaw), sn = std::sin(r.pose.yaw);
       const Vec2 o = p.view.ToPixel({r.pose.x, r.pose.y});
       auto at = [&](double fwd, double left) { return Vec2{o.x + rad * (c * fwd - sn * left), o.y - rad * (sn * fwd + c * left)}; };
-      p.b.FillPolygon({at(1.0, 0.0), at(-0.7, 0.75), at(-0.35, 0.0), at(-0.7, -0.75)}, Darker(r.color, 0.85F));
+      p.b.FillPolygon({at(1.0, 0.0), at(-0.7, 0.75), at(-0.35, 0.0), at(-0.7, -0.75)},
+                      r.faulted ? kFaultRing : Darker(r.color, 0.85F));
       continue;
     }
-    const Rgba body = r.color, edge = Darker(r.color, 0.55F);
+    const Rgba body = r.faulted ? kFaultedBody : r.color, edge = Darker(body, 0.55F);
     for (const Footprint& f : r.shapes) {
       const auto pts = outline_of(r.pose, f);
       switch (f.role) {
@@ -613,6 +614,9 @@ void DrawRobots(const Frame& frame, const std::vector<RobotSize>& sizes, Painter
     const double tip = z.fwd - 0.10 * len, back = mid - 0.12 * len, notch = back + 0.16 * len, wing = 0.62 * z.half_w;
     p.b.FillPolygon({place(r.pose, {tip, 0}), place(r.pose, {back, wing}), place(r.pose, {notch, 0}), place(r.pose, {back, -wing})},
                     kHeading);
+    if (r.faulted)  // a fault in force: a red ring around the robot
+      p.b.Dashed(Batch::CirclePoints(p.view.ToPixel({r.pose.x, r.pose.y}), 1.35 * z.extent * ppm, 32), true, 2.2 * s, 6.0 * s,
+                 3.0 * s, kFaultRing);
     if (r.has_ghost) {
       for (const Footprint& f : r.shapes) {
         if (f.role != ShapeRole::kChassis && !(f.role == ShapeRole::kOther && !z.has_chassis)) continue;

@@ -396,6 +396,20 @@ Scene ParseScene(const std::string& text, const std::string& file) {
       throw InputError(SourceLocation{file, 0, 0, where + "i"}, "edge names a robot that does not exist");
     scene.edges.push_back(edge);
   }
+  const json& events = ListOr(j, "events", file, "");
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    const json& e = events[k];
+    const std::string where = "events[" + std::to_string(k) + "].";
+    SceneEvent ev;
+    ev.t = Get<double>(e, "t", file, where);
+    ev.label = GetOr<std::string>(e, "label", "", file, where);
+    ev.action = GetOr<std::string>(e, "action", "", file, where);
+    ev.robot = IsSet(e, "robot") ? GetInt(e, "robot", file, where) : -1;
+    ev.fault = GetOr<bool>(e, "fault", true, file, where);
+    if (!std::isfinite(ev.t)) throw InputError(SourceLocation{file, 0, 0, where + "t"}, "an event's time is not finite");
+    if (ev.robot >= n) throw InputError(SourceLocation{file, 0, 0, where + "robot"}, "event names a robot that does not exist");
+    scene.events.push_back(std::move(ev));
+  }
   if (j.contains("bounds")) {
     scene.bounds_min = Get<std::array<double, 2>>(j.at("bounds"), "min", file, "bounds.");
     scene.bounds_max = Get<std::array<double, 2>>(j.at("bounds"), "max", file, "bounds.");
@@ -437,6 +451,7 @@ std::vector<TickSample> ParseTrace(std::string_view text, const std::string& fil
                                                                                : trace.Column("nash_iter", false);  // before formsim 0.2
   const int c_cxx = trace.Column("est_cov_xx", false), c_cxy = trace.Column("est_cov_xy", false),
             c_cyy = trace.Column("est_cov_yy", false), c_msgs = trace.Column("msgs_sent", false);
+  const int c_faults = trace.Column("faults", false);
   trace.ReadRows();
 
   std::vector<TickSample> samples;
@@ -478,6 +493,7 @@ std::vector<TickSample> ParseTrace(std::string_view text, const std::string& fil
     rs.est_cov_xy = Number(trace, r, c_cxy, false);
     rs.est_cov_yy = Number(trace, r, c_cyy, false);
     rs.msgs_sent = Number(trace, r, c_msgs, false);
+    if (const double f = Number(trace, r, c_faults, false); std::isfinite(f) && f > 0) rs.faults = static_cast<unsigned>(f);
   }
   if (growing && samples.size() > 1 &&
       std::find(seen.back().begin(), seen.back().end(), false) != seen.back().end()) {  // cut within its last tick

@@ -108,10 +108,14 @@ json SceneJson(const Scene& scene) {
   }
   json edges = json::array();
   for (const SceneEdge& e : scene.edges) edges.push_back({{"i", e.i}, {"j", e.j}, {"desired_m", e.desired_m}});
+  json events = json::array();  // the world's events: lines on the plots
+  for (const SceneEvent& e : scene.events)
+    events.push_back({{"t", e.t}, {"label", e.label}, {"action", e.action}, {"robot", e.robot}, {"fault", e.fault}});
   return {{"robots", robots},
           {"shapes", shapes},
           {"paths", paths},
           {"edges", edges},
+          {"events", events},
           {"bounds", {{"min", scene.bounds_min}, {"max", scene.bounds_max}}}};
 }
 

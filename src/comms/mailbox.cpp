@@ -46,6 +46,16 @@ Mailbox::Mailbox(RobotId self, std::span<const RobotId> neighbours)
   for (RobotId j : neighbours_) FORMSIM_ASSERT(j != self, "a robot is not its own neighbour");
 }
 
+void Mailbox::SetNeighbours(std::span<const RobotId> neighbours) {
+  std::vector<HeardPlan> heard(neighbours.size());
+  for (std::size_t k = 0; k < neighbours.size(); ++k) {
+    FORMSIM_ASSERT(neighbours[k] != self_, "a robot is not its own neighbour");
+    if (const int old = Index(neighbours[k]); old >= 0) heard[k] = heard_[static_cast<std::size_t>(old)];
+  }
+  neighbours_.assign(neighbours.begin(), neighbours.end());
+  heard_ = std::move(heard);
+}
+
 int Mailbox::Index(RobotId j) const {
   for (std::size_t k = 0; k < neighbours_.size(); ++k)
     if (neighbours_[k] == j) return static_cast<int>(k);

@@ -58,6 +58,21 @@ void Network::SetLink(RobotId from, RobotId to, const LinkDef& def) {
 }
 
 const LinkDef& Network::Link(RobotId from, RobotId to) const { return Ch(from, to).def; }
+
+void Network::SetLinkUp(RobotId from, RobotId to, bool up) { Ch(from, to).up = up; }
+
+void Network::SetLoss(double loss) {
+  FORMSIM_ASSERT(loss >= 0.0 && loss <= 1.0, "Network::SetLoss: a probability");
+  for (Channel& c : channels_) c.def.loss = loss;
+}
+
+void Network::SetLatency(double latency) {
+  FORMSIM_ASSERT(latency >= 0.0 && std::isfinite(latency), "Network::SetLatency: >= 0 [s]");
+  for (Channel& c : channels_) {
+    c.def.latency = latency;
+    c.latency_ticks = TicksFor(latency);
+  }
+}
 Tick Network::LatencyTicks(RobotId from, RobotId to) const { return Ch(from, to).latency_ticks; }
 
 Tick Network::MaxLatencyTicks() const {
@@ -75,6 +90,10 @@ SendOutcome Network::Send(Tick now, RobotId to, PlanMessage msg, double distance
   RngStream& rng = rngs_[static_cast<std::size_t>(msg.sender) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(to)];
   ++c.counters.sent;
   const bool lost = rng.Bernoulli(c.def.loss);  // always drawn: geometry never shifts the loss sequence
+  if (!c.up) {
+    ++c.counters.dropped_down;
+    return SendOutcome::kDroppedDown;
+  }
   if (!(distance <= c.def.range)) {
     ++c.counters.dropped_range;
     return SendOutcome::kDroppedRange;
@@ -140,6 +159,7 @@ LinkCounters Network::Totals() const {
     t.dropped_loss += c.counters.dropped_loss;
     t.dropped_range += c.counters.dropped_range;
     t.late += c.counters.late;
+    t.dropped_down += c.counters.dropped_down;
   }
   return t;
 }

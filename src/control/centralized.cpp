@@ -157,6 +157,19 @@ void CentralizedMpcController::Step(std::span<const ControlInput> in, std::span<
   ++steps_;
 }
 
+bool CentralizedMpcController::OnTaskChange(std::span<const RobotTask> tasks, const TaskChange&) {
+  FORMSIM_ASSERT(tasks.size() == tasks_.size(), "CentralizedMpcController::OnTaskChange: one task per robot");
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const Pose2 initial = tasks_[i].initial_belief;
+    tasks_[i] = tasks[i];
+    tasks_[i].initial_belief = initial;
+    std::vector<Coupling> own;
+    for (const EdgeTask& e : tasks[i].edges) own.push_back({tasks[i].id, e.j, e.weight, e.separation});
+    problem_->SetCouplings(static_cast<RobotId>(i), own);
+  }
+  return true;
+}
+
 Figures CentralizedMpcController::Report() const {
   Figures f{{"joint_variables", problem_->size()}};
   if (!limited_.constrained()) return f;

@@ -32,6 +32,19 @@ bool ConsensusRobotController::Begin(const ControlInput& in, Message& out) {
   return true;
 }
 
+bool ConsensusRobotController::OnTaskChange(const RobotTask& task, const TaskChange&) {
+  FORMSIM_ASSERT(task.id == task_.id, "ConsensusRobotController::OnTaskChange: another robot's task");
+  std::vector<std::int64_t> last(task.edges.size(), -1);
+  for (std::size_t k = 0; k < task.edges.size(); ++k)
+    for (std::size_t o = 0; o < task_.edges.size(); ++o)
+      if (task_.edges[o].j == task.edges[k].j) last[k] = last_step_[o];
+  last_step_ = std::move(last);
+  const Pose2 initial = task_.initial_belief;
+  task_ = task;
+  task_.initial_belief = initial;
+  return true;
+}
+
 RoundOutput ConsensusRobotController::Round(int, std::span<const Heard> heard, Message&) {
   const double xi = pc_.sigma;
   double e = 0.0;

@@ -15,7 +15,7 @@ constexpr double kOffsetAgreementM = 1e-9;
 
 // Desired xi_i - xi_L per robot by breadth-first search from the leader, or the error message.
 std::string OffsetsToLeader(const std::vector<RobotTask>& tasks, RobotId leader, std::span<const std::string> names,
-                            std::vector<double>& offset) {
+                            std::vector<double>& offset, bool allow_alone) {
   auto name = [&](RobotId i) {
     return static_cast<std::size_t>(i) < names.size() ? names[static_cast<std::size_t>(i)] : std::to_string(i);
   };
@@ -38,8 +38,9 @@ std::string OffsetsToLeader(const std::vector<RobotTask>& tasks, RobotId leader,
       }
     }
   }
-  offset.assign(tasks.size(), 0.0);
+  offset.assign(tasks.size(), std::nan(""));
   for (std::size_t i = 0; i < tasks.size(); ++i) {
+    if (!off[i] && allow_alone && tasks[i].edges.empty()) continue;  // a robot without edges: alone (NaN)
     if (!off[i]) return "robot " + name(static_cast<RobotId>(i)) + " is not connected to the leader by formation edges";
     offset[i] = *off[i];
   }
@@ -48,14 +49,16 @@ std::string OffsetsToLeader(const std::vector<RobotTask>& tasks, RobotId leader,
 }  // namespace
 
 std::string LeaderStarTasks(const std::vector<RobotTask>& formation, RobotId leader, std::vector<RobotTask>& star,
-                            std::span<const std::string> names) {
+                            std::span<const std::string> names, bool allow_alone) {
   std::vector<double> offset;
-  if (std::string err = OffsetsToLeader(formation, leader, names, offset); !err.empty()) return err;
+  if (allow_alone && formation[static_cast<std::size_t>(leader)].edges.empty())
+    return "the leader has no formation edges (it cannot leave the formation)";
+  if (std::string err = OffsetsToLeader(formation, leader, names, offset, allow_alone); !err.empty()) return err;
   star = formation;
   const auto l = static_cast<std::size_t>(leader);
   for (RobotTask& t : star) t.edges.clear();
   for (std::size_t i = 0; i < star.size(); ++i) {
-    if (i == l) continue;
+    if (i == l || std::isnan(offset[i])) continue;
     star[l].edges.push_back({static_cast<RobotId>(i), -offset[i], 1.0, formation[i].path});
     star[i].edges.push_back({leader, offset[i], 1.0, formation[l].path});
   }
@@ -64,8 +67,8 @@ std::string LeaderStarTasks(const std::vector<RobotTask>& formation, RobotId lea
 
 LeaderFollowerRobotController::LeaderFollowerRobotController(const LeaderFollowerParams& params, const RobotTask& task)
     : params_(params), task_(task) {
-  FORMSIM_ASSERT(is_leader() || (task_.edges.size() == 1 && task_.edges[0].j == params_.leader),
-                 "LeaderFollowerRobotController: a follower's task must have the leader as its one edge");
+  FORMSIM_ASSERT(is_leader() || task_.edges.empty() || (task_.edges.size() == 1 && task_.edges[0].j == params_.leader),
+                 "LeaderFollowerRobotController: a follower's task must have the leader as its one edge (or none)");
   pc_ = ToPathCoordinates(task_.initial_belief, task_.path, std::nan(""));
   const StepReference start = ReferenceNow(pc_.sigma, 0.0);
   v_ref_ = start.v;
@@ -89,6 +92,10 @@ bool LeaderFollowerRobotController::Begin(const ControlInput& in, Message& out) 
 }
 
 void LeaderFollowerRobotController::FollowerSpeed(std::span<const Heard> heard) {
+  if (task_.edges.empty()) {  // out of the formation: its own path at the reference speed
+    arc_error_ = correction_ = 0.0;
+    return;
+  }
   const Heard& h = heard[0];
   if (!h.heard || h.step <= last_leader_step_) ++no_fresh_leader_steps_;  // nothing new since the last step
   if (h.heard) last_leader_step_ = h.step;
@@ -110,6 +117,16 @@ RoundOutput LeaderFollowerRobotController::Round(int, std::span<const Heard> hea
   else FollowerSpeed(heard);
   command_ = CoordinatedPathCommand(pc_, v_ref_, correction_, gains_);
   return {true, 0.0, false};  // one round; nothing more to send this step
+}
+
+bool LeaderFollowerRobotController::OnTaskChange(const RobotTask& task, const TaskChange&) {
+  FORMSIM_ASSERT(task.id == task_.id, "LeaderFollowerRobotController::OnTaskChange: another robot's task");
+  FORMSIM_ASSERT(is_leader() || task.edges.empty() || (task.edges.size() == 1 && task.edges[0].j == params_.leader),
+                 "LeaderFollowerRobotController: a follower's task must have the leader as its one edge (or none)");
+  const Pose2 initial = task_.initial_belief;
+  task_ = task;  // a follower's offset to the leader (and so its speed law) from the next step on
+  task_.initial_belief = initial;
+  return true;
 }
 
 Figures LeaderFollowerRobotController::Report() const {

@@ -136,7 +136,10 @@ DmpcProblem::DmpcProblem(DmpcParams p) : params_(std::move(p)) {
   locals_.reserve(static_cast<std::size_t>(params_.N));
   const CouplingsByRobot own(params_);
   for (RobotId i = 0; i < params_.N; ++i) locals_.emplace_back(params_, i, own.of(i));
+  ComputeConvergence();
+}
 
+void DmpcProblem::ComputeConvergence() {
   // rho(G^{-1} T): T = -Psi^T W Psi with Psi = diag(Psi_i) (N x N 2M), so the nonzero eigenvalues of G^{-1} T
   // are those of -W D, D = diag(d_i), d_i = Psi_i G_i^{-1} Psi_i^T (AB and BA share them).
   const int n = params_.N;
@@ -151,8 +154,29 @@ DmpcProblem::DmpcProblem(DmpcParams p) : params_(std::move(p)) {
   convergence_ = ReportConvergence(JacobiRho(d, params_.couplings), bound);
 }
 
+void DmpcProblem::SetCouplings(RobotId i, std::span<const Coupling> own) {
+  FORMSIM_ASSERT(i >= 0 && i < params_.N, "DmpcProblem::SetCouplings: no such robot");
+  std::vector<Coupling> kept;
+  for (const Coupling& c : params_.couplings)
+    if (c.i != i) kept.push_back(c);
+  for (const Coupling& c : own) {
+    FORMSIM_ASSERT(c.i == i && c.j >= 0 && c.j < params_.N && c.j != i, "DmpcProblem::SetCouplings: robot i's own couplings");
+    kept.push_back(c);
+  }
+  params_.couplings = std::move(kept);
+  auto& local = locals_[static_cast<std::size_t>(i)];
+  replaced_revisions_ += local.revision() + 1;
+  local = LocalProblem(params_, i, own);
+  FORMSIM_ASSERT(local.usable(), "DmpcProblem::SetCouplings: the new local Hessian is not positive definite");
+}
+
+const ConvergenceReport& DmpcProblem::UpdateConvergence() {
+  ComputeConvergence();
+  return convergence_;
+}
+
 long long DmpcProblem::revision() const {
-  long long r = 0;
+  long long r = replaced_revisions_;
   for (const LocalProblem& lp : locals_) r += lp.revision();
   return r;
 }

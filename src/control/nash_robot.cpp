@@ -13,13 +13,30 @@ NashRobotController::NashRobotController(std::shared_ptr<DmpcProblem> problem, c
   plan_ = Eigen::VectorXd::Zero(nu);
   next_ = Eigen::VectorXd::Zero(nu);
   neutral_u_.assign(static_cast<std::size_t>(nu), 0.0);
+  MapNeighbours();
+}
+
+void NashRobotController::MapNeighbours() {
   const auto ids = local_.neighbours();
-  nbr_.resize(ids.size());
+  nbr_.assign(ids.size(), NeighbourPlan{});
+  heard_index_.clear();
   for (RobotId j : ids) {
     const auto it = std::find_if(task_.edges.begin(), task_.edges.end(), [j](const EdgeTask& e) { return e.j == j; });
     FORMSIM_ASSERT(it != task_.edges.end(), "NashRobotController: a coupling neighbour is not a task edge");
     heard_index_.push_back(static_cast<int>(it - task_.edges.begin()));
   }
+}
+
+bool NashRobotController::OnTaskChange(const RobotTask& task, const TaskChange&) {
+  FORMSIM_ASSERT(task.id == task_.id, "NashRobotController::OnTaskChange: another robot's task");
+  const Pose2 initial = task_.initial_belief;
+  task_ = task;
+  task_.initial_belief = initial;
+  std::vector<Coupling> own;
+  for (const EdgeTask& e : task_.edges) own.push_back({task_.id, e.j, e.weight, e.separation});
+  problem_->SetCouplings(task_.id, own);
+  MapNeighbours();
+  return true;
 }
 
 void NashRobotController::Pack(Message& out) const {

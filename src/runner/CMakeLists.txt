@@ -1,5 +1,5 @@
 formsim_add_module(runner
-  SOURCES runner.cpp formation_geometry.cpp scene.cpp metrics.cpp settings.cpp plant.cpp exchange.cpp controllers.cpp baselines.cpp plugin.cpp simulation.cpp run_writer.cpp run_status.cpp health_hook.cpp world_checks.cpp parallel.cpp
+  SOURCES runner.cpp formation_geometry.cpp scene.cpp metrics.cpp settings.cpp plant.cpp exchange.cpp controllers.cpp baselines.cpp plugin.cpp simulation.cpp run_writer.cpp run_status.cpp health_hook.cpp world_checks.cpp parallel.cpp events.cpp
   PUBLIC_DEPS formsim::core formsim::scenario formsim::sim formsim::control formsim::estimation formsim::comms
   PRIVATE_DEPS nlohmann_json::nlohmann_json TBB::tbb ${CMAKE_DL_LIBS})
 # A run's outcome as data: Summarize, Judge and the summary.json / run.json writers (run_summary.hpp).

@@ -160,6 +160,15 @@ void MakeBaselineControllers(const scenario::Scenario& sc, ControllerSet& set) {
   set.tasks = StarTasks(sc, set.tasks, p.leader);
   for (const control::RobotTask& t : set.tasks)
     set.team.push_back(std::make_unique<control::LeaderFollowerRobotController>(p, t));
+  // After a formation change: the star of the new graph (robots that left follow alone; the world's checks
+  // made sure every other robot stays connected to the leader).
+  const RobotId leader = p.leader;
+  set.retask = [leader](const std::vector<control::RobotTask>& formation) {
+    std::vector<control::RobotTask> star;
+    const std::string err = control::LeaderStarTasks(formation, leader, star, {}, true);
+    FORMSIM_ASSERT(err.empty(), "leader_follower after a formation change: " + err);
+    return star;
+  };
 }
 
 }  // namespace formsim::runner

@@ -60,11 +60,12 @@ using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 // A robot controller with its calls timed and its sends counted (ControllerMeter).
+// A task change the controller does not take over makes it anew from `remake`.
 class MeteredController final : public control::RobotController {
  public:
   MeteredController(std::unique_ptr<control::RobotController> inner, std::shared_ptr<ControllerMeter> meter, std::size_t robot,
-                    int fanout)
-      : inner_(std::move(inner)), meter_(std::move(meter)), robot_(robot), fanout_(fanout) {}
+                    int fanout, ControllerFactory remake)
+      : inner_(std::move(inner)), meter_(std::move(meter)), robot_(robot), fanout_(fanout), remake_(std::move(remake)) {}
   int MaxRounds() const override { return inner_->MaxRounds(); }
   bool Begin(const control::ControlInput& in, control::Message& out) override {
     step_ = in.step;
@@ -88,12 +89,22 @@ class MeteredController final : public control::RobotController {
     return c;
   }
   control::Figures Report() const override { return inner_->Report(); }
+  bool OnTaskChange(const control::RobotTask& task, const control::TaskChange& change) override {
+    fanout_ = static_cast<int>(task.edges.size());
+    if (inner_->OnTaskChange(task, change)) return true;
+    FORMSIM_ASSERT(static_cast<bool>(remake_), "a controller that does not take its new task over needs a factory to be made anew");
+    std::unique_ptr<control::RobotController> fresh = remake_(task);
+    FORMSIM_ASSERT(fresh != nullptr, "the controller factory returned no controller for the new task");
+    inner_ = std::move(fresh);
+    return true;
+  }
 
  private:
   std::unique_ptr<control::RobotController> inner_;
   std::shared_ptr<ControllerMeter> meter_;
   std::size_t robot_;
   int fanout_;
+  ControllerFactory remake_;
   long long step_ = 0;
 };
 
@@ -107,6 +118,9 @@ class MeteredTeamController final : public control::TeamController {
     meter_->Add(steps_++, Seconds(t0, Clock::now()));
   }
   control::Figures Report() const override { return inner_->Report(); }
+  bool OnTaskChange(std::span<const control::RobotTask> tasks, const control::TaskChange& change) override {
+    return inner_->OnTaskChange(tasks, change);
+  }
 
  private:
   std::unique_ptr<control::TeamController> inner_;
@@ -149,7 +163,7 @@ void MeterControllers(ControllerSet& set) {
   set.meter->sent_by_robot.assign(set.team.size(), 0);
   for (std::size_t i = 0; i < set.team.size(); ++i) {
     const int fanout = i < set.tasks.size() ? static_cast<int>(set.tasks[i].edges.size()) : 0;
-    set.team[i] = std::make_unique<MeteredController>(std::move(set.team[i]), set.meter, i, fanout);
+    set.team[i] = std::make_unique<MeteredController>(std::move(set.team[i]), set.meter, i, fanout, set.remake);
   }
   if (set.team_controller)
     set.team_controller = std::make_unique<MeteredTeamController>(std::move(set.team_controller), set.meter);
@@ -234,6 +248,14 @@ std::vector<control::RobotTask> RobotTasks(const PreparedWorld& world, std::span
   }
   AddFormationEdges(sc, tasks);
   return tasks;
+}
+
+void AddFormationEdges(std::span<const scenario::ActiveEdge> edges, std::vector<control::RobotTask>& tasks) {
+  for (const auto& e : edges) {
+    const auto i = static_cast<std::size_t>(e.i), j = static_cast<std::size_t>(e.j);
+    tasks[i].edges.push_back({e.j, e.separation, e.weight, tasks[j].path});
+    tasks[j].edges.push_back({e.i, -e.separation, e.weight, tasks[i].path});
+  }
 }
 
 void AddFormationEdges(const scenario::Scenario& sc, std::vector<control::RobotTask>& tasks) {

@@ -15,8 +15,7 @@ Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> te
     : team_(team), parallel_(parallel), period_ticks_(period_ticks) {
   const std::size_t n = team.size();
   FORMSIM_ASSERT(tasks.size() == n, "Exchange: one task per controller");
-  int max_rounds = 1;
-  for (const auto& c : team) max_rounds = std::max(max_rounds, c->MaxRounds());
+  for (const auto& c : team) max_rounds_ = std::max(max_rounds_, c->MaxRounds());
   for (const auto& t : tasks) {
     std::vector<RobotId> ids;
     for (const auto& e : t.edges) ids.push_back(e.j);
@@ -24,21 +23,65 @@ Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> te
   }
   if (radio) {
     net_.emplace(static_cast<int>(n), radio->link, radio->seed, radio->dt);
-    schedule_ = comms::MakeRoundSchedule(period_ticks, net_->MaxLatencyTicks(), max_rounds,
-                                         std::min(radio->deadline_ticks, period_ticks - 1));
+    deadline_ticks_ = radio->deadline_ticks;
     for (std::size_t i = 0; i < n; ++i) mail_.emplace_back(static_cast<RobotId>(i), nbr_ids_[i]);
-  } else {
-    schedule_ = comms::MakeRoundSchedule(period_ticks, 0, max_rounds, 0);
   }
+  MakeSchedule();
+  silent_.assign(n, 0);
   sent_.resize(n);
   next_.resize(n);
   sends_.assign(n, false);
   outs_.resize(n);
   begun_.assign(n, 0);
   sent_round_.assign(n, -1);
+  sent_step_.assign(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     heard_.emplace_back(nbr_ids_[i].size());
     heard_msgs_.emplace_back(nbr_ids_[i].size());
+  }
+}
+
+void Exchange::MakeSchedule() {
+  schedule_ = net_ ? comms::MakeRoundSchedule(period_ticks_, net_->MaxLatencyTicks(), max_rounds_,
+                                              std::min(deadline_ticks_, period_ticks_ - 1))
+                   : comms::MakeRoundSchedule(period_ticks_, 0, max_rounds_, 0);
+  schedule_dirty_ = false;
+}
+
+void Exchange::SetTasks(const std::vector<control::RobotTask>& tasks) {
+  FORMSIM_ASSERT(tasks.size() == team_.size() && round_ == 0, "Exchange::SetTasks: one task per robot, between steps");
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    nbr_ids_[i].clear();
+    for (const auto& e : tasks[i].edges) nbr_ids_[i].push_back(e.j);
+    heard_[i].assign(nbr_ids_[i].size(), control::Heard{});
+    heard_msgs_[i].assign(nbr_ids_[i].size(), control::Message{});
+    if (net_) mail_[i].SetNeighbours(nbr_ids_[i]);
+  }
+  int rounds = 1;  // a controller made anew for its task may want other rounds
+  for (const auto& c : team_) rounds = std::max(rounds, c->MaxRounds());
+  if (rounds != max_rounds_) {
+    max_rounds_ = rounds;
+    schedule_dirty_ = true;
+  }
+}
+
+void Exchange::SetSilent(std::size_t i) { silent_[i] = 1; }
+
+void Exchange::SetLinks(RobotId a, RobotId b, bool up) {
+  if (!net_) return;
+  for (RobotId j = 0; j < net_->size(); ++j) {
+    if (j == a || (b >= 0 && j != b)) continue;
+    net_->SetLinkUp(a, j, up);
+    net_->SetLinkUp(j, a, up);
+  }
+}
+
+void Exchange::ChangeLinks(std::optional<double> loss, std::optional<double> latency) {
+  if (!net_) return;
+  if (loss) net_->SetLoss(*loss);
+  if (latency) {
+    net_->SetLatency(*latency);
+    schedule_dirty_ = true;
   }
 }
 
@@ -46,6 +89,7 @@ void Exchange::Send(Tick tick, int round, bool last, std::span<const Pose2> posi
   for (std::size_t i = 0; i < team_.size(); ++i) {
     if (!sends_[i]) continue;
     sent_round_[i] = round;
+    sent_step_[i] = step_;
     if (!net_) continue;  // in process: sent_ is what the neighbours hear next round
     const control::Message& c = sent_[i];
     comms::PlanMessage m;
@@ -65,8 +109,8 @@ void Exchange::GatherIdeal(std::size_t i) {
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const auto j = static_cast<std::size_t>(ids[k]);
     const bool heard = sent_round_[j] >= 0;
-    heard_[i][k] = {ids[k], heard, heard && sent_round_[j] == round_ - 1, step_, static_cast<int>(sent_round_[j]),
-                    heard ? &sent_[j] : nullptr};
+    heard_[i][k] = {ids[k], heard, heard && !silent_[j] && sent_round_[j] == round_ - 1, silent_[j] ? sent_step_[j] : step_,
+                    static_cast<int>(sent_round_[j]), heard ? &sent_[j] : nullptr};
   }
 }
 
@@ -104,7 +148,7 @@ void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
   }
   ForEachRobot([&](std::size_t i) {  // each robot reads what it heard and writes only its own slots
     if (!net_) GatherIdeal(i);
-    outs_[i] = team_[i]->Round(round_, heard_[i], next_[i]);
+    outs_[i] = silent_[i] ? control::RoundOutput{true, 0.0, false} : team_[i]->Round(round_, heard_[i], next_[i]);
   });
   double change = 0.0;
   bool converged = true;
@@ -124,9 +168,10 @@ void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
 bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs, std::span<const Pose2> positions,
                        std::span<control::Command> commands) {
   if (tick % period_ticks_ == 0) {
+    if (schedule_dirty_) MakeSchedule();
     ++step_;
     step_start_ = tick;
-    ForEachRobot([&](std::size_t i) { begun_[i] = team_[i]->Begin(inputs[i], sent_[i]); });
+    ForEachRobot([&](std::size_t i) { begun_[i] = silent_[i] ? 0 : team_[i]->Begin(inputs[i], sent_[i]); });
     for (std::size_t i = 0; i < team_.size(); ++i) sends_[i] = begun_[i] != 0;
     Send(tick, 0, false, positions);
     round_ = 1;
@@ -137,7 +182,9 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
     Round(tick, positions);
     if (round_ == 0) finished = true;
   }
-  if (finished) ForEachRobot([&](std::size_t i) { commands[i] = team_[i]->Decide(); });
+  if (finished) ForEachRobot([&](std::size_t i) {
+      if (!silent_[i]) commands[i] = team_[i]->Decide();
+    });
   return finished;
 }
 

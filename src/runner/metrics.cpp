@@ -5,14 +5,14 @@
 
 namespace formsim::runner {
 
-SeriesStats Series::Stats(double window_s, double settle_tol) const {
+SeriesStats Series::Stats(double window_s, double settle_tol, double since) const {
   SeriesStats st;
   if (t_.empty()) return st;
   const double t_end = t_.back();
   double sq = 0.0;
   int n = 0;
   for (std::size_t k = 0; k < t_.size(); ++k) {
-    if (t_[k] < t_end - window_s - 1e-9) continue;
+    if (t_[k] < t_end - window_s - 1e-9 || t_[k] < since) continue;
     sq += e_[k] * e_[k];
     st.max_window = std::max(st.max_window, std::abs(e_[k]));
     ++n;
@@ -42,13 +42,14 @@ double Series::MaxAbs() const {
   return m;
 }
 
-Trend Series::TrendOver(double window_s) const {
+Trend Series::TrendOver(double window_s, double since) const {
   Trend tr;
   if (t_.empty()) return tr;
   const double t_end = t_.back();
   double last = 0.0, prev = 0.0;
   int n_last = 0, n_prev = 0;
   for (std::size_t k = 0; k < t_.size(); ++k) {
+    if (t_[k] < since) continue;
     if (t_[k] >= t_end - window_s - 1e-9) {
       last += std::abs(e_[k]);
       ++n_last;
@@ -63,10 +64,10 @@ Trend Series::TrendOver(double window_s) const {
   return tr;
 }
 
-Verdict Series::Judge(double window_s, double tol) const {
+Verdict Series::Judge(double window_s, double tol, double since) const {
   if (t_.empty()) return Verdict::kNotConverged;
-  if (Stats(window_s, tol).max_window < tol) return Verdict::kConverged;
-  const Trend tr = TrendOver(window_s);
+  if (Stats(window_s, tol, since).max_window < tol) return Verdict::kConverged;
+  const Trend tr = TrendOver(window_s, since);
   if (tr.has_prev && tr.mean_abs_last > tol && tr.mean_abs_last - tr.mean_abs_prev > tol) return Verdict::kDiverging;
   return Verdict::kNotConverged;
 }

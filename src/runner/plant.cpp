@@ -30,6 +30,14 @@ class PhysicsPlant final : public Plant {
   }
   void Step() override { world_.Step(); }
   void SetThreads(int threads) override { world_.SetThreads(threads); }
+  void SetWheelFault(std::size_t i, std::size_t wheel, sim::WheelFault fault) override {
+    world_.SetWheelFault(static_cast<int>(i), wheel, fault);
+  }
+  void SetMaxWheelSpeed(std::size_t i, double max_speed) override {
+    limited_.push_back(std::make_unique<sim::DriveModel>(*drives_[i]));  // the robot's drive with the new limit
+    limited_.back()->max_speed = max_speed;
+    drives_[i] = limited_.back().get();
+  }
   TruthState Truth(std::size_t i) const override {
     const sim::RobotState& s = world_.State(static_cast<int>(i));
     return {s.pose, s.twist, s.robot_in_world.translation().z(), s.roll, s.pitch, s.tilt, s.tipped, &s};
@@ -41,6 +49,7 @@ class PhysicsPlant final : public Plant {
  private:
   sim::PhysicsWorld world_;
   std::vector<const sim::DriveModel*> drives_;
+  std::vector<std::unique_ptr<sim::DriveModel>> limited_;  // drives changed by events (drives_ points at them)
   std::size_t max_wheels_ = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <filesystem>
+#include <stdexcept>
 
 #include "formsim/control/plugin_api.hpp"
 
@@ -38,6 +39,16 @@ void LoadPluginControllers(const scenario::Scenario& sc, ControllerSet& set) {
                            ": " + (error[0] ? error : "no reason given"));
     set.team.emplace_back(ctl);
   }
+  // A controller that does not take a new task over (OnTaskChange) is made anew by the library.
+  const std::string library = c.library;
+  set.remake = [create, params, library](const control::RobotTask& t) -> std::unique_ptr<control::RobotController> {
+    char error[512] = "";
+    control::RobotController* ctl = create(&t, &params, error, sizeof error);
+    if (!ctl)
+      throw std::runtime_error("controller plug-in '" + library + "' refused robot " + std::to_string(t.id) +
+                               "'s new task: " + (error[0] ? error : "no reason given"));
+    return std::unique_ptr<control::RobotController>(ctl);
+  };
 }
 
 }  // namespace formsim::runner

@@ -8,12 +8,14 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <variant>
 
 #include "formsim/comms/network.hpp"
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/hash.hpp"
 #include "formsim/core/version.hpp"
 #include "formsim/estimation/estimator.hpp"
+#include "formsim/runner/events.hpp"
 #include "formsim/runner/exchange.hpp"
 #include "formsim/runner/simulation.hpp"
 #include "formsim/sim/health.hpp"
@@ -26,20 +28,66 @@ using Json = nlohmann::ordered_json;
 
 // ---- Summarize: the simulation's state and metrics into plain fields ----
 
-std::vector<EdgeSummary> SummarizeEdges(const Simulation& sim) {
+// Every edge the formation ever has (scenario.formation_edges; a scenario built by hand: the world's edges).
+std::vector<scenario::ActiveEdge> AllEdges(const scenario::Scenario& sc) {
+  return sc.formation_edges.empty() ? InitialEdges(sc) : sc.formation_edges;
+}
+
+// The edges through the run's formation changes: in force at the end, last added, last removed, the
+// separation last in force.
+struct EdgeHistory {
+  std::vector<char> active;
+  std::vector<std::optional<double>> added_at, removed_at;
+  std::vector<double> desired;
+};
+
+EdgeHistory EdgesThroughEvents(const Simulation& sim, const std::vector<scenario::ActiveEdge>& all) {
+  const scenario::Scenario& sc = sim.world().scenario;
+  EdgeHistory h;
+  const std::size_t n = all.size();
+  h.active.assign(n, 0);
+  h.added_at.assign(n, std::nullopt);
+  h.removed_at.assign(n, std::nullopt);
+  for (std::size_t k = 0; k < n; ++k) h.desired.push_back(all[k].separation);
+  for (const scenario::ActiveEdge& e : InitialEdges(sc)) h.active[static_cast<std::size_t>(e.id)] = 1;
+  for (const AppliedEvent& a : sim.state().events) {
+    const auto* fc = std::get_if<scenario::FormationChange>(&sc.events[a.index].action);
+    if (!fc) continue;
+    std::vector<char> now(n, 0);
+    for (const scenario::ActiveEdge& e : fc->after) {
+      const auto k = static_cast<std::size_t>(e.id);
+      now[k] = 1;
+      h.desired[k] = e.separation;
+      if (!h.active[k]) h.added_at[k] = a.t;
+    }
+    for (std::size_t k = 0; k < n; ++k)
+      if (h.active[k] && !now[k]) h.removed_at[k] = a.t;
+    h.active = std::move(now);
+  }
+  return h;
+}
+
+std::vector<EdgeSummary> SummarizeEdges(const Simulation& sim, std::optional<double> since_opt) {
   const scenario::Scenario& sc = sim.world().scenario;
   const RunMetrics& m = sim.metrics();
+  const std::vector<scenario::ActiveEdge> all = AllEdges(sc);
+  const EdgeHistory h = EdgesThroughEvents(sim, all);
+  const double since = since_opt.value_or(-std::numeric_limits<double>::infinity());
   std::vector<EdgeSummary> edges;
-  for (std::size_t k = 0; k < sc.formation.edges.size(); ++k) {
-    const auto& e = sc.formation.edges[k];
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    const auto& e = all[k];
     EdgeSummary s;
     s.i = sc.robots[static_cast<std::size_t>(e.i)].name;
     s.j = sc.robots[static_cast<std::size_t>(e.j)].name;
-    s.desired = e.separation;
-    s.error = m.edges[k].Stats(kFinalWindowS, kSettleToleranceM);
+    s.desired = h.desired[k];
+    s.active = h.active[k] != 0;
+    s.added_at = h.added_at[k];
+    if (!s.active) s.removed_at = h.removed_at[k];
+    const double from = s.active ? since : -std::numeric_limits<double>::infinity();  // a removed edge: its own last window
+    s.error = m.edges[k].Stats(kFinalWindowS, kSettleToleranceM, from);
     s.max_run = m.edges[k].MaxAbs();
-    s.verdict = m.edges[k].Judge(kFinalWindowS, kSettleToleranceM);
-    s.trend = m.edges[k].TrendOver(kFinalWindowS);
+    s.verdict = m.edges[k].Judge(kFinalWindowS, kSettleToleranceM, from);
+    s.trend = m.edges[k].TrendOver(kFinalWindowS, from);
     edges.push_back(std::move(s));
   }
   return edges;
@@ -48,12 +96,150 @@ std::vector<EdgeSummary> SummarizeEdges(const Simulation& sim) {
 std::optional<VerdictSummary> OverallVerdict(const std::vector<EdgeSummary>& edges) {
   if (edges.empty()) return std::nullopt;
   VerdictSummary v;
-  v.edges = edges.size();
   for (const EdgeSummary& e : edges) {
+    if (!e.active) continue;  // removed by an event: not judged
+    ++v.edges;
     v.status = std::max(v.status, e.verdict);
     if (e.verdict == Verdict::kConverged) ++v.edges_converged;
   }
+  if (v.edges == 0) return std::nullopt;
   return v;
+}
+
+// ---- Events: phases and recovery ----
+
+// The samples of `s` with from <= t < to.
+struct Slice {
+  const std::vector<double>* t = nullptr;
+  const std::vector<double>* e = nullptr;
+  std::size_t begin = 0, end = 0;
+  bool empty() const { return begin >= end; }
+};
+
+Slice SliceOf(const Series& s, double from, double to) {
+  const auto& t = s.times();
+  Slice sl{&t, &s.values(), 0, 0};
+  sl.begin = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), from) - t.begin());
+  sl.end = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), to) - t.begin());
+  return sl;
+}
+
+double MaxOf(const Slice& s) {
+  double m = 0.0;
+  for (std::size_t k = s.begin; k < s.end; ++k) m = std::max(m, std::abs((*s.e)[k]));
+  return m;
+}
+
+// When e comes below the tolerance for the rest of [from, to) for at least kMinSettledHoldS (or from `from`
+// when it never reached the tolerance there); none if it does not.
+std::optional<double> SettledAt(const Slice& s, double from, double to) {
+  if (s.empty()) return std::nullopt;
+  std::size_t k = s.end;
+  while (k > s.begin && std::abs((*s.e)[k - 1]) < kSettleToleranceM) --k;
+  if (k == s.begin) return from;
+  if (k < s.end && to - (*s.t)[k] >= kMinSettledHoldS - 1e-9) return (*s.t)[k];
+  return std::nullopt;
+}
+
+// The verdict of Series::Judge over a slice (its last kFinalWindowS, and the window before it).
+Verdict SliceVerdict(const Slice& s, double* max_last) {
+  *max_last = 0.0;
+  if (s.empty()) return Verdict::kNotConverged;
+  const double t_end = (*s.t)[s.end - 1];
+  double last = 0.0, prev = 0.0;
+  int n_last = 0, n_prev = 0;
+  for (std::size_t k = s.begin; k < s.end; ++k) {
+    const double t = (*s.t)[k], a = std::abs((*s.e)[k]);
+    if (t >= t_end - kFinalWindowS - 1e-9) {
+      *max_last = std::max(*max_last, a);
+      last += a;
+      ++n_last;
+    } else if (t >= t_end - 2.0 * kFinalWindowS - 1e-9) {
+      prev += a;
+      ++n_prev;
+    }
+  }
+  if (*max_last < kSettleToleranceM) return Verdict::kConverged;
+  const double ml = n_last ? last / n_last : 0.0, mp = n_prev ? prev / n_prev : 0.0;
+  if (n_prev > 0 && ml > kSettleToleranceM && ml - mp > kSettleToleranceM) return Verdict::kDiverging;
+  return Verdict::kNotConverged;
+}
+
+// Events, phases and the start of the final phase of `s` (filled in place).
+void SummarizeEvents(const Simulation& sim, RunSummary& s) {
+  const scenario::Scenario& sc = sim.world().scenario;
+  if (sc.events.empty()) return;
+  const double end = s.sim_time;
+  const std::vector<AppliedEvent>& applied = sim.state().events;
+  for (std::size_t k = 0; k < sc.events.size(); ++k) {
+    const scenario::Event& ev = sc.events[k];
+    EventSummary e;
+    e.index = k;
+    e.name = ev.name;
+    e.label = scenario::EventLabel(sc, k);
+    e.action = scenario::ActionKey(ev.action);
+    if (const int r = scenario::ActionRobot(ev.action); r >= 0) e.robot = sc.robots[static_cast<std::size_t>(r)].name;
+    e.fault = scenario::IsFault(ev.action);
+    e.at = ev.at;
+    s.events.push_back(std::move(e));
+  }
+  // Phase starts: 0 and every tick an event was applied on (events of one tick share their phase).
+  std::vector<double> starts{0.0};
+  std::vector<std::vector<std::size_t>> at_start(1);
+  std::vector<std::size_t> edges_in_force{InitialEdges(sc).size()};
+  std::size_t edges_now = edges_in_force.back();
+  long long phase_tick = 0;  // events at tick 0 belong to phase 0
+  for (const AppliedEvent& a : applied) {
+    EventSummary& e = s.events[a.index];
+    e.applied = true;
+    e.t = a.t;
+    e.tick = a.tick;
+    if (a.tick != phase_tick) {
+      starts.push_back(a.t);
+      at_start.emplace_back();
+      edges_in_force.push_back(edges_now);
+      phase_tick = a.tick;
+    }
+    if (const auto* fc = std::get_if<scenario::FormationChange>(&sc.events[a.index].action)) edges_now = fc->after.size();
+    at_start.back().push_back(a.index);
+    edges_in_force.back() = edges_now;
+  }
+  const Series& fe = sim.metrics().formation_error;
+  for (std::size_t p = 0; p < starts.size(); ++p) {
+    PhaseSummary ph;
+    ph.from = starts[p];
+    ph.to = p + 1 < starts.size() ? starts[p + 1] : end;
+    ph.events = at_start[p];
+    ph.edges = edges_in_force[p];
+    // The final phase takes the last sample (at the end of the run) too.
+    const Slice sl = SliceOf(fe, ph.from, p + 1 < starts.size() ? ph.to : std::numeric_limits<double>::infinity());
+    ph.verdict = SliceVerdict(sl, &ph.max_last);
+    ph.peak = MaxOf(sl);
+    ph.settled_at = SettledAt(sl, ph.from, ph.to);
+    if (!fe.empty()) {
+      for (std::size_t k : ph.events) {
+        EventRecovery r;
+        r.phase_end = ph.to;
+        r.error_before = MaxOf(SliceOf(fe, ph.from - kRecoveryBeforeS, ph.from));
+        r.peak = ph.peak;
+        if (ph.settled_at) r.settle_time = *ph.settled_at - ph.from;
+        const double w_end = std::min(ph.from + kRecoveryWindowS, ph.to);
+        const Slice w = SliceOf(fe, ph.from, p + 1 < starts.size() || w_end < end ? w_end : std::numeric_limits<double>::infinity());
+        double sq = 0.0;
+        for (std::size_t q = w.begin; q < w.end; ++q) sq += (*w.e)[q] * (*w.e)[q];
+        r.rms_window = w.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(w.end - w.begin));
+        r.window = w_end - ph.from;
+        s.events[k].recovery = r;
+      }
+    }
+    s.phases.push_back(std::move(ph));
+  }
+  // The final window of the edges and the verdict: within the last phase that lasts kMinSettledHoldS or more.
+  for (std::size_t p = s.phases.size(); p-- > 0;)
+    if (end - s.phases[p].from >= kMinSettledHoldS || p == 0) {
+      s.final_phase_from = s.phases[p].from;
+      break;
+    }
 }
 
 std::optional<HealthSummary> SummarizeHealth(const sim::WorldHealth* health, int robot) {
@@ -110,7 +296,8 @@ std::optional<std::vector<LinkSummary>> SummarizeLinks(const Simulation& sim) {
     for (RobotId b : ex->neighbours(a)) {
       const comms::LinkCounters& lc = net.Counters(a, b);
       links.push_back({robots[static_cast<std::size_t>(a)].name, robots[static_cast<std::size_t>(b)].name, lc.sent,
-                       lc.delivered, lc.dropped_loss + lc.dropped_range, lc.dropped_range, lc.late});
+                       lc.delivered, lc.dropped_loss + lc.dropped_range + lc.dropped_down, lc.dropped_range, lc.late,
+                       lc.dropped_down});
     }
   }
   return links;
@@ -169,10 +356,11 @@ ExpectationResult JudgeVerdict(const RunSummary& s, const scenario::Expectation&
 ExpectationResult JudgeMetric(const RunSummary& s, const scenario::Expectation& e) {
   const ExpectationMeasure* row = FindExpectationMeasure(e.metric);
   FORMSIM_ASSERT(row != nullptr, "Judge: no measure for the expectation metric " + e.metric);
-  const std::optional<Measured> m = row->measure(s);
+  const std::optional<Measured> m = row->measure_event ? row->measure_event(s, e.event) : row->measure(s);
   const std::string unit = UnitOf(e.metric);
   ExpectationResult r;
   r.metric = e.metric;
+  r.event = e.event;
   r.limit = e.limit;
   if (m) {
     r.measured = m->value;
@@ -180,12 +368,16 @@ ExpectationResult JudgeMetric(const RunSummary& s, const scenario::Expectation& 
   }
   r.passed = m && m->value <= e.limit;
   char buf[256];
-  if (!m)
+  const std::string metric = e.event.empty() ? e.metric : e.metric + " (event " + e.event + ")";
+  if (!m && !e.event.empty())
+    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: this run has no applied event named '%s'", metric.c_str(), e.limit,
+                  unit.c_str(), e.event.c_str());
+  else if (!m)
     std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: this run has nothing to measure it on", e.metric.c_str(), e.limit, unit.c_str());
   else if (!std::isfinite(m->value))
-    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s never settles", e.metric.c_str(), e.limit, unit.c_str(), m->whose.c_str());
+    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s never settles", metric.c_str(), e.limit, unit.c_str(), m->whose.c_str());
   else
-    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s measured %.6g %s", e.metric.c_str(), e.limit, unit.c_str(),
+    std::snprintf(buf, sizeof buf, "expect: %s <= %g %s: %s measured %.6g %s", metric.c_str(), e.limit, unit.c_str(),
                   m->whose.c_str(), m->value, unit.c_str());
   r.message = Where(e.location) + buf;
   return r;
@@ -194,6 +386,26 @@ ExpectationResult JudgeMetric(const RunSummary& s, const scenario::Expectation& 
 // ---- The metric table ----
 
 std::string Whose(const EdgeSummary& e) { return "edge " + e.i + "-" + e.j; }
+std::string Whose(const EventSummary& e) {
+  char t[32];
+  std::snprintf(t, sizeof t, "%.6g", e.t);
+  return "event " + e.label + " at " + t + " s";
+}
+
+// The largest value(event) over the applied events with a recovery (the one named `name`, or all), +inf for
+// one that never settles.
+template <class F>
+std::function<std::optional<Measured>(const RunSummary&, const std::string&)> WorstEvent(F value) {
+  return [value](const RunSummary& s, const std::string& name) {
+    std::optional<Measured> worst;
+    for (const EventSummary& e : s.events) {
+      if (!e.applied || !e.recovery || (!name.empty() && e.name != name)) continue;
+      const double v = value(*e.recovery);
+      if (!worst || v > worst->value) worst = Measured{v, Whose(e)};
+    }
+    return worst;
+  };
+}
 std::string Whose(const RobotSummary& r) { return "robot " + r.name; }
 
 // The largest value(item) over `items` of the summary and whose it is (the first of equal ones); items whose
@@ -220,11 +432,17 @@ auto TrackingRms(TrackingComponent c) {
 
 const std::vector<ExpectationMeasure>& MeasureTable() {
   static const std::vector<ExpectationMeasure> kTable = {
-      {"formation_rms_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) { return std::optional(e.error.rms_window); })},
-      {"formation_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) { return std::optional(e.error.max_window); })},
+      // Edges an event removed are not judged on the final window (nor on settling).
+      {"formation_rms_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) {
+         return e.active ? std::optional(e.error.rms_window) : std::nullopt;
+       })},
+      {"formation_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) {
+         return e.active ? std::optional(e.error.max_window) : std::nullopt;
+       })},
       {"formation_run_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) { return std::optional(e.max_run); })},
-      {"settle_time_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) {  // never settled: +inf
-         return std::optional(e.error.settle_time.value_or(std::numeric_limits<double>::infinity()));
+      {"settle_time_max", WorstOf(&RunSummary::edges, [](const EdgeSummary& e) -> std::optional<double> {  // never settled: +inf
+         if (!e.active) return std::nullopt;
+         return e.error.settle_time.value_or(std::numeric_limits<double>::infinity());
        })},
       {"y_e_rms_max", WorstOf(&RunSummary::robots, TrackingRms(kYe))},
       {"alpha_e_rms_max", WorstOf(&RunSummary::robots, TrackingRms(kAlphaE))},
@@ -236,6 +454,10 @@ const std::vector<ExpectationMeasure>& MeasureTable() {
          if (!s.controller) return std::nullopt;
          return Measured{static_cast<double>(s.controller->not_converged_steps), "controller"};
        }},
+      {"recovery_time_max", nullptr, WorstEvent([](const EventRecovery& r) {
+         return r.settle_time.value_or(std::numeric_limits<double>::infinity());
+       })},
+      {"recovery_peak_max", nullptr, WorstEvent([](const EventRecovery& r) { return r.peak; })},
   };
   return kTable;
 }
@@ -248,8 +470,8 @@ Json TrackingJson(const SeriesStats& s) {
   return {{"rms_last_10s", s.rms_window}, {"max_last_10s", s.max_window}, {"final", s.final_value}};
 }
 
-Json EdgeJson(const EdgeSummary& e) {
-  return {{"i", e.i},
+Json EdgeJson(const EdgeSummary& e, bool events) {
+  Json j = {{"i", e.i},
           {"j", e.j},
           {"desired_m", e.desired},
           {"formation_error_m",
@@ -259,9 +481,36 @@ Json EdgeJson(const EdgeSummary& e) {
             {"settle_time_s", Nullable(e.error.settle_time)},
             {"max_run", e.max_run}}},
           {"verdict",
-           {{"status", ToString(e.verdict)},
+           {{"status", e.active ? ToString(e.verdict) : "removed"},
             {"mean_abs_last_10s", e.trend.mean_abs_last},
             {"mean_abs_previous_10s", e.trend.has_prev ? Json(e.trend.mean_abs_prev) : Json(nullptr)}}}};
+  if (events) {  // worlds with events only (the others' files stay as they were)
+    j["active"] = e.active;
+    j["added_at_s"] = Nullable(e.added_at);
+    j["removed_at_s"] = Nullable(e.removed_at);
+  }
+  return j;
+}
+
+Json EventJson(const EventSummary& e) {
+  Json j{{"index", e.index}, {"name", e.name.empty() ? Json(nullptr) : Json(e.name)}, {"label", e.label},
+         {"action", e.action}, {"robot", e.robot.empty() ? Json(nullptr) : Json(e.robot)}, {"fault", e.fault},
+         {"at_s", e.at}, {"applied", e.applied}};
+  if (e.applied) {
+    j["t_s"] = e.t;
+    j["tick"] = e.tick;
+  }
+  if (const auto& r = e.recovery)
+    j["recovery"] = {{"error_before_m", r->error_before}, {"peak_m", r->peak}, {"settle_time_s", Nullable(r->settle_time)},
+                     {"rms_window_m", r->rms_window}, {"window_s", r->window}, {"phase_end_s", r->phase_end}};
+  else
+    j["recovery"] = nullptr;
+  return j;
+}
+
+Json PhaseJson(const PhaseSummary& p) {
+  return {{"from_s", p.from}, {"to_s", p.to}, {"events", p.events}, {"edges", p.edges}, {"verdict", ToString(p.verdict)},
+          {"max_last_10s_m", p.max_last}, {"peak_m", p.peak}, {"settled_at_s", Nullable(p.settled_at)}};
 }
 
 Json RobotSummaryJson(const RobotSummary& r) {
@@ -304,6 +553,10 @@ Json ControllerJson(const ControllerSummary& c) {
 constexpr const char* kVerdictRule =
     "converged: max |formation error| over the last 10 s < settle_tolerance_m; diverging: its mean |error| over the last "
     "10 s exceeds the tolerance and the mean of the 10 s before by more than the tolerance; else not_converged";
+
+constexpr const char* kPhaseRule =
+    "with events: the last 10 s are taken within the run's last phase (from final_phase_from_s), edges removed by an "
+    "event are not judged; each phase has its own verdict on the formation error e(t) = max over the edges in force";
 
 Json HeaderJson(const RunHeader& h, const std::string& status) {
   Json run;
@@ -361,6 +614,7 @@ Json ExpectationJson(const ExpectationResult& e) {
     r["passed"] = e.passed;
     return r;
   }
+  if (!e.event.empty()) r["event"] = e.event;
   r["limit"] = e.limit;
   r["measured"] = e.measured ? (std::isfinite(*e.measured) ? Json(*e.measured) : Json("never")) : Json(nullptr);
   r["passed"] = e.passed;
@@ -409,7 +663,8 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
   for (const auto& [name, seconds] : sim.stage_times().Named()) s.stage_wall_times.emplace_back(name, seconds);
   s.trace_rate_hz = 1.0 / (static_cast<double>(sim.record_every()) * sc.physics.dt);
   s.formation = sc.formation.enabled;
-  s.edges = SummarizeEdges(sim);
+  SummarizeEvents(sim, s);
+  s.edges = SummarizeEdges(sim, s.final_phase_from);
   s.verdict = OverallVerdict(s.edges);
   for (std::size_t i = 0; i < sim.state().robots.size(); ++i) s.robots.push_back(SummarizeRobot(sim, i));
   s.controller = SummarizeController(sim);
@@ -454,13 +709,25 @@ std::string ToSummaryJson(const RunSummary& s) {
   j["real_time_factor"] = s.real_time_factor;
   j["settle_tolerance_m"] = kSettleToleranceM;
   Json edges = Json::array();
-  for (const EdgeSummary& e : s.edges) edges.push_back(EdgeJson(e));
+  for (const EdgeSummary& e : s.edges) edges.push_back(EdgeJson(e, !s.events.empty()));
   j["edges"] = edges;
-  if (s.verdict)
+  if (s.verdict) {
     j["verdict"] = {{"status", ToString(s.verdict->status)},
                     {"edges_converged", s.verdict->edges_converged},
                     {"edges", s.verdict->edges},
                     {"rule", kVerdictRule}};
+    if (s.final_phase_from) {
+      j["verdict"]["final_phase_from_s"] = *s.final_phase_from;
+      j["verdict"]["phase_rule"] = kPhaseRule;
+    }
+  }
+  if (!s.events.empty()) {
+    Json events = Json::array(), phases = Json::array();
+    for (const EventSummary& e : s.events) events.push_back(EventJson(e));
+    for (const PhaseSummary& p : s.phases) phases.push_back(PhaseJson(p));
+    j["events"] = events;
+    j["phases"] = phases;
+  }
   Json robots = Json::array();
   for (const RobotSummary& r : s.robots) robots.push_back(RobotSummaryJson(r));
   j["robots"] = robots;
@@ -471,7 +738,8 @@ std::string ToSummaryJson(const RunSummary& s) {
       Json links = Json::array();
       for (const LinkSummary& l : *c->links)
         links.push_back({{"from", l.from}, {"to", l.to}, {"sent", l.sent}, {"delivered", l.delivered},
-                         {"dropped", l.dropped}, {"dropped_range", l.dropped_range}, {"late", l.late}});
+                         {"dropped", l.dropped}, {"dropped_range", l.dropped_range}, {"late", l.late},
+                         {"dropped_down", l.dropped_down}});
       j["links"] = links;
       j["rounds_per_period"] = c->rounds_per_period;
     }

@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 std::string TraceHeader(std::size_t max_wheels) {
   std::string line =
       "tick,t,robot,x,y,yaw,z,roll,pitch,v,omega,est_x,est_y,est_yaw,est_cov_xx,est_cov_xy,est_cov_yy,cmd_v,cmd_omega,"
-      "x_e,y_e,alpha_e,s,progress,ctrl_iter,msgs_sent,saturated,tipped";
+      "x_e,y_e,alpha_e,s,progress,ctrl_iter,msgs_sent,saturated,tipped,faults";
   for (std::size_t k = 0; k < max_wheels; ++k) {
     const std::string w = "w" + std::to_string(k) + "_";
     line += "," + w + "cmd," + w + "speed," + w + "torque," + w + "slip";
@@ -84,6 +84,8 @@ void RunWriter::OnRecord(const Simulation& sim) {
     if (meter && i < meter->sent_by_robot.size()) AppendNumber(line_, meter->sent_by_robot[i]);
     line_ += r.targets.saturated ? ",1" : ",0";
     line_ += tr.tipped ? ",1" : ",0";
+    line_ += ',';
+    AppendNumber(line_, static_cast<long long>(r.faults));
     const std::size_t nw = tr.wheels ? tr.wheels->wheel_speed.size() : 0;
     for (std::size_t k = 0; k < max_wheels_; ++k) {
       if (k < nw) {
@@ -98,11 +100,12 @@ void RunWriter::OnRecord(const Simulation& sim) {
   trace_->Write(line_);
   if (!formation) return;
   line_.clear();
-  const auto& edges = sim.world().scenario.formation.edges;
-  for (std::size_t k = 0; k < edges.size(); ++k) {
+  const auto& edges = sim.formation_edges();  // the graph in force, by id (formation_edges: without events the world's)
+  for (std::size_t k = 0; k < rec.edge_ids.size(); ++k) {
+    const scenario::ActiveEdge& e = edges[k];
     AppendNumber(line_, st.tick);
     AppendCells(line_, {st.t});
-    for (long long v : {static_cast<long long>(k), static_cast<long long>(edges[k].i), static_cast<long long>(edges[k].j)}) {
+    for (long long v : {static_cast<long long>(rec.edge_ids[k]), static_cast<long long>(e.i), static_cast<long long>(e.j)}) {
       line_ += ',';
       AppendNumber(line_, v);
     }

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formsim/core/geometry.hpp"
+#include "formsim/runner/events.hpp"
 #include "formsim/runner/formation_geometry.hpp"
 
 #include <algorithm>
@@ -145,6 +146,11 @@ std::string SceneJson(const PreparedWorld& world) {
     for (std::size_t i = 0; i < sc.robots.size(); ++i) add(static_cast<int>(i), g.paths[i]);
     add(-1, path::ParallelPath(f.base, 0.0));
     for (const auto& e : f.edges) edges.push_back({{"i", e.i}, {"j", e.j}, {"desired_m", e.separation}});
+    // Edges that formation changes add (ids after the world's; formation.csv's `edge` is the id).
+    for (std::size_t k = f.edges.size(); k < sc.formation_edges.size(); ++k) {
+      const auto& e = sc.formation_edges[k];
+      edges.push_back({{"i", e.i}, {"j", e.j}, {"desired_m", e.separation}, {"added_by_event", true}});
+    }
     Json fj{{"path", {{"kind", path::ToString(base.kind())}, {"length_m", base.length()}, {"closed", base.closed()},
                       {"description", base.Describe()}}},
             {"speed_mps", f.speed}};
@@ -161,6 +167,18 @@ std::string SceneJson(const PreparedWorld& world) {
   }
   scene["paths"] = paths;
   scene["edges"] = edges;
+  if (!sc.events.empty()) {  // what the plots, the video and the viewer mark (docs/run-directory.md)
+    Json events = Json::array();
+    const long long total = std::llround(sc.duration / sc.physics.dt);
+    for (const ScheduledEvent& e : ScheduleEvents(sc, total)) {
+      const scenario::Event& ev = sc.events[e.index];
+      const int r = scenario::ActionRobot(ev.action);
+      events.push_back({{"index", e.index}, {"label", scenario::EventLabel(sc, e.index)}, {"action", scenario::ActionKey(ev.action)},
+                        {"robot", r}, {"fault", scenario::IsFault(ev.action)}, {"tick", e.tick},
+                        {"t", static_cast<double>(e.tick) * sc.physics.dt}});
+    }
+    scene["events"] = events;
+  }
   scene["bounds"] = {{"min", {xmin, ymin}}, {"max", {xmax, ymax}}};
   return scene.dump(1);
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <variant>
 
 #include "formsim/estimation/ekf.hpp"
 #include "formsim/runner/exchange.hpp"
@@ -75,6 +76,7 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
       ctl_.team.push_back((*make)(t));
       FORMSIM_ASSERT(ctl_.team.back() != nullptr, "Simulation: the controller factory returned no controller");
     }
+    ctl_.remake = *make;  // a robot whose controller does not take a new task over gets a new one
     MeterControllers(ctl_);
   } else {
     ctl_ = MakeControllers(world, initial);
@@ -120,8 +122,16 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
   metrics_.slip_max_abs.assign(n_, 0.0);
   metrics_.slip_sum_sq.assign(n_, 0.0);
   metrics_.slip_count.assign(n_, 0);
-  state_.edge_separation.assign(sc.formation.edges.size(), kNaN);
-  state_.edge_error.assign(sc.formation.edges.size(), kNaN);
+  // Events: the schedule, the formation graph in force, the robots' tasks without edges (for a formation change).
+  metrics_.edges.resize(std::max(sc.formation.edges.size(), sc.formation_edges.size()));
+  state_.edge_separation.assign(metrics_.edges.size(), kNaN);
+  state_.edge_error.assign(metrics_.edges.size(), kNaN);
+  if (sc.formation.enabled) edges_ = InitialEdges(sc);
+  schedule_ = ScheduleEvents(sc, total_ticks_);
+  base_tasks_ = ctl_.tasks;
+  for (control::RobotTask& t : base_tasks_) t.edges.clear();
+  if (ctl_.problem) spectral_radius_max_ = ctl_.problem->convergence().spectral_radius;
+  ApplyEvents();  // those at t = 0
   UpdateTruthErrors();
   Sense();
 }
@@ -194,6 +204,7 @@ void Simulation::SenseRobot(std::size_t i) {
 // Control: the controllers run on the beliefs (their rounds over the exchange); commands are held between steps.
 void Simulation::Control() {
   const long long tick = state_.tick;
+  if (tasks_pending_ && tick % control_every_ == 0) DeliverTasks();
   for (std::size_t i = 0; i < n_; ++i)
     inputs_[i] = {state_.t, tick / control_every_, state_.robots[i].belief, state_.robots[i].covariance};
   bool stepped = false;
@@ -209,7 +220,8 @@ void Simulation::Control() {
     info = exchange_->last();
   }
   if (!stepped) return;
-  for (std::size_t i = 0; i < n_; ++i) state_.robots[i].command = commands_[i];
+  for (std::size_t i = 0; i < n_; ++i)
+    if (!state_.robots[i].stopped) state_.robots[i].command = commands_[i];  // a stopped robot stays commanded to rest
   if (!ctl_.formation) return;
   if (ctl_.nash_gap) ctl_.nash_gap->AfterStep();
   ControlSimState& c = state_.control;
@@ -246,6 +258,7 @@ void Simulation::Record() {
   recorded_.s_ij.clear();
   recorded_.desired.clear();
   recorded_.error.clear();
+  recorded_.edge_ids.clear();
   const int iter = ctl_.formation && state_.control.stepped_once ? state_.control.last.rounds : -1;
   for (std::size_t i = 0; i < n_; ++i) {
     const RobotSimState& r = state_.robots[i];
@@ -253,7 +266,7 @@ void Simulation::Record() {
     const Eigen::Vector3d& e = r.truth_error.x;
     const bool est = has_estimates();
     recorded_.robots.push_back({p.x, p.y, p.yaw, est ? r.belief.x : kNaN, est ? r.belief.y : kNaN, est ? r.belief.yaw : kNaN,
-                                formation ? e(0) : kNaN, formation ? e(1) : kNaN, formation ? e(2) : kNaN, iter});
+                                formation ? e(0) : kNaN, formation ? e(1) : kNaN, formation ? e(2) : kNaN, iter, r.faults});
     if (formation)
       for (int c = 0; c < 3; ++c) metrics_.tracking[i][static_cast<std::size_t>(c)].Add(t, e(c));
     if (est) metrics_.estimation[i].Add(t, std::hypot(r.belief.x - p.x, r.belief.y - p.y));
@@ -266,8 +279,9 @@ void Simulation::Record() {
     }
   }
   if (formation) {
-    for (std::size_t k = 0; k < sc.formation.edges.size(); ++k) {
-      const auto& e = sc.formation.edges[k];
+    double worst = 0.0;
+    for (const scenario::ActiveEdge& e : edges_) {  // the graph in force; without events the world's edges
+      const auto k = static_cast<std::size_t>(e.id);
       const auto i = static_cast<std::size_t>(e.i), j = static_cast<std::size_t>(e.j);
       // Measured along the base path: the robots' progress sigma_i - sigma_j (eq. 10 on the circles).
       const control::ErrorState& ei = state_.robots[i].truth_error;
@@ -280,7 +294,10 @@ void Simulation::Record() {
       recorded_.s_ij.push_back(s_ij);
       recorded_.desired.push_back(e.separation);
       recorded_.error.push_back(err);
+      recorded_.edge_ids.push_back(e.id);
+      worst = std::max(worst, std::abs(err));
     }
+    if (!edges_.empty()) metrics_.formation_error.Add(t, worst);
   }
   for (Observer* o : observers_) o->OnRecord(*this);
 }
@@ -329,6 +346,10 @@ void Simulation::Step() {
     lap(st.health);
     if (failure_) return;
   }
+  if (next_event_ < schedule_.size()) {
+    ApplyEvents();
+    lap(st.events);
+  }
   UpdateTruthErrors();
   lap(st.errors);
   Sense();
@@ -356,9 +377,125 @@ void Simulation::Finish(bool complete) {
   for (Observer* o : observers_) o->OnFinish(*this, complete);
 }
 
+// ---- Events (docs/events.md) ----
+
+void Simulation::ApplyEvents() {
+  while (next_event_ < schedule_.size() && schedule_[next_event_].tick <= state_.tick) ApplyEvent(schedule_[next_event_++]);
+}
+
+void Simulation::ApplyEvent(const ScheduledEvent& se) {
+  const scenario::Scenario& sc = world_.scenario;
+  const scenario::Event& ev = sc.events[se.index];
+  state_.events.push_back({se.index, state_.tick, state_.t});
+  Logger()->info("t = {:.4g} s: event {} ({})", state_.t, scenario::EventLabel(sc, se.index), scenario::ActionKey(ev.action));
+  if (const auto* fc = std::get_if<scenario::FormationChange>(&ev.action)) {
+    // The graph in force from this tick: the metrics and formation.csv at once, the controllers at the next
+    // control tick (DeliverTasks).
+    edges_ = fc->after;
+    std::vector<char> active(state_.edge_error.size(), 0);
+    for (const scenario::ActiveEdge& e : edges_) active[static_cast<std::size_t>(e.id)] = 1;
+    for (std::size_t k = 0; k < active.size(); ++k)
+      if (!active[k]) state_.edge_separation[k] = state_.edge_error[k] = kNaN;
+    tasks_pending_ = true;
+    tasks_changed_at_ = state_.t;
+    return;
+  }
+  ApplyFault(ev.action);
+}
+
+// A fault: the plant, a robot's sensors, its controller or the radio change; nobody is told.
+void Simulation::ApplyFault(const scenario::EventAction& a) {
+  using namespace scenario;
+  auto wheels = [&](int robot, WheelSide side, sim::WheelFault fault, unsigned bit) {
+    const auto i = static_cast<std::size_t>(robot);
+    const auto& drive = world_.models[i].drive;
+    for (std::size_t k = 0; k < drive.wheels.size(); ++k) {
+      const bool left = drive.wheels[k].side == sim::WheelSide::kLeft;
+      if (side == WheelSide::kBoth || (side == WheelSide::kLeft) == left) plant_->SetWheelFault(i, k, fault);
+    }
+    state_.robots[i].faults |= bit;
+  };
+  if (const auto* m = std::get_if<MotorOff>(&a)) {
+    wheels(m->robot, m->side, sim::WheelFault::kMotorOff, kFaultMotorOff);
+  } else if (const auto* w = std::get_if<WheelStuck>(&a)) {
+    wheels(w->robot, w->side, sim::WheelFault::kStuck, kFaultWheelStuck);
+  } else if (const auto* l = std::get_if<WheelLimit>(&a)) {
+    plant_->SetMaxWheelSpeed(static_cast<std::size_t>(l->robot), l->max_speed);
+    state_.robots[static_cast<std::size_t>(l->robot)].faults |= kFaultWheelLimit;
+  } else if (const auto* s = std::get_if<SensorSwitch>(&a)) {
+    const auto i = static_cast<std::size_t>(s->robot);
+    FORMSIM_ASSERT(!sensors_.empty(), "a sensor event needs the robots' sensors (the scenario checks it)");
+    sim::RobotSensors& sen = *sensors_[i];
+    unsigned bit = 0;
+    switch (s->sensor) {
+      case SensorKind::kEncoders: sen.SetEncodersOn(s->on); bit = kFaultEncoders; break;
+      case SensorKind::kGyro: sen.SetGyroOn(s->on); bit = kFaultGyro; break;
+      case SensorKind::kFixes: sen.SetFixesOn(s->on); bit = kFaultFixes; break;
+    }
+    if (s->on) state_.robots[i].faults &= ~bit;
+    else state_.robots[i].faults |= bit;
+  } else if (const auto* r = std::get_if<RobotStop>(&a)) {
+    RobotSimState& rs = state_.robots[static_cast<std::size_t>(r->robot)];
+    rs.stopped = true;
+    rs.command = {};  // the drive is commanded to rest
+    rs.faults |= kFaultStopped;
+    if (exchange_) exchange_->SetSilent(static_cast<std::size_t>(r->robot));
+  } else if (const auto* k = std::get_if<LinkSwitch>(&a)) {
+    if (exchange_) exchange_->SetLinks(k->i, k->j, k->up);
+    if (k->j < 0) {
+      unsigned& f = state_.robots[static_cast<std::size_t>(k->i)].faults;
+      f = k->up ? (f & ~unsigned(kFaultRadio)) : (f | kFaultRadio);
+    }
+  } else if (const auto* c = std::get_if<CommsChange>(&a)) {
+    if (exchange_) exchange_->ChangeLinks(c->loss, c->latency);
+  }
+}
+
+// A formation change reaches the controllers at a control tick, between exchange steps: each robot whose task
+// changed is told (OnTaskChange; one that does not take it over is made anew), the exchange gets the new
+// neighbour lists, and the Nash DMPC's convergence figure is computed for the new graph.
+void Simulation::DeliverTasks() {
+  tasks_pending_ = false;
+  graph_changed_ = true;
+  std::vector<control::RobotTask> tasks = base_tasks_;
+  for (std::size_t i = 0; i < n_; ++i) tasks[i].initial_belief = state_.robots[i].belief;
+  AddFormationEdges(edges_, tasks);
+  if (ctl_.retask) tasks = ctl_.retask(tasks);
+  auto same_edges = [](const control::RobotTask& a, const control::RobotTask& b, bool* same_neighbours) {
+    bool same = a.edges.size() == b.edges.size();
+    *same_neighbours = same;
+    for (std::size_t k = 0; same && k < a.edges.size(); ++k) {
+      const control::EdgeTask &x = a.edges[k], &y = b.edges[k];
+      if (x.j != y.j) *same_neighbours = false;
+      same = x.j == y.j && x.separation == y.separation && x.weight == y.weight;
+    }
+    return same;
+  };
+  control::TaskChange change;
+  change.t = tasks_changed_at_;
+  bool any_neighbours = false;
+  for (std::size_t i = 0; i < n_; ++i) {
+    bool same_neighbours = true;
+    if (same_edges(tasks[i], ctl_.tasks[i], &same_neighbours)) continue;
+    control::TaskChange ci = change;
+    ci.neighbours = !same_neighbours;
+    any_neighbours = any_neighbours || ci.neighbours;
+    if (i < ctl_.team.size()) ctl_.team[i]->OnTaskChange(tasks[i], ci);
+  }
+  if (ctl_.team_controller) {
+    change.neighbours = any_neighbours;
+    const bool taken = ctl_.team_controller->OnTaskChange(tasks, change);
+    FORMSIM_ASSERT(taken, "a team controller must take a formation change over (OnTaskChange)");
+  }
+  ctl_.tasks = std::move(tasks);
+  if (exchange_) exchange_->SetTasks(ctl_.tasks);
+  if (ctl_.problem) spectral_radius_max_ = std::max(spectral_radius_max_, ctl_.problem->UpdateConvergence().spectral_radius);
+}
+
 control::Figures Simulation::ControllerFigures() const {
   control::Figures f;
   if (ctl_.problem && !ctl_.team_controller) f.push_back({"spectral_radius", ctl_.problem->convergence().spectral_radius});
+  if (ctl_.problem && !ctl_.team_controller && graph_changed_) f.push_back({"spectral_radius_max", spectral_radius_max_});
   if (ctl_.nash_gap)
     for (auto& x : ctl_.nash_gap->Report()) f.push_back(x);
   if (ctl_.team_controller) {

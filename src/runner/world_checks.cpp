@@ -7,9 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <variant>
 
 #include "formsim/control/stability.hpp"
 #include "formsim/runner/formation_geometry.hpp"
+#include "formsim/control/leader_follower_robot.hpp"
+#include "formsim/runner/baselines.hpp"
+#include "formsim/runner/controllers.hpp"
 #include "formsim/runner/runner.hpp"
 
 namespace formsim::runner {
@@ -36,6 +41,47 @@ void CheckCycles(const scenario::Scenario& sc, Diagnostics& diags) {
                                    "not 0 (progress on the base path is unwrapped, so s^R_ij = sigma_i - sigma_j and every cycle "
                                    "sums to 0); with the other edges as given, this edge ({} - {}) must be {:.17g} m",
                                    cycle, c.sum, Name(sc, e.i), Name(sc, e.j), c.consistent_value));
+  }
+}
+
+// The formation graph after each formation change of the world's events: its separations around every cycle
+// add up, and under leader_follower every robot still in the formation stays connected to the leader (who
+// cannot leave). Errors at the change's `formation` key.
+void CheckEventFormations(const scenario::Scenario& sc, Diagnostics& diags) {
+  const bool lf = sc.controller.enabled && sc.controller.type == "leader_follower";
+  std::optional<RobotId> leader;
+  if (lf) {
+    try {
+      leader = ReadLeaderFollowerParams(sc).leader;
+    } catch (const InputError&) {
+      // reported by CheckBaselineController
+    }
+  }
+  for (const scenario::Event& ev : sc.events) {
+    const auto* fc = std::get_if<scenario::FormationChange>(&ev.action);
+    if (!fc) continue;
+    const std::string when = fmt::format("after the formation change at t = {:.6g} s", ev.at);
+    std::vector<control::SeparationEdge> edges;
+    for (const auto& e : fc->after) edges.push_back({e.i, e.j, e.separation});
+    for (const auto& c : control::FindInconsistentCycles(static_cast<int>(sc.robots.size()), edges)) {
+      const scenario::ActiveEdge& e = fc->after[static_cast<std::size_t>(c.closing_edge)];
+      std::string cycle;
+      for (std::size_t k = 0; k < c.robots.size(); ++k) cycle += (k ? " -> " : "") + Name(sc, c.robots[k]);
+      diags.Error(ev.action_location,
+                  fmt::format("{} the desired separations do not add up around the cycle {}: they sum to {:.6g} m, not 0; "
+                              "with the other edges as they are then, edge {} - {} must be {:.17g} m",
+                              when, cycle, c.sum, Name(sc, e.i), Name(sc, e.j), c.consistent_value));
+    }
+    if (leader) {
+      std::vector<control::RobotTask> formation(sc.robots.size()), star;
+      for (std::size_t i = 0; i < formation.size(); ++i) formation[i].id = static_cast<RobotId>(i);
+      AddFormationEdges(fc->after, formation);
+      std::vector<std::string> names;
+      for (const auto& r : sc.robots) names.push_back(r.name);
+      if (const std::string err = control::LeaderStarTasks(formation, *leader, star, names, true); !err.empty())
+        diags.Error(ev.action_location, "controller type 'leader_follower' (leader " +
+                                            sc.robots[static_cast<std::size_t>(*leader)].name + ") " + when + ": " + err);
+    }
   }
 }
 
@@ -245,6 +291,7 @@ std::vector<CheckWarning> CheckWorld(const scenario::Scenario& sc, std::span<con
   if (!sc.formation.enabled) return out;
   const bool had_errors = diags.HasErrors();
   CheckCycles(sc, diags);
+  CheckEventFormations(sc, diags);
   if (models.size() == sc.robots.size() && sc.formation.base)
     for (std::size_t i = 0; i < sc.robots.size(); ++i) CheckRobot(sc, i, models[i], out);
   CheckPathEnd(sc, out);

@@ -1,3 +1,3 @@
 formsim_add_module(scenario
-  SOURCES scenario.cpp formation.cpp yaml_reader.cpp ranges.cpp overrides.cpp team.cpp
+  SOURCES scenario.cpp formation.cpp yaml_reader.cpp ranges.cpp overrides.cpp team.cpp events.cpp
   PUBLIC_DEPS formsim::core formsim::path yaml-cpp)

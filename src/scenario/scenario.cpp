@@ -12,6 +12,7 @@
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/scenario/ranges.hpp"
 #include "formsim/scenario/yaml_reader.hpp"
+#include "events_reader.hpp"
 #include "formation.hpp"
 #include "overrides.hpp"
 #include "team.hpp"
@@ -109,9 +110,18 @@ std::string ResolvePath(const std::string& p, const fs::path& base) {
 }
 
 // One `expect:` entry (or --expect value): a known metric and a finite non-negative limit.
-std::optional<Expectation> MakeExpectation(const std::string& metric, const std::string& value, const SourceLocation& where,
+// The metrics bounded per event (a limit for every event, or one per named event).
+bool IsEventMetric(const std::string& metric) { return metric == "recovery_time_max" || metric == "recovery_peak_max"; }
+
+std::optional<Expectation> MakeExpectation(const std::string& metric_text, const std::string& value, const SourceLocation& where,
                                            Diagnostics& diags) {
   const auto& known = ExpectationMetrics();
+  // METRIC.EVENT (the --expect form of a per-event limit)
+  std::string metric = metric_text, event;
+  if (const auto dot = metric_text.find('.'); dot != std::string::npos && IsEventMetric(metric_text.substr(0, dot))) {
+    metric = metric_text.substr(0, dot);
+    event = metric_text.substr(dot + 1);
+  }
   const bool ok = std::any_of(known.begin(), known.end(), [&](const ExpectationMetric& m) { return metric == m.name; });
   if (!ok) {
     std::string names;
@@ -121,6 +131,7 @@ std::optional<Expectation> MakeExpectation(const std::string& metric, const std:
   }
   Expectation e;
   e.metric = metric;
+  e.event = event;
   e.location = where;
   if (metric == "verdict") {
     if (value != "converged" && value != "not_converged") {
@@ -148,6 +159,23 @@ void ReadExpectations(YamlMap& top, Scenario& sc, const std::string& path, Diagn
   }
   for (const auto& kv : node) {
     const SourceLocation where = NodeLocation(kv.first, path, "expect." + (kv.first.IsScalar() ? kv.first.Scalar() : std::string("?")));
+    if (kv.first.IsScalar() && IsEventMetric(kv.first.Scalar()) && kv.second.IsMap()) {  // {event name: limit, ...}
+      for (const auto& ev : kv.second) {
+        const std::string name = ev.first.IsScalar() ? ev.first.Scalar() : "?";
+        const SourceLocation at = NodeLocation(ev.first, path, where.key + "." + name);
+        if (!ev.second.IsScalar()) {
+          diags.Error(at, "expected 'event name: limit' with a number");
+          continue;
+        }
+        const bool named = std::any_of(sc.events.begin(), sc.events.end(), [&](const Event& x) { return x.name == name; });
+        if (!named) {
+          diags.Error(at, "expectation '" + kv.first.Scalar() + "': no event named '" + name + "' (give the event a 'name')");
+          continue;
+        }
+        if (auto e = MakeExpectation(kv.first.Scalar() + "." + name, ev.second.Scalar(), at, diags)) sc.expect.push_back(*e);
+      }
+      continue;
+    }
     if (!kv.first.IsScalar() || !kv.second.IsScalar()) {
       diags.Error(where, "expected 'metric: limit' with a name and a number");
       continue;
@@ -501,6 +529,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     }
   }
   detail::CheckFormation(sc, diags);  // formation.cpp: cusps, starts far from their paths
+  detail::ReadEvents(top, sc, diags);  // events.cpp: what happens during the run
   if (sc.plant == "unicycle" && sc.estimator == "ekf" && top.Has("estimator"))
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
   if (sc.plant == "unicycle") sc.estimator = "ground_truth";
@@ -573,6 +602,9 @@ const std::vector<ExpectationMetric>& ExpectationMetrics() {
       {"estimation_error_rms_max", "m", "every robot's estimated-position error RMS over the run"},
       {"saturated_ticks_max", "ticks", "every robot's ticks with its wheel command limited"},
       {"not_converged_steps_max", "steps", "control steps that ended on the iteration limit"},
+      {"recovery_time_max", "s",
+       "every event's (or the named event's) recovery time: from the event until the formation error stays below 1 cm for the rest of its phase"},
+      {"recovery_peak_max", "m", "every event's (or the named event's) largest formation error in its phase"},
       {"verdict", "", "the run's verdict is this or better: converged | not_converged"},
   };
   return kMetrics;

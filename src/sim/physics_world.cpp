@@ -160,6 +160,7 @@ struct RobotSim {
   std::vector<int> wheel_links;                           // Bullet link index per drive wheel
   std::vector<Eigen::Isometry3d> com_in_body;             // per body: Bullet (COM, principal) frame in the body frame
   std::vector<double> command;                            // per wheel [rad/s]
+  std::vector<WheelFault> faults;                         // per wheel (events)
   double lag_alpha = 1.0;                                 // first-order lag factor per step
   RobotState state;
   double last_yaw = 0.0;
@@ -608,6 +609,7 @@ int PhysicsWorld::AddRobot(const RobotModel& model, const Pose2& start, const Ro
 
   const std::size_t nw = model.drive.wheels.size();
   r->command.assign(nw, 0.0);
+  r->faults.assign(nw, WheelFault::kNone);
   r->lag_alpha = model.drive.motor_lag > 0 ? 1.0 - std::exp(-dt / model.drive.motor_lag) : 1.0;
   RobotState& st = r->state;
   st.wheel_target.assign(nw, 0.0);
@@ -626,6 +628,15 @@ void PhysicsWorld::SetWheelCommands(int robot, const std::vector<double>& joint_
   RobotSim& r = *impl_->robots.at(robot);
   FORMSIM_ASSERT(joint_speeds.size() == r.command.size(), "one command per drive wheel");
   r.command = joint_speeds;
+}
+
+void PhysicsWorld::SetWheelFault(int robot, std::size_t wheel, WheelFault fault) {
+  RobotSim& r = *impl_->robots.at(robot);
+  FORMSIM_ASSERT(wheel < r.faults.size(), "SetWheelFault: no such drive wheel");
+  r.faults[wheel] = fault;
+  const double torque = r.model->drive.max_torque;
+  const double limit = fault == WheelFault::kMotorOff ? 0.0 : fault == WheelFault::kStuck ? kStuckTorqueFactor * torque : torque;
+  r.wheel_motors[wheel]->setMaxAppliedImpulse(btScalar(limit * settings_.dt));
 }
 
 int PhysicsWorld::RobotCount() const { return static_cast<int>(impl_->robots.size()); }
@@ -694,7 +705,7 @@ void ApplyDrive(RobotSim& r, double dt) {
       step = std::clamp(step, -max_step, max_step);
     }
     target += step;
-    r.wheel_motors[k]->setVelocityTarget(btScalar(target));
+    r.wheel_motors[k]->setVelocityTarget(btScalar(r.faults[k] == WheelFault::kStuck ? 0.0 : target));
   }
   // URDF <dynamics>: viscous damping on every joint; Coulomb friction on driven joints (the passive
   // ones have it as a zero-speed motor).

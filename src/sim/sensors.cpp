@@ -82,6 +82,11 @@ RobotSensors::RobotSensors(const SensorDef& def, const DriveModel& drive, std::u
   arrived_.reserve(in_flight_.size());
 }
 
+void RobotSensors::SetEncodersOn(bool on) {
+  if (on && !encoders_on_) relatch_ = true;
+  encoders_on_ = on;
+}
+
 bool RobotSensors::InOutage(double t) const {
   for (const auto& o : def_.fix.outages)
     if (t >= o.start && t < o.end) return true;
@@ -111,6 +116,12 @@ void RobotSensors::Sample(Tick tick, const Pose2& pose, std::span<const double> 
     last_odo_yaw_ = pose.yaw;
   } else if (tick % odo_period_ == 0 && tick > last_odo_tick_) {
     read_counts(odometry_.counts);
+    if (!encoders_on_) {
+      odometry_.counts = last_counts_;  // a dead encoder: no increment
+    } else if (relatch_) {
+      last_counts_ = odometry_.counts;  // back on: counting starts again from here
+      relatch_ = false;
+    }
     const double dt_s = static_cast<double>(tick - last_odo_tick_) * clock_.dt;
     const double rad_per_count = 2.0 * std::numbers::pi / static_cast<double>(tpr);
     double sum_l = 0.0, sum_r = 0.0;
@@ -125,13 +136,13 @@ void RobotSensors::Sample(Tick tick, const Pose2& pose, std::span<const double> 
     odometry_.dt = dt_s;
     odometry_.d_left = sum_l / n_left_;
     odometry_.d_right = sum_r / n_right_;
-    odometry_.has_gyro = def_.gyro.enabled;
+    odometry_.has_gyro = def_.gyro.enabled && gyro_on_;
     if (def_.gyro.enabled) {
       // The bias walks over the interval first; the sample then sees the new bias (the EKF models the same).
       if (def_.gyro.bias_rw_density > 0.0) bias_ += gyro_bias_rng_.Gaussian(0.0, def_.gyro.bias_rw_density * std::sqrt(dt_s));
       const double noise =
           def_.gyro.noise_density > 0.0 ? gyro_noise_rng_.Gaussian(0.0, def_.gyro.noise_density / std::sqrt(dt_s)) : 0.0;
-      odometry_.gyro_rate = (pose.yaw - last_odo_yaw_) / dt_s + bias_ + noise;
+      odometry_.gyro_rate = gyro_on_ ? (pose.yaw - last_odo_yaw_) / dt_s + bias_ + noise : 0.0;
     } else {
       odometry_.gyro_rate = 0.0;
     }
@@ -144,7 +155,7 @@ void RobotSensors::Sample(Tick tick, const Pose2& pose, std::span<const double> 
   // Fixes: measure on fix ticks (outside outages), queue, deliver those due.
   if (def_.fix.enabled && tick % fix_period_ == 0) {
     const double t = clock_.TimeAt(tick);
-    if (InOutage(t)) {
+    if (!fixes_on_ || InOutage(t)) {
       ++counters_.fixes_skipped_outage;
     } else {
       PoseFixReading f;

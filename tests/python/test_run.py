@@ -58,7 +58,7 @@ def test_sweep_report_metrics_agree_with_the_judged_expectations(tmp_path):
     sys.path.insert(0, str(SOURCE_DIR / "tools"))
     import sweep_report
     metrics = [name for name, _, _ in sweep_report.AGGREGATES] + ["not_converged_steps_max"]
-    assert sorted(metrics) == sorted(m for m in sweep_report.UNITS)
+    assert sorted(metrics + sweep_report.EVENT_METRICS) == sorted(m for m in sweep_report.UNITS)
     expect = "expect:\n" + "".join(f"  {m}: 1000\n" for m in metrics)
     for name, base in (("kinematic", KINEMATIC), ("lossy", PAPER.parent / "paper_consensus_lossy.yaml")):
         world = write_world(tmp_path, base, name + ".yaml", [("duration: 45.0", "duration: 12.0")], append=expect)

@@ -61,7 +61,7 @@ def test_units_after_stepping(sim):
     assert sim.controller_figures["spectral_radius"] > 0.0
     # where step() spent its wall time: every stage, the physics and the controllers took some
     stages = sim.stage_times
-    assert set(stages) == {"control", "actuate", "record", "physics", "health", "errors", "sense"}
+    assert set(stages) == {"control", "actuate", "record", "physics", "health", "events", "errors", "sense"}
     assert all(v >= 0.0 for v in stages.values())
     assert stages["physics"] > 0.0 and stages["control"] > 0.0
 

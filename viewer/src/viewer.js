@@ -894,6 +894,27 @@
       el.appendChild(body);
       host.appendChild(el);
 
+      // The world's events (scene.json events[]): a dashed vertical line on the plot (red: a fault, blue: a
+      // formation change).
+      const drawEventLines = (u) => {
+        const events = D.scene.events || [];
+        if (!events.length) return;
+        const ctx = u.ctx;
+        ctx.save();
+        ctx.lineWidth = Math.max(1, window.devicePixelRatio || 1);
+        ctx.setLineDash([6, 4]);
+        for (const ev of events) {
+          const x = u.valToPos(ev.t, 'x', true);
+          if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) continue;
+          ctx.strokeStyle = ev.fault ? 'rgba(191, 31, 31, 0.8)' : 'rgba(31, 82, 178, 0.8)';
+          ctx.beginPath();
+          ctx.moveTo(x, u.bbox.top);
+          ctx.lineTo(x, u.bbox.top + u.bbox.height);
+          ctx.stroke();
+        }
+        ctx.restore();
+      };
+
       const panel = {
         spec, el, u: null, series: [], now: null,
         rebuild() {
@@ -917,6 +938,7 @@
             },
             hooks: {
               ready: [(u) => { if (!hoverPlot) u.setLegend({ idx: S.frame }); }],  // its first layout clears the legend
+              draw: [drawEventLines],
               setScale: [(u, key) => {
                 if (key !== 'x' || syncingScale) return;
                 syncingScale = true;

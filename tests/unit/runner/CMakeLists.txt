@@ -7,3 +7,5 @@ formsim_add_gtest(test_threads SOURCES test_threads.cpp DEPS formsim::runner LAB
 if(NOT FORMSIM_SANITIZE)
   formsim_add_gtest(test_runner_alloc SOURCES test_alloc.cpp DEPS formsim::runner LABELS unit)
 endif()
+formsim_add_gtest(test_events SOURCES test_events.cpp DEPS formsim::runner LABELS unit TIMEOUT 600)
+target_link_libraries(test_events PRIVATE nlohmann_json::nlohmann_json)

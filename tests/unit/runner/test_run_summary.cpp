@@ -67,6 +67,19 @@ RunSummary HandMade() {
   s.robots[1].saturated_ticks = 40, s.robots[2].saturated_ticks = 40;  // a tie: the first of equal ones is named
   s.controller.emplace();
   s.controller->not_converged_steps = 3;
+  // Two applied events with their recoveries (the second settles later, the first peaks higher).
+  for (int k = 0; k < 2; ++k) {
+    EventSummary e;
+    e.index = static_cast<std::size_t>(k);
+    e.label = k == 0 ? "motor_off b" : "wider";
+    e.name = k == 0 ? "" : "wider";
+    e.applied = true;
+    e.t = e.at = k == 0 ? 10.0 : 20.0;
+    e.recovery.emplace();
+    e.recovery->peak = k == 0 ? 0.25 : 0.125;
+    e.recovery->settle_time = k == 0 ? 4.0 : 6.5;
+    s.events.push_back(e);
+  }
   return s;
 }
 
@@ -92,6 +105,7 @@ const MetricCase kMetricCases[] = {
     {"y_e_rms_max", 0.006, "robot b", "m"},           {"alpha_e_rms_max", 0.03, "robot c", "rad"},
     {"estimation_error_rms_max", 0.011, "robot a", "m"}, {"saturated_ticks_max", 40.0, "robot b", "ticks"},
     {"not_converged_steps_max", 3.0, "controller", "steps"},
+    {"recovery_time_max", 6.5, "event wider at 20 s", "s"},  {"recovery_peak_max", 0.25, "event motor_off b at 10 s", "m"},
 };
 
 class JudgeMetric : public ::testing::TestWithParam<MetricCase> {};

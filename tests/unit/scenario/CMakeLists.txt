@@ -1,2 +1,3 @@
 formsim_add_gtest(test_scenario_overrides SOURCES test_overrides.cpp DEPS formsim::scenario LABELS unit)
 formsim_add_gtest(test_scenario_paths SOURCES test_paths.cpp DEPS formsim::scenario LABELS unit)
+formsim_add_gtest(test_scenario_events SOURCES test_events.cpp DEPS formsim::scenario LABELS unit)

@@ -24,6 +24,10 @@ struct Rgba {
   float a = 1.0F;
 };
 
+// A robot with a fault in force (world events) is drawn in this grey, ringed in kFaultRing.
+inline constexpr Rgba kFaultedBody{0.62F, 0.62F, 0.64F, 1.0F};
+inline constexpr Rgba kFaultRing{0.85F, 0.12F, 0.12F, 1.0F};
+
 enum class ShapeRole { kChassis, kWheel, kCaster, kOther };
 
 // One top-view footprint of a robot part in the robot frame [m]: a circle or a simple polygon
@@ -46,6 +50,7 @@ struct RobotView {
   bool has_ghost = false;
   Pose ghost;                       // estimated pose, drawn as an outline
   std::vector<Vec2> trail;          // past positions [m], oldest first, ending at the current position
+  bool faulted = false;             // a fault of the world's events is in force on it: drawn greyed, ringed in red
 };
 
 // A reference path: a circle, or a polyline (world metres); the team's base path is drawn thinner and dashed.

@@ -51,10 +51,20 @@ struct SceneEdge {
   double desired_m = 0.0;  // s^R_ij [m]
 };
 
+// An event of the world's schedule (scene.json -> events[], docs/events.md): marked in plots and frames.
+struct SceneEvent {
+  double t = 0.0;      // when it is applied [s]
+  std::string label;   // its name, or its action and robot(s)
+  std::string action;  // motor_off, sensor_on, link_down, formation, ...
+  int robot = -1;      // the robot it is about, or -1
+  bool fault = true;   // false: a formation change
+};
+
 struct Scene {
   std::vector<SceneRobot> robots;  // in id order: robots[k].id == k
   std::vector<ScenePath> paths;
   std::vector<SceneEdge> edges;
+  std::vector<SceneEvent> events;  // in the order applied
   std::array<double, 2> bounds_min{-1, -1}, bounds_max{1, 1};  // [m]
 };
 
@@ -69,6 +79,7 @@ struct RobotSample {
   // Covariance of the estimate's position (est_cov_xx, est_cov_xy, est_cov_yy) [m^2].
   double est_cov_xx = kNotAvailable, est_cov_xy = kNotAvailable, est_cov_yy = kNotAvailable;
   double msgs_sent = kNotAvailable;  // messages its controller has handed to the exchange since the start
+  unsigned faults = 0;  // the faults in force (trace.csv `faults`, a bit each: docs/run-directory.md); 0 when absent
 };
 
 // One formation edge at one recorded tick (a formation.csv row).

@@ -64,6 +64,9 @@ class Mailbox {
   // Number of neighbours with a fresh plan for (step, round).
   int CountFresh(std::int64_t step, int round) const;
 
+  // A formation change: the robot listens to `neighbours` from now on; what it heard from those it kept stays.
+  void SetNeighbours(std::span<const RobotId> neighbours);
+
   RobotId self() const { return self_; }
   std::span<const RobotId> neighbours() const { return {neighbours_.data(), neighbours_.size()}; }
   long long foreign() const { return foreign_; }

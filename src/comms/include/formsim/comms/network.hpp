@@ -16,6 +16,9 @@
 //     is dropped (counted as dropped_range; range drop wins over loss in the counters).
 //   * Per link FIFO: latency is constant per link, so delivery order = send order. Inboxes are filled in
 //     sender-id order, then send order: deterministic.
+//   * A link that is down (world events: link_down) loses every message sent over it (dropped_down; the loss
+//     draw is still made). Events may also change every link's loss and latency mid-run: a message keeps
+//     the delivery tick it was given when sent, and a link stays FIFO (a message never overtakes an earlier one).
 //   * "Late" is the receiver's verdict (the network cannot know the consumer's deadline): ReportLate(i, j)
 //     counts a delivered message that arrived after the round it was meant for (Mailbox does this).
 // See docs/comms.md for running the Nash rounds of Algorithm 1 within a control period.
@@ -60,10 +63,11 @@ struct LinkCounters {
   long long dropped_loss = 0;   // lost by the loss draw
   long long dropped_range = 0;  // receiver out of range at send time
   long long late = 0;           // delivered but reported too late by the receiver
-  long long in_flight() const { return sent - delivered - dropped_loss - dropped_range; }
+  long long dropped_down = 0;   // sent while the link was down (events)
+  long long in_flight() const { return sent - delivered - dropped_loss - dropped_range - dropped_down; }
 };
 
-enum class SendOutcome { kQueued, kDroppedLoss, kDroppedRange };
+enum class SendOutcome { kQueued, kDroppedLoss, kDroppedRange, kDroppedDown };
 
 class Network {
  public:
@@ -74,6 +78,12 @@ class Network {
   // Overrides one directed link (setup only, before the first Send).
   void SetLink(RobotId from, RobotId to, const LinkDef& def);
   const LinkDef& Link(RobotId from, RobotId to) const;
+  // World events, any time: one directed link goes down (every message over it is lost) or up again; every
+  // link's loss [0, 1] or latency [s] changes from now on.
+  void SetLinkUp(RobotId from, RobotId to, bool up);
+  bool LinkUp(RobotId from, RobotId to) const { return Ch(from, to).up; }
+  void SetLoss(double loss);
+  void SetLatency(double latency);
   Tick LatencyTicks(RobotId from, RobotId to) const;  // ceil(latency / dt)
   // Largest latency in ticks over all links (for the round schedule).
   Tick MaxLatencyTicks() const;
@@ -106,6 +116,7 @@ class Network {
   struct Channel {
     LinkDef def;
     Tick latency_ticks = 0;
+    bool up = true;
     std::vector<Queued> ring;  // FIFO ring, grows by doubling (amortised; no allocation in steady state)
     std::size_t head = 0, count = 0;
     LinkCounters counters;

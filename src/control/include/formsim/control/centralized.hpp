@@ -79,6 +79,9 @@ class CentralizedMpcController final : public TeamController {
   void Step(std::span<const ControlInput> in, std::span<Command> out) override;
   // joint_variables; with limits also constrained_steps_active, qp_not_solved, qp_relaxed (as nash_dmpc).
   Figures Report() const override;
+  // A formation change: every robot's couplings in the problem from its new task (the joint Hessian is
+  // rebuilt at the next step).
+  bool OnTaskChange(std::span<const RobotTask> tasks, const TaskChange& change) override;
 
  private:
   std::shared_ptr<DmpcProblem> problem_;

@@ -36,6 +36,8 @@ class ConsensusRobotController final : public RobotController {
   RoundOutput Round(int r, std::span<const Heard> heard, Message& out) override;
   Command Decide() override { return command_; }
   Figures Report() const override;
+  // New neighbours or separations from the next step on; what was heard from kept neighbours still counts.
+  bool OnTaskChange(const RobotTask& task, const TaskChange& change) override;
 
   // Of the current step (after Round): the arc error sum e_i [m] and the speed correction c.
   double arc_error() const { return arc_error_; }

@@ -36,8 +36,10 @@ struct LeaderFollowerParams {
 // edge is the leader, with s^R_iL = the sum of the separations along a path from i to the leader in the
 // formation graph. Returns an empty string and fills `star`, or a message when a robot is not connected
 // to the leader or a cycle of the graph asks two different offsets (robots named by `names`, else by id).
+// `allow_alone` (after a formation change): a robot without formation edges (it left) gets none and follows its
+// path at the reference speed; the leader must keep its edges.
 std::string LeaderStarTasks(const std::vector<RobotTask>& formation, RobotId leader, std::vector<RobotTask>& star,
-                            std::span<const std::string> names = {});
+                            std::span<const std::string> names = {}, bool allow_alone = false);
 
 class LeaderFollowerRobotController final : public RobotController {
  public:
@@ -48,6 +50,8 @@ class LeaderFollowerRobotController final : public RobotController {
   RoundOutput Round(int r, std::span<const Heard> heard, Message& out) override;
   Command Decide() override { return command_; }
   Figures Report() const override;
+  // Its star task again (the offsets to the leader from the new formation graph); kept state: path, counters.
+  bool OnTaskChange(const RobotTask& task, const TaskChange& change) override;
 
   bool is_leader() const { return task_.id == params_.leader; }
   double arc_error() const { return arc_error_; }   // follower: xi_i - xi_L - s^R_iL [m] of this step

@@ -57,7 +57,14 @@ class DmpcProblem {
   void SetNeighbourGains(RobotId i, int k, const ProgressGains& gains) {
     locals_[static_cast<std::size_t>(i)].SetNeighbourGains(k, gains);
   }
-  // The sum of the local problems' revisions: changes whenever any of them is rebuilt.
+  // A formation change (world events): robot i's couplings become `own` (each with c.i == i, in the order its
+  // local problem takes its neighbours); its local problem is set up again about its nominal reference (its
+  // controller relinearizes it at its next step). Not validated: the world's checks ran at load. rho(G^{-1} T)
+  // is that of the old graph until UpdateConvergence. Allocates.
+  void SetCouplings(RobotId i, std::span<const Coupling> own);
+  // Computes and logs rho(G^{-1} T) for the couplings now (after the SetCouplings of one formation change).
+  const ConvergenceReport& UpdateConvergence();
+  // Increases whenever a local problem is rebuilt or relinearized (joint solvers rebuild themselves then).
   long long revision() const;
   bool constrained() const;  // any robot has limits
 
@@ -76,9 +83,11 @@ class DmpcProblem {
   std::vector<double> ProgressFromArcs(std::span<const double> s) const;
 
  private:
+  void ComputeConvergence();
   DmpcParams params_;
   std::vector<LocalProblem> locals_;
   ConvergenceReport convergence_;
+  long long replaced_revisions_ = 0;  // revisions of local problems since replaced (SetCouplings), plus one each
 };
 
 enum class NashStatus { kConverged, kMaxIter };

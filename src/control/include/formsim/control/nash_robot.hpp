@@ -32,12 +32,17 @@ class NashRobotController final : public RobotController {
   // With input limits: steps whose final plan has an active limit, local solves that were not kSolved
   // (max iterations, infeasible; the relaxed re-solve of an infeasible one is counted too).
   Figures Report() const override;
+  // A formation change: its local problem is set up again with the new couplings (neighbours, separations,
+  // weights) in the team's problem, and the neighbour maps rebuilt; its plan, warm start and path state are
+  // kept. The caller (the simulation) recomputes rho(G^{-1} T) once every robot has been told.
+  bool OnTaskChange(const RobotTask& task, const TaskChange& change) override;
 
   const ErrorState& error() const { return err_; }      // of the current step
   const Eigen::VectorXd& plan() const { return plan_; }  // u~_i after the last round (2M)
 
  private:
   void Pack(Message& out) const;
+  void MapNeighbours();  // heard_index_, nbr_ from local_'s neighbours and the task's edges
 
   std::shared_ptr<DmpcProblem> problem_;
   const LocalProblem& local_;

@@ -17,7 +17,9 @@
 // Bumped whenever RobotController, RobotTask, ControlInput, Message, Heard, Command or Figure change
 // layout. 2: RobotTask gives the robot's path (path::ParallelPath, any path kind) and the reference motion
 // instead of a CirclePath, and a Figure carries its Aggregate (Report() returned name-value pairs in 1).
-#define FORMSIM_PLUGIN_ABI_VERSION 2
+// 3: RobotController::OnTaskChange (a formation change during the run; the default returns false and formsim
+// makes a new controller for the new task through formsim_create_controller).
+#define FORMSIM_PLUGIN_ABI_VERSION 3
 
 namespace formsim::control {
 using PluginParams = std::map<std::string, double>;

@@ -6,9 +6,12 @@
 //     - ControlInput: time, step index, the robot's *belief* (pose and covariance from its estimator) -
 //       never the ground truth;
 //     - what it heard from its neighbours: the newest message from each (Heard), per exchange round.
-//   Fixed for the run (RobotTask): its id, its path (the parallel of the team's base path at its offset), the
+//   The task (RobotTask): its id, its path (the parallel of the team's base path at its offset), the
 //   formation's reference motion along the base path, its formation edges (neighbour, desired separation on the
-//   base path, weight, the neighbour's path), the control period, and its drive limits.
+//   base path, weight, the neighbour's path), the control period, and its drive limits. A world's events may
+//   change the formation during the run: the controller is then told its new task (OnTaskChange) between
+//   control steps. Faults (a dead motor, a silent radio, lost pose fixes) are never announced: a controller
+//   sees them only in what it senses and hears (docs/events.md).
 //   Outputs: a command (a body twist, or left/right wheel speeds) and the messages it sends.
 //
 // One control step is an exchange: Begin() writes the message every neighbour hears first (round 0); then
@@ -78,7 +81,7 @@ struct DriveLimits {
   double max_wheel_acceleration = 0.0;  // [rad/s^2], 0 = none
 };
 
-// What robot `id` is asked to do, fixed for the run. Its path Gamma_i is the parallel of the team's base path
+// What robot `id` is asked to do (until a formation change gives it a new task: OnTaskChange). Its path Gamma_i is the parallel of the team's base path
 // Gamma at its offset (path.base() is Gamma; the paper's circles are concentric circles of radius R_i); the
 // formation's reference advances along Gamma by `reference` (speed, and where it stops on an open path).
 struct RobotTask {
@@ -108,6 +111,13 @@ struct Command {
   double left = 0.0, right = 0.0; // kWheelSpeeds: joint speeds [rad/s]
 };
 
+// What changed in a robot's task (RobotController::OnTaskChange).
+struct TaskChange {
+  double t = 0.0;           // when the formation changed [s] (the controller is told at the next control step)
+  bool edges = true;        // its edges: separations or weights changed, neighbours came or went
+  bool neighbours = false;  // the set of its neighbours changed (edges added or removed)
+};
+
 // What a robot reports after one round.
 struct RoundOutput {
   bool converged = true;   // this robot is done; the step ends when every robot is
@@ -130,6 +140,12 @@ class RobotController {
   // Figures for summary.json at the end of the run (optional), each with how the team's figure is made
   // from the robots' (figures.hpp: summed unless it says otherwise).
   virtual Figures Report() const { return {}; }
+  // The robot's task changed (a formation change of the world's events): `task` is the whole new task,
+  // `change` says which part changed. Called between control steps, before the Begin of the first control step
+  // at or after the change. Return true when the controller has taken the new task over; false (the default)
+  // and formsim replaces it by a new controller made for `task` (as at the start, with task.initial_belief the
+  // robot's belief now; whatever the old one had learnt is lost). Faults are never announced here.
+  virtual bool OnTaskChange(const RobotTask& /*task*/, const TaskChange& /*change*/) { return false; }
 };
 
 // A team-level controller for baselines that need every robot's belief at once (a centralized MPC). It is
@@ -140,6 +156,9 @@ class TeamController {
   // One control step: every robot's input (N) in, every robot's command (N) out.
   virtual void Step(std::span<const ControlInput> in, std::span<Command> out) = 0;
   virtual Figures Report() const { return {}; }
+  // Every robot's task after a formation change (N, as RobotController::OnTaskChange). A team controller must
+  // take it over (formsim cannot rebuild one): return true.
+  virtual bool OnTaskChange(std::span<const RobotTask> /*tasks*/, const TaskChange& /*change*/) { return false; }
 };
 
 // Per control step, what the team's exchange did (the iteration counts of any controller).

@@ -1,6 +1,7 @@
 // The controller factory: a world's `controller.type` -> one RobotController per robot (or a
 // TeamController), with each robot's task. docs/controllers.md lists the types and their keys.
 #pragma once
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -32,6 +33,9 @@ struct ControllerMeter {
   double MeanMicroseconds() const;
 };
 
+// Makes one robot's controller for its task (the C++ door; plug-ins and Python classes are wrapped in one).
+using ControllerFactory = std::function<std::unique_ptr<control::RobotController>(const control::RobotTask&)>;
+
 struct ControllerSet {
   std::shared_ptr<void> library;  // a plug-in's handle: declared first, so it is closed after its controllers
   std::string type;                                   // the world's controller.type, or "scripted"
@@ -39,10 +43,16 @@ struct ControllerSet {
   std::vector<control::RobotTask> tasks;              // one per robot
   std::vector<std::unique_ptr<control::RobotController>> team;  // per robot; empty for a team controller
   std::unique_ptr<control::TeamController> team_controller;     // centralized baselines
-  std::shared_ptr<const control::DmpcProblem> problem;          // nash_dmpc / centralized_mpc
+  std::shared_ptr<control::DmpcProblem> problem;                // nash_dmpc / centralized_mpc (formation changes rebuild it)
   double period = 0.0;                                // [s]
   std::unique_ptr<control::NashGapMonitor> nash_gap;  // nash_dmpc: the cost gap to the centralized optimum
   std::shared_ptr<ControllerMeter> meter;             // set by MeterControllers
+  // A formation change (events): the controllers' tasks from the formation's (leader_follower: its star
+  // graph; empty = the same tasks), and how to make a robot's controller anew when it does not take its new
+  // task over (OnTaskChange returned false; plug-ins and the caller's factories; empty for the shipped types,
+  // which all take it over).
+  std::function<std::vector<control::RobotTask>(const std::vector<control::RobotTask>&)> retask;
+  ControllerFactory remake;
 };
 
 // Wraps every controller of `set` (robot or team) so that its calls are timed and its sends counted in
@@ -61,6 +71,8 @@ std::vector<control::RobotTask> RobotTasks(const PreparedWorld& world, std::span
 // Appends every formation edge of the world to `tasks` (N, in robot id order), in world order and seen from
 // both ends (s^R_ji = -s^R_ij), as RobotTasks does.
 void AddFormationEdges(const scenario::Scenario& sc, std::vector<control::RobotTask>& tasks);
+// The same for the edges of a formation graph (a formation change's, events.hpp), in their (id) order.
+void AddFormationEdges(std::span<const scenario::ActiveEdge> edges, std::vector<control::RobotTask>& tasks);
 
 // The message of the input error for `controller.type: python` outside Python (the CLI, a C++ program).
 std::string PythonControllerError(const scenario::Scenario& sc);

@@ -45,6 +45,17 @@ class Exchange {
   bool Advance(Tick tick, std::span<const control::ControlInput> inputs, std::span<const Pose2> positions,
                std::span<control::Command> commands);
 
+  // World events. A formation change: the robots' new tasks (N, in id order), in force from the next control
+  // step (call it between steps): neighbour lists, what each robot hears, the round schedule.
+  void SetTasks(const std::vector<control::RobotTask>& tasks);
+  // Robot i's controller has stopped (robot_stop): it is no longer called and sends nothing; its neighbours
+  // keep the last message they heard from it (in process too, never fresh again).
+  void SetSilent(std::size_t i);
+  // The radio (no-ops in process): the links between a and b, both directions (b = -1: every link of a) go
+  // down or up; every link's loss and latency change (the round schedule follows at the next step).
+  void SetLinks(RobotId a, RobotId b, bool up);
+  void ChangeLinks(std::optional<double> loss, std::optional<double> latency);
+
   const control::StepInfo& last() const { return last_; }
   const comms::Network* network() const { return net_ ? &*net_ : nullptr; }
   const comms::RoundSchedule& schedule() const { return schedule_; }
@@ -56,6 +67,7 @@ class Exchange {
   void GatherIdeal(std::size_t i);
   void GatherRadio(std::size_t i);
   void ForEachRobot(const std::function<void(std::size_t)>& f) const;  // on parallel_'s threads, if any
+  void MakeSchedule();
 
   std::span<const std::unique_ptr<control::RobotController>> team_;
   const Parallel* parallel_;
@@ -64,11 +76,16 @@ class Exchange {
   std::vector<comms::Mailbox> mail_;           // radio only
   comms::RoundSchedule schedule_;
   Tick period_ticks_;
+  Tick deadline_ticks_ = 0;                    // radio: RadioSettings::deadline_ticks
+  int max_rounds_ = 1;
+  bool schedule_dirty_ = false;                // the radio's latency changed: new schedule at the next step
+  std::vector<char> silent_;                   // per robot: its controller stopped (robot_stop)
   std::vector<control::Message> sent_, next_;  // per robot: the message of the last round, and this round's
   std::vector<bool> sends_;                    // per robot: it sends this round
   std::vector<control::RoundOutput> outs_;     // per robot: its Round's output (written in parallel)
   std::vector<char> begun_;                    // per robot: Begin's result (written in parallel)
   std::vector<std::int64_t> sent_round_;       // in process: the round each robot's sent_ belongs to
+  std::vector<std::int64_t> sent_step_;        // in process: and its step
   std::vector<std::vector<control::Heard>> heard_;
   std::vector<std::vector<control::Message>> heard_msgs_;  // radio: copies of the newest payload per neighbour
   std::int64_t step_ = -1;

@@ -1,6 +1,7 @@
 // Metrics of a run (summary.json): formation and tracking errors over the run's recorded samples.
 #pragma once
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,27 +33,33 @@ struct Trend {
 };
 
 // Accumulates a scalar series (t, e) and summarizes it.
+// `since` [s] (worlds with events: the start of the run's last phase): samples before it are not part of the
+// final window (-inf: the plain last window_s of the series).
 class Series {
  public:
   void Add(double t, double e) { t_.push_back(t), e_.push_back(e); }
-  SeriesStats Stats(double window_s, double settle_tol) const;
+  SeriesStats Stats(double window_s, double settle_tol, double since = -kInf) const;
   bool empty() const { return t_.empty(); }
   double Rms() const;  // over the whole series
   double MaxAbs() const;  // over the whole series
-  Trend TrendOver(double window_s) const;
+  Trend TrendOver(double window_s, double since = -kInf) const;
+  const std::vector<double>& times() const { return t_; }
+  const std::vector<double>& values() const { return e_; }
   // converged: max |e| over the final window below `tol`; diverging: the mean |e| over the final window is
   // above `tol` and exceeds the mean over the window before by more than `tol` (the error grows by more
   // than the tolerance per window: a drift, not a slow convergence or a steady oscillation); otherwise
   // not converged.
-  Verdict Judge(double window_s, double tol) const;
+  Verdict Judge(double window_s, double tol, double since = -kInf) const;
 
  private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
   std::vector<double> t_, e_;
 };
 
 // What a run accumulates on its record ticks for summary.json.
 struct RunMetrics {
-  std::vector<Series> edges;                   // formation error s_ij - s^R_ij per edge [m]
+  std::vector<Series> edges;                   // formation error s_ij - s^R_ij per edge id [m], while in force
+  Series formation_error;                      // the largest |edge error| over the edges in force [m] (recovery)
   std::vector<std::array<Series, 3>> tracking; // per robot: x_e [m], y_e [m], alpha_e [rad] (ground truth)
   std::vector<Series> estimation;              // per robot: |belief - truth| position error [m]
   std::vector<double> slip_max_abs, slip_sum_sq;  // per robot, drive wheels after the first second

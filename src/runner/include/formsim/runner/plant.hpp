@@ -39,6 +39,11 @@ class Plant {
   // Threads of Step as sim::PhysicsSettings::threads (0 = the caller's TBB arena); plants without threads ignore it.
   virtual void SetThreads(int /*threads*/) {}
   virtual TruthState Truth(std::size_t i) const = 0;
+  // World events (physical plants; the unicycle has no wheels, and the scenario refuses drive faults on it):
+  // drive wheel `wheel` of robot i gets `fault`; robot i's motor speed limit becomes `max_speed` [rad/s]
+  // (commands above it are scaled down on both sides, as motor.max_speed).
+  virtual void SetWheelFault(std::size_t /*i*/, std::size_t /*wheel*/, sim::WheelFault /*fault*/) {}
+  virtual void SetMaxWheelSpeed(std::size_t /*i*/, double /*max_speed*/) {}
   virtual std::size_t MaxWheels() const { return 0; }  // wheel columns of the trace
   virtual bool physical() const = 0;
   // The Bullet world behind a physical plant (health checks read it); nullptr otherwise.

@@ -48,14 +48,60 @@ struct RunHeader {
   bool centralized = false;
 };
 
-// One formation edge: its error |s_ij - s^R_ij| over the run and its verdict.
+// One formation edge: its error |s_ij - s^R_ij| over the run and its verdict. With events, the final window
+// starts no earlier than the run's last phase (RunSummary::final_phase_from).
 struct EdgeSummary {
   std::string i, j;       // robot names
-  double desired = 0.0;   // s^R_ij [m]
+  double desired = 0.0;   // s^R_ij [m] (with events: the one in force at the end, or when it was removed)
   SeriesStats error;      // [m], over kFinalWindowS with kSettleToleranceM
   double max_run = 0.0;   // largest |error| over the whole run [m]
   Verdict verdict = Verdict::kNotConverged;
   Trend trend;            // mean |error| over the last window and the one before
+  // Worlds with events: an edge a formation change added or removed (a removed one is not judged: its
+  // window figures are of its last 10 s in force, and it counts in neither the verdict nor the window metrics).
+  bool active = true;                 // in the formation at the end of the run
+  std::optional<double> added_at;     // [s], an edge an event added
+  std::optional<double> removed_at;   // [s], the last time an event removed it (when not active at the end)
+};
+
+// How the formation recovered from one event (worlds with formation edges). The formation error is e(t) =
+// max over the edges in force of |s_ij - s^R_ij|; the event's phase runs from its tick to the next event at a
+// later tick (or the end of the run).
+struct EventRecovery {
+  double error_before = 0.0;  // max e over the kRecoveryBeforeS before the event [m]
+  double peak = 0.0;          // max e over its phase [m]
+  // From the event until e stays below kSettleToleranceM for the rest of the phase, the stretch at least
+  // kMinSettledHoldS long (0 when e never reached the tolerance in the phase) [s]; none: it did not settle.
+  std::optional<double> settle_time;
+  double rms_window = 0.0;    // RMS of e over the first kRecoveryWindowS of the phase (or all of it) [m]
+  double window = 0.0;        // that window's length [s]
+  double phase_end = 0.0;     // [s]
+};
+
+// One event of the world.
+struct EventSummary {
+  std::size_t index = 0;  // in the world's `events` list
+  std::string name;       // the world's, or empty
+  std::string label;      // its name, or its action and robot(s)
+  std::string action;     // the world-file key: motor_off, sensor_on, link_down, formation, ...
+  std::string robot;      // the robot it is about (empty: the radio's links, the formation)
+  bool fault = true;      // a fault (not announced) or a formation change (told to the controllers)
+  double at = 0.0;        // [s] as given
+  bool applied = false;   // false: after the end of the run
+  double t = 0.0;         // [s] when applied (its tick's time)
+  long long tick = 0;
+  std::optional<EventRecovery> recovery;  // applied, in a world with formation edges
+};
+
+// A stretch of the run between events (phase 0 from the start to the first event).
+struct PhaseSummary {
+  double from = 0.0, to = 0.0;           // [s]
+  std::vector<std::size_t> events;       // the events applied at its start (indices into RunSummary::events)
+  std::size_t edges = 0;                 // formation edges in force
+  Verdict verdict = Verdict::kNotConverged;  // of e(t) over its last kFinalWindowS (or all of it)
+  double max_last = 0.0;                 // max e over that window [m]
+  double peak = 0.0;                     // max e over the phase [m]
+  std::optional<double> settled_at;      // [s] when e came below the tolerance for the rest of the phase
 };
 
 // The run's verdict: the worst edge's, with how many converged (formation worlds with edges).
@@ -105,7 +151,8 @@ struct RobotSummary {
 
 struct LinkSummary {
   std::string from, to;  // robot names
-  long long sent = 0, delivered = 0, dropped = 0, dropped_range = 0, late = 0;  // dropped: by loss and range
+  // dropped: by loss, range and a link that is down (events); dropped_range and dropped_down: of those.
+  long long sent = 0, delivered = 0, dropped = 0, dropped_range = 0, late = 0, dropped_down = 0;
 };
 
 // Counted by the meter every controller is wrapped in (controllers.hpp: ControllerMeter).
@@ -147,7 +194,17 @@ struct RunSummary {
   std::vector<RobotSummary> robots;
   std::optional<ControllerSummary> controller;  // formation controllers (not scripted commands)
   std::vector<std::string> warnings;
+  // Worlds with events (empty otherwise): each event with its recovery, the phases between them, and where the
+  // final window of the edges and the verdict starts (the last phase at least kMinSettledHoldS long).
+  std::vector<EventSummary> events;
+  std::vector<PhaseSummary> phases;
+  std::optional<double> final_phase_from;  // [s]
 };
+
+// Recovery figures: the window before an event [s], and the window after it the RMS is taken over [s] (as the
+// final window of the run's metrics).
+inline constexpr double kRecoveryBeforeS = 1.0;
+inline constexpr double kRecoveryWindowS = kFinalWindowS;
 
 // What run.json says while the run is going.
 RunHeader DescribeRun(const Simulation& sim);
@@ -159,6 +216,7 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
 // One expectation judged.
 struct ExpectationResult {
   std::string metric;
+  std::string event;                  // per-event metrics: the event named, or empty (every event)
   double limit = 0.0;                 // numeric metrics: the upper bound, in the metric's unit
   std::string required;               // "verdict": the verdict required
   std::optional<double> measured;     // numeric metrics: the worst value (+inf: never settles); nullopt: nothing to measure
@@ -193,6 +251,8 @@ struct Measured {
 struct ExpectationMeasure {
   const char* metric;
   std::function<std::optional<Measured>(const RunSummary&)> measure;
+  // The per-event metrics (recovery_time_max, ...) instead: over the event named (every event when empty).
+  std::function<std::optional<Measured>(const RunSummary&, const std::string& event)> measure_event = nullptr;
 };
 std::span<const ExpectationMeasure> ExpectationMeasures();
 // The row of `metric`, or nullptr.

@@ -2,7 +2,8 @@
 // Box2D's b2World_Step). The world (Scenario + RobotModels) is the immutable model; SimState is the plain
 // state a user reads between steps; the plant, sensors, estimators and controllers are the workers.
 //
-// One Step() at tick k (t = k dt) runs these stages, in this order:
+// One Step() at tick k (t = k dt) runs these stages, in this order (the work of tick k begins with the
+// Events stage at the end of the previous Step, or at construction for tick 0):
 //   Control   - on control ticks the controllers run on the beliefs (their exchange rounds in process, or
 //               over the simulated radio, where rounds fall on later ticks); a command takes effect on the
 //               tick its step ends and is held until the next one. Scripted robots take their segment at t.
@@ -10,6 +11,9 @@
 //   Record    - on record ticks, the state at t goes to the metrics and to every observer (trace.csv,
 //               formation.csv, a live renderer...).
 //   Advance   - the plant moves from t to t + dt; the tick becomes k + 1.
+//   Events    - the world's events due at k + 1 (the first tick at or after their `at`, file order for equal
+//               ticks: docs/events.md) are applied: drive faults, sensors and the radio switched, a robot's
+//               controller stopped, the formation changed (the controllers are told at the next control tick).
 //   Sense     - the ground truth at k + 1 is read; each robot's sensors sample it and its estimator
 //               predicts and updates: the belief the next Control stage sees.
 // There is no hidden delay: a command computed at tick k drives the wheels from tick k on. After the
@@ -30,6 +34,7 @@
 #include "formsim/control/robot_controller.hpp"
 #include "formsim/core/types.hpp"
 #include "formsim/runner/controllers.hpp"
+#include "formsim/runner/events.hpp"
 #include "formsim/runner/metrics.hpp"
 #include "formsim/runner/plant.hpp"
 #include "formsim/runner/world.hpp"
@@ -42,6 +47,19 @@ namespace formsim::runner {
 
 class Exchange;
 class Parallel;
+
+// A robot's faults in force (RobotSimState::faults, trace.csv `faults`): one bit each, set by the world's
+// events (docs/events.md) and cleared by those that undo them (sensor_on, link_up).
+enum FaultBit : unsigned {
+  kFaultMotorOff = 1u << 0,
+  kFaultWheelStuck = 1u << 1,
+  kFaultWheelLimit = 1u << 2,
+  kFaultEncoders = 1u << 3,
+  kFaultGyro = 1u << 4,
+  kFaultFixes = 1u << 5,
+  kFaultRadio = 1u << 6,    // its whole radio is down
+  kFaultStopped = 1u << 7,  // its controller stopped (robot_stop)
+};
 
 // One robot's part of the state.
 struct RobotSimState {
@@ -57,6 +75,8 @@ struct RobotSimState {
   bool tipped = false;
   double tipped_at = -1.0;            // [s]
   double max_tilt = 0.0;              // [rad]
+  unsigned faults = 0;                // FaultBit of the faults in force
+  bool stopped = false;               // robot_stop: its controller no longer runs; it is commanded to rest
 };
 
 // The controllers' part of the state.
@@ -67,11 +87,21 @@ struct ControlSimState {
   long long rounds_sum = 0, rounds_max = 0, not_converged_steps = 0;
 };
 
+// An event of the world's schedule once it has been applied.
+struct AppliedEvent {
+  std::size_t index = 0;  // into scenario.events
+  long long tick = 0;     // the tick it was applied on
+  double t = 0.0;         // [s]
+};
+
 struct SimState {
   long long tick = 0;
   double t = 0.0;  // [s]
   std::vector<RobotSimState> robots;
-  std::vector<double> edge_separation, edge_error;  // per formation edge, at the last record tick [m]
+  // Per formation edge id (scenario.formation_edges; the world's edges first), at the last record tick [m];
+  // NaN for an edge not in the formation (removed by an event, or not yet added).
+  std::vector<double> edge_separation, edge_error;
+  std::vector<AppliedEvent> events;  // in the order applied
   ControlSimState control;
   std::vector<std::string> warnings;
 };
@@ -86,10 +116,11 @@ struct StageTimes {
   double health = 0.0;   // the physics health check
   double errors = 0.0;   // the true path errors
   double sense = 0.0;    // sensors and estimators
+  double events = 0.0;   // the world's events (and telling the controllers of a formation change, in control)
   // The stages by name, in the order of Step (run.json's stage_wall_time_s, Python's stage_times).
-  std::array<std::pair<const char*, double>, 7> Named() const {
+  std::array<std::pair<const char*, double>, 8> Named() const {
     return {{{"control", control}, {"actuate", actuate}, {"record", record}, {"physics", physics}, {"health", health},
-             {"errors", errors}, {"sense", sense}}};
+             {"events", events}, {"errors", errors}, {"sense", sense}}};
   }
 };
 
@@ -99,12 +130,14 @@ struct RecordedRobot {
   double est_x, est_y, est_yaw;  // the belief its controller sees
   double x_e, y_e, alpha_e;      // path errors from ground truth
   int ctrl_iter;                 // exchange rounds of the latest control step; -1 = none
+  unsigned faults = 0;           // FaultBit of the faults in force
 };
 struct RecordedTick {
   long long tick = 0;
   double t = 0.0;
   std::vector<RecordedRobot> robots;
-  std::vector<double> s_ij, desired, error;  // per formation edge [m]
+  std::vector<double> s_ij, desired, error;  // per formation edge in force [m]
+  std::vector<int> edge_ids;                 // their ids (scenario.formation_edges), increasing
 };
 
 // Watches a simulation: called on record ticks and at the end. Observers never change the state.
@@ -123,7 +156,9 @@ class Simulation {
   // The same with the caller's controllers instead of the world's `controller.type`: `make` is called once
   // per robot, in id order, with that robot's task. The world must have a formation and a controller
   // section (its period, comms and estimator apply). `type` names them in run.json and summary.json.
-  using ControllerFactory = std::function<std::unique_ptr<control::RobotController>(const control::RobotTask&)>;
+  // It is also called when a formation change gives a robot a new task that its controller does not take
+  // over (RobotController::OnTaskChange returned false).
+  using ControllerFactory = runner::ControllerFactory;
   Simulation(const PreparedWorld& world, const ControllerFactory& make, std::string type = "user");
   ~Simulation();
   Simulation(const Simulation&) = delete;
@@ -163,6 +198,9 @@ class Simulation {
   bool has_controller() const { return ctl_.formation; }
   const control::DmpcProblem* dmpc_problem() const { return ctl_.problem.get(); }
   const std::vector<control::RobotTask>& tasks() const { return ctl_.tasks; }
+  // The world's events on their ticks (events.hpp), and the formation graph in force (id order).
+  const std::vector<ScheduledEvent>& event_schedule() const { return schedule_; }
+  const std::vector<scenario::ActiveEdge>& formation_edges() const { return edges_; }
   control::Figures ControllerFigures() const;
   const ControllerMeter* controller_meter() const { return ctl_.meter.get(); }  // messages sent, time per step
   const Exchange* exchange() const { return exchange_.get(); }
@@ -188,6 +226,10 @@ class Simulation {
   void SenseRobot(std::size_t i);
   void ReadTruth();
   void UpdateTruthErrors();
+  void ApplyEvents();  // the events due at the current tick
+  void ApplyEvent(const ScheduledEvent& e);
+  void ApplyFault(const scenario::EventAction& a);
+  void DeliverTasks();  // a formation change to the controllers (at a control tick)
 
   const PreparedWorld& world_;
   std::size_t n_;
@@ -213,6 +255,15 @@ class Simulation {
   bool finished_ = false;
   std::unique_ptr<sim::WorldHealth> health_;  // physical plants: the per-step health check
   std::optional<std::string> failure_;
+  // Events
+  std::vector<ScheduledEvent> schedule_;
+  std::size_t next_event_ = 0;
+  std::vector<scenario::ActiveEdge> edges_;     // the formation graph in force, id order
+  std::vector<control::RobotTask> base_tasks_;  // the robots' tasks without edges (paths, limits, period)
+  bool tasks_pending_ = false;                  // a formation change the controllers have not been told of
+  double tasks_changed_at_ = 0.0;               // [s]
+  double spectral_radius_max_ = 0.0;            // nash_dmpc: the largest rho(G^-1 T) over the graphs of the run
+  bool graph_changed_ = false;
 };
 
 }  // namespace formsim::runner

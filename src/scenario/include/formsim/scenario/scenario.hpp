@@ -13,6 +13,7 @@
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/types.hpp"
 #include "formsim/path/path.hpp"
+#include "formsim/scenario/events.hpp"
 
 namespace formsim::scenario {
 
@@ -228,6 +229,7 @@ struct Expectation {
   std::string metric;   // e.g. "formation_rms_max"
   double limit = 0.0;   // upper bound, in the metric's unit (unused for "verdict")
   std::string verdict;  // metric "verdict": the verdict the run must reach ("converged" or "not_converged")
+  std::string event;    // the per-event metrics (recovery_time_max, ...): the event's name; empty = every event
   SourceLocation location;
 };
 
@@ -254,6 +256,11 @@ struct Scenario {
   std::string estimator = "ekf";       // "ekf" | "ground_truth"
   CommsSpec comms;
   std::vector<Expectation> expect;
+  // Things that happen during the run, in file order (events.hpp; the runner applies them in time order).
+  std::vector<Event> events;
+  // Every edge the formation ever has, by id (events.hpp, ActiveEdge): the world's edges first, in their
+  // order, then those that formation changes add, as first given.
+  std::vector<ActiveEdge> formation_edges;
   // Where sections were given, so that checks made after parsing (controller parameters, sensor
   // definitions) can name the place.
   SourceLocation controller_location, controller_q_location, controller_s_location, sensors_location, comms_location;
@@ -267,6 +274,9 @@ struct Scenario {
 // The file whose keys (and line numbers) the scenario's values come from: the base world when it was
 // resolved through `extends:`, else the world file itself.
 inline const std::string& ValuesFile(const Scenario& sc) { return sc.base_file.empty() ? sc.file : sc.base_file; }
+
+// A short name for event k of sc.events: its `name`, or its action and robot(s), e.g. "motor_off r3".
+std::string EventLabel(const Scenario& sc, std::size_t k);
 
 // The metrics an Expectation may name, each with its unit and meaning (worlds/README.md has the table).
 struct ExpectationMetric {

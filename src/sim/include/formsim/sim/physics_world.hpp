@@ -91,6 +91,14 @@ struct RobotState {
   double tilt = 0.0;                   // current tilt of the robot's z axis from vertical [rad]
 };
 
+// A drive wheel's fault (world events, worlds/README.md "events"): its motor gives no torque, or the wheel is
+// held at zero speed (a jammed gearbox).
+enum class WheelFault { kNone, kMotorOff, kStuck };
+// A stuck wheel's joint is held at zero speed with up to this many times the motor's torque limit: more than
+// the ground can push back with (the diffbot's 2 N*m motors hold 20 N*m against a grip torque of about
+// mu m g r / 2 = 1.5 N*m per wheel), so it does not turn.
+inline constexpr double kStuckTorqueFactor = 10.0;
+
 // Bullet's globals: gContactAddedCallback (set by every PhysicsWorld to the same function) and
 // gContactBreakingThreshold (set before each step from the settings). Two PhysicsWorlds may be stepped
 // from two threads at once only if their contact_breaking_threshold is the same; one world steps its own
@@ -110,6 +118,8 @@ class PhysicsWorld {
   // With a motor lag tau the motor target follows the command as a first-order system; with a maximum
   // acceleration its slew is limited to that rate.
   void SetWheelCommands(int robot, const std::vector<double>& joint_speeds);
+  // Drive wheel `wheel` (a DriveModel::wheels index) of robot `robot` gets `fault` from the next step on.
+  void SetWheelFault(int robot, std::size_t wheel, WheelFault fault);
 
   // Advances the world by one dt.
   void Step();

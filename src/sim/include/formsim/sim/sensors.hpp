@@ -108,7 +108,7 @@ struct SensorCounters {
   long long odometry_samples = 0;
   long long fixes_measured = 0;
   long long fixes_delivered = 0;
-  long long fixes_skipped_outage = 0;  // fix ticks that fell inside an outage
+  long long fixes_skipped_outage = 0;  // fix ticks that fell inside an outage (or while fixes were switched off)
 };
 
 // Throws InputError (with key paths under `key_prefix`) for invalid definitions; all problems at once.
@@ -125,6 +125,16 @@ class RobotSensors {
   // state at t = tick * dt. `wheel_angles` has one joint angle [rad] per DriveModel::wheels entry. The first
   // call only latches the encoders and gyro (no odometry output). Allocation-free after construction.
   void Sample(Tick tick, const Pose2& true_pose, std::span<const double> wheel_angles);
+
+  // World events switch a sensor off and on again from the next Sample on (worlds/README.md "events"). The
+  // noise streams are drawn as if it were on, so switching one sensor never moves another's numbers.
+  //   encoders off: every read returns the count of the last odometry sample (a dead encoder: the
+  //     increments are 0); on again, the counts are latched afresh (the first increment is 0, then real).
+  //   gyro off: odometry samples carry no gyro rate (has_gyro false).
+  //   fixes off: no fix is measured (counted as skipped, as in an outage); those in flight still arrive.
+  void SetEncodersOn(bool on);
+  void SetGyroOn(bool on) { gyro_on_ = on; }
+  void SetFixesOn(bool on) { fixes_on_ = on; }
 
   bool has_odometry() const { return has_odometry_; }        // an odometry sample was taken on the last tick
   const OdometryReading& odometry() const { return odometry_; }
@@ -164,6 +174,7 @@ class RobotSensors {
   std::vector<PoseFixReading> arrived_;
   SensorCounters counters_;
   int n_left_ = 0, n_right_ = 0;
+  bool encoders_on_ = true, relatch_ = false, gyro_on_ = true, fixes_on_ = true;
 };
 
 }  // namespace formsim::sim
