@@ -45,3 +45,13 @@ events:
   - {at: 30.0, name: fixes_back, sensor_on: {robot: r2, sensor: fixes}}
 output:
   trace_rate: 60
+# Thresholds about twice the worst of 20 seeds (sweeps/events_seeds.yaml; measured worst: formation error RMS
+# over the last 10 s 7.6 mm, cross-track RMS 3.2 mm, the largest formation error during the outage 18.4 mm,
+# settled again 14.1 s after the fixes came back). One seed of 20 ends not quite converged (its largest error
+# over the last 10 s is 1.06 cm against the 1 cm tolerance): the verdict asked for is "not diverging".
+expect:
+  formation_rms_max: 0.015
+  y_e_rms_max: 0.0065
+  recovery_peak_max: {fixes_lost: 0.037}
+  recovery_time_max: {fixes_back: 28.0}
+  verdict: not_converged

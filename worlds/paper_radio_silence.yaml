@@ -2,8 +2,13 @@
 # an ideal radio (`comms: {}`: no latency, no loss - the same bytes as the in-process exchange until the
 # event), and robot r2's radio silent from t = 20 s to t = 30 s. The robots are not told: r1 and r3 keep the
 # last plan they heard from r2 (its progress of t = 20 s, never updated), r2 keeps theirs, so each couples to
-# a neighbour that stands still in its belief and the formation error grows until the radio is back; then it
-# re-converges. summary.json -> events[] has the recovery from each event.
+# a neighbour that stands still in its belief and the formation error grows until the radio is back.
+# MEASURED (20 seeds, sweeps/events_seeds.yaml): nash_dmpc does NOT recover. During the silence the edge errors
+# grow to 6.04 m (r1 and r3 speed up to 3.6 m/s, r2 slows), the outer robots leave their circles (cross-track
+# error 1.4 m: at that speed the wheels saturate and cannot turn them), and after the radio is back the errors
+# keep growing (15 - 22 m at 55 s): every seed ends "diverging". The Nash DMPC takes a stale plan as current
+# (a neighbour's last progress, never extrapolated); this world shows it. No expect: thresholds (there is no
+# recovery to bound); summary.json -> events[] has the figures of each event.
 name: paper_radio_silence
 seed: 1
 duration: 55.0

@@ -5,6 +5,11 @@
 # edges r3-r4 and r4-r5 go) and r3 - r5 closes the gap, r5 and r6 moving up 30 degrees so that the five keep
 # even places (75 ... -45 degrees): r3-r5 = 2 m x 30 deg, r6-r1 = 2 m x (-120 deg). The controllers are told
 # of the new graph through their interface (OnTaskChange).
+# MEASURED (20 seeds, sweeps/events_seeds.yaml): the five do not reliably re-converge here. The gap-closing
+# change peaks at 1.05 - 1.71 m and settles in only 2 seeds of 20 (17.8 and 19.1 s); 17 seeds end
+# "diverging". The likely cause, not yet confirmed: r4 coasts to rest just outside the 3 m circle that r3 keeps
+# lapping, an obstacle in r3's way each lap (on the unicycle, without contacts, the same change re-converges:
+# tests/unit/runner/test_events.cpp). No expect: thresholds until that is settled.
 name: ring_motor_failure
 seed: 6
 duration: 45.0

@@ -41,3 +41,11 @@ events:
         - {i: r1, j: r3, separation: 0.0}
 output:
   trace_rate: 60
+# Thresholds about twice the worst of 20 seeds (sweeps/events_seeds.yaml; measured worst: formation error RMS
+# over the last 10 s 2.62 mm, cross-track RMS 2.49 mm, the new shape reached (error < 1 cm to the end) 1.98 s
+# after the switch, every seed converged before and after it).
+expect:
+  formation_rms_max: 0.0055
+  y_e_rms_max: 0.0050
+  recovery_time_max: {abreast: 4.0}
+  verdict: converged

@@ -41,23 +41,8 @@ int ActionRobot(const EventAction& action) {
 
 bool IsFault(const EventAction& action) { return !std::holds_alternative<FormationChange>(action); }
 
-const char* ToString(WheelSide side) {
-  switch (side) {
-    case WheelSide::kBoth: return "both";
-    case WheelSide::kLeft: return "left";
-    case WheelSide::kRight: return "right";
-  }
-  return "?";
-}
-
-const char* ToString(SensorKind sensor) {
-  switch (sensor) {
-    case SensorKind::kEncoders: return "encoders";
-    case SensorKind::kGyro: return "gyro";
-    case SensorKind::kFixes: return "fixes";
-  }
-  return "?";
-}
+const char* ToString(WheelSide side) { return NameOf(side, kWheelSideNames); }
+const char* ToString(SensorKind sensor) { return NameOf(sensor, kSensorKindNames); }
 
 std::string EventLabel(const Scenario& sc, std::size_t k) {
   const Event& e = sc.events[k];
@@ -106,10 +91,7 @@ int RobotNamed(YamlMap& m, const std::string& key, const Context& c) {
   return -1;
 }
 
-WheelSide ReadSide(YamlMap& a) {
-  const std::string s = a.String("side", "both", {"both", "left", "right"});
-  return s == "left" ? WheelSide::kLeft : s == "right" ? WheelSide::kRight : WheelSide::kBoth;
-}
+WheelSide ReadSide(YamlMap& a) { return a.Enum("side", WheelSide::kBoth, kWheelSideNames); }
 
 // A list of {i, j, ...} entries under `key` of a formation change.
 template <class F>
@@ -185,9 +167,11 @@ std::optional<EventAction> ReadAction(YamlMap& m, const std::string& key, const 
     if (!a.Has("sensor")) {
       a.Error("sensor", "missing required key 'sensor' (encoders, gyro or fixes)");
     } else {
-      const std::string s = a.String("sensor", "", {"encoders", "gyro", "fixes"});
-      const SensorKind kind = s == "encoders" ? SensorKind::kEncoders : s == "gyro" ? SensorKind::kGyro : SensorKind::kFixes;
-      if (r >= 0 && !s.empty()) out = SensorSwitch{r, kind, key == "sensor_on"};
+      std::vector<std::string> names;
+      for (const auto& choice : kSensorKindNames) names.emplace_back(choice.name);
+      const std::string given = a.String("sensor", "", names);  // an error listing the names if it is none of them
+      for (const auto& choice : kSensorKindNames)
+        if (r >= 0 && given == choice.name) out = SensorSwitch{r, choice.value, key == "sensor_on"};
     }
   } else if (key == "robot_stop") {
     const int r = RobotNamed(a, "robot", c);
@@ -227,9 +211,9 @@ void CheckContext(const Event& e, const Context& c) {
   auto error = [&](const std::string& msg) { c.diags.Error(e.action_location, "event '" + key + "': " + msg); };
   if (std::holds_alternative<MotorOff>(e.action) || std::holds_alternative<WheelStuck>(e.action) ||
       std::holds_alternative<WheelLimit>(e.action)) {
-    if (sc.plant != "bullet") error("it acts on the robot's wheel motors, which the unicycle plant does not have (plant: bullet)");
+    if (sc.plant != Plant::kBullet) error("it acts on the robot's wheel motors, which the unicycle plant does not have (plant: bullet)");
   } else if (const auto* s = std::get_if<SensorSwitch>(&e.action)) {
-    if (!sc.formation.enabled || sc.estimator != "ekf")
+    if (!sc.formation.enabled || sc.estimator != EstimatorKind::kEkf)
       error("it acts on a robot's sensors, which only formation worlds with estimator: ekf simulate");
     else if (s->sensor == SensorKind::kGyro && !sc.sensors.gyro)
       error("the world's robots have no gyro (sensors.gyro.enabled: false)");

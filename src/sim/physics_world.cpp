@@ -676,7 +676,9 @@ void ReadState(RobotSim& r, double dt, double tip_angle, bool after_step) {
     const Wheel& wh = m.drive.wheels[k];
     s.wheel_speed[k] = mb->getJointVel(link);
     s.wheel_angle[k] = mb->getJointPos(link);
-    s.wheel_torque[k] = after_step ? r.wheel_motors[k]->AppliedImpulseOrZero() / dt : 0.0;
+    // A motor an event switched off has no rows to solve (Bullet keeps the impulse of its last solve): 0.
+    const bool motor = r.faults.empty() || r.faults[k] != WheelFault::kMotorOff;
+    s.wheel_torque[k] = after_step && motor ? r.wheel_motors[k]->AppliedImpulseOrZero() / dt : 0.0;
     // Wheel centre (on the joint axis) moves with the parent body: use the chassis twist.
     const Eigen::Vector3d center = (world_root * wh.center_in_root);
     const Eigen::Vector3d v_center = v_com + w.cross(center - world_basecom.translation());

@@ -9,3 +9,5 @@ if(NOT FORMSIM_SANITIZE)
 endif()
 formsim_add_gtest(test_events SOURCES test_events.cpp DEPS formsim::runner LABELS unit TIMEOUT 600)
 target_link_libraries(test_events PRIVATE nlohmann_json::nlohmann_json)
+# The table of controller types against the docs' tables and the controller section's keys.
+formsim_add_gtest(test_controller_registry SOURCES test_controller_registry.cpp DEPS formsim::runner LABELS unit)

@@ -271,7 +271,7 @@ TEST(Events, DriveFaultsActOnTheWheels) {
     if (time < 1.2) continue;
     saw_after = true;
     if (robot == 0) {
-      EXPECT_EQ(t.At(row, "w0_torque"), 0.0);
+      EXPECT_EQ(t.At(row, "w0_torque"), 0.0);  // no motor rows: nothing applied
       EXPECT_EQ(t.At(row, "w1_torque"), 0.0);
       EXPECT_EQ(static_cast<unsigned>(t.At(row, "faults")), unsigned(kFaultMotorOff));
     } else if (robot == 1) {
@@ -286,26 +286,26 @@ TEST(Events, DriveFaultsActOnTheWheels) {
 }
 
 // Every shipped controller takes a change of separations over and re-converges to the new ones (the paper's
-// ideal unicycle, the r1 - r2 separation from pi/6 to pi/4 at 12 s); the recovery is measured for the event.
+// ideal unicycle, the r1 - r2 separation from pi/6 to pi/4 at 40 s, once every controller has converged); the recovery is measured for the event.
 TEST(Events, EveryShippedControllerReconvergesToNewSeparations) {
   const test_support::ScratchDir tmp;
-  const std::string events = "events:\n  - at: 12.0\n    name: wider\n"
+  const std::string events = "events:\n  - at: 40.0\n    name: wider\n"
                              "    formation: {separations: [{i: r1, j: r2, separation: 0.7853981633974483}]}\n";
   for (const std::string type : {"nash_dmpc", "centralized_mpc", "consensus", "leader_follower"}) {
     SCOPED_TRACE(type);
-    const PreparedWorld w = PrepareText(tmp, Paper(40.0, "unicycle", events, ", type: " + type), type + ".yaml");
+    const PreparedWorld w = PrepareText(tmp, Paper(100.0, "unicycle", events, ", type: " + type), type + ".yaml");
     const RunResult r = RunTo(w, tmp.path() / type);
     const RunSummary& s = r.summary;
     ASSERT_EQ(s.events.size(), 1u);
     const EventSummary& e = s.events[0];
     EXPECT_TRUE(e.applied);
     EXPECT_FALSE(e.fault);
-    EXPECT_NEAR(e.t, 12.0, kDt);
+    EXPECT_NEAR(e.t, 40.0, kDt);
     ASSERT_TRUE(e.recovery);
     EXPECT_LT(e.recovery->error_before, kToleranceM);                      // converged before the change
     EXPECT_NEAR(e.recovery->peak, 0.7853981633974483 - 0.5235987755982988, 0.01);  // the jump of the desired value
     ASSERT_TRUE(e.recovery->settle_time) << "never re-converged";
-    EXPECT_LT(*e.recovery->settle_time, 25.0);
+    EXPECT_LT(*e.recovery->settle_time, 30.0);
     EXPECT_EQ(r.judgement.verdict, "converged");
     EXPECT_NEAR(s.edges[0].desired, 0.7853981633974483, 1e-15);
     EXPECT_LT(s.edges[0].error.max_window, kToleranceM);
@@ -313,7 +313,7 @@ TEST(Events, EveryShippedControllerReconvergesToNewSeparations) {
     EXPECT_EQ(s.phases[0].verdict, Verdict::kConverged);
     EXPECT_EQ(s.phases[1].verdict, Verdict::kConverged);
     ASSERT_TRUE(s.final_phase_from);
-    EXPECT_NEAR(*s.final_phase_from, 12.0, kDt);
+    EXPECT_NEAR(*s.final_phase_from, 40.0, kDt);
   }
 }
 

@@ -4,6 +4,7 @@
 // times. Faults (drive, sensors, radio, a robot's controller) are never announced to the controllers; a
 // formation change reaches them through their interface (control::RobotController::OnTaskChange).
 #pragma once
+#include <array>
 #include <optional>
 #include <string>
 #include <utility>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "formsim/core/diagnostics.hpp"
+#include "formsim/scenario/choice.hpp"
 
 namespace formsim::scenario {
 
@@ -18,6 +20,11 @@ namespace formsim::scenario {
 enum class WheelSide { kBoth, kLeft, kRight };
 // A robot's sensors that can be switched off and on.
 enum class SensorKind { kEncoders, kGyro, kFixes };
+// The names the world file spells them by (an event's `side` and `sensor`; scenario.hpp's other tables).
+inline constexpr std::array<Choice<WheelSide>, 3> kWheelSideNames{
+    {{WheelSide::kBoth, "both"}, {WheelSide::kLeft, "left"}, {WheelSide::kRight, "right"}}};
+inline constexpr std::array<Choice<SensorKind>, 3> kSensorKindNames{
+    {{SensorKind::kEncoders, "encoders"}, {SensorKind::kGyro, "gyro"}, {SensorKind::kFixes, "fixes"}}};
 
 // The motors of the side(s) give no torque from now on: the wheels turn freely (joint damping and friction).
 struct MotorOff {
