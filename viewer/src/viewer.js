@@ -899,20 +899,20 @@
       const drawEventLines = (u) => {
         const events = D.scene.events || [];
         if (!events.length) return;
-        const ctx = u.ctx;
-        ctx.save();
-        ctx.lineWidth = Math.max(1, window.devicePixelRatio || 1);
-        ctx.setLineDash([6, 4]);
+        const plotCtx = u.ctx;
+        plotCtx.save();
+        plotCtx.lineWidth = Math.max(1, window.devicePixelRatio || 1);
+        plotCtx.setLineDash([6, 4]);
         for (const ev of events) {
           const x = u.valToPos(ev.t, 'x', true);
           if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) continue;
-          ctx.strokeStyle = ev.fault ? 'rgba(191, 31, 31, 0.8)' : 'rgba(31, 82, 178, 0.8)';
-          ctx.beginPath();
-          ctx.moveTo(x, u.bbox.top);
-          ctx.lineTo(x, u.bbox.top + u.bbox.height);
-          ctx.stroke();
+          plotCtx.strokeStyle = ev.fault ? 'rgba(191, 31, 31, 0.8)' : 'rgba(31, 82, 178, 0.8)';
+          plotCtx.beginPath();
+          plotCtx.moveTo(x, u.bbox.top);
+          plotCtx.lineTo(x, u.bbox.top + u.bbox.height);
+          plotCtx.stroke();
         }
-        ctx.restore();
+        plotCtx.restore();
       };
 
       const panel = {
