@@ -150,5 +150,39 @@ TEST(BuildFrameAt, MatchesTheScheduleAndRejectsTimesOutsideTheRun) {
   EXPECT_THROW(BuildFrameAt(run, {}, -0.5), InputError);
 }
 
+// A run with events (scene.json events[], trace.csv faults): the HUD lists the events so far with their times,
+// a robot with a fault in force is flagged (drawn greyed and ringed), an edge without a sample (removed by a
+// formation change) is not drawn, and the legend explains the mark.
+TEST(FrameBuilder, MarksEventsFaultedRobotsAndRemovedEdges) {
+  RunData run = testing::MakeSyntheticRun({.robots = 3, .duration_s = 4.0});
+  ASSERT_EQ(run.scene.edges.size(), 2u);
+  run.scene.events = {{1.0, "motor_off r1", "motor_off", 1, true}, {2.0, "wider", "formation", -1, false},
+                      {3.5, "late", "formation", -1, false}};
+  for (TickSample& s : run.samples) {
+    if (s.t >= 1.0) s.robots[1].faults = 1;
+    if (s.t >= 2.0) s.edges[1].error = std::nan("");
+  }
+  auto hud_has = [](const Frame& f, const std::string& text) {
+    for (const auto& l : f.hud)
+      if (l.text.find(text) != std::string::npos) return true;
+    return false;
+  };
+  const Frame before = BuildFrameAt(run, {}, 0.5);
+  EXPECT_TRUE(hud_has(before, "none yet (next at 1.00 s)"));
+  EXPECT_FALSE(before.robots[1].faulted);
+  EXPECT_EQ(before.edges.size(), 2u);
+
+  const Frame after = BuildFrameAt(run, {}, 2.5);
+  EXPECT_TRUE(hud_has(after, "1.00 s  motor_off r1"));
+  EXPECT_TRUE(hud_has(after, "2.00 s  wider"));
+  EXPECT_FALSE(hud_has(after, "late"));  // not yet
+  EXPECT_FALSE(after.robots[0].faulted);
+  EXPECT_TRUE(after.robots[1].faulted);
+  EXPECT_EQ(after.edges.size(), 1u);  // the second edge is out of the formation
+  bool legend = false;
+  for (const auto& l : after.legend) legend = legend || l.text == "robot with a fault";
+  EXPECT_TRUE(legend);
+}
+
 }  // namespace
 }  // namespace formsim::render
