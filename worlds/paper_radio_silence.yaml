@@ -1,14 +1,16 @@
 # Events (docs/events.md): the paper's example (paper_three_robots.yaml) with its Nash rounds as messages over
 # an ideal radio (`comms: {}`: no latency, no loss - the same bytes as the in-process exchange until the
-# event), and robot r2's radio silent from t = 20 s to t = 30 s. The robots are not told: r1 and r3 keep the
-# last plan they heard from r2 (its progress of t = 20 s, never updated), r2 keeps theirs, so each couples to
-# a neighbour that stands still in its belief and the formation error grows until the radio is back.
-# MEASURED (20 seeds, sweeps/events_seeds.yaml): nash_dmpc does NOT recover. During the silence the edge errors
-# grow to 6.04 m (r1 and r3 speed up to 3.6 m/s, r2 slows), the outer robots leave their circles (cross-track
-# error 1.4 m: at that speed the wheels saturate and cannot turn them), and after the radio is back the errors
-# keep growing (15 - 22 m at 55 s): every seed ends "diverging". The Nash DMPC takes a stale plan as current
-# (a neighbour's last progress, never extrapolated); this world shows it. No expect: thresholds (there is no
-# recovery to bound); summary.json -> events[] has the figures of each event.
+# event), and robot r2's radio silent from t = 20 s to t = 30 s. The robots are not told. Each Nash robot
+# carries a neighbour's last plan forward by its age (its progress advanced with the formation's reference,
+# its inputs shifted; docs/controller.md "Messages that arrive late or not at all"), and once that plan is
+# older than the prediction horizon the neighbour pulls neither way: r1 and r3 keep their circles and their
+# own edge, r2 keeps its circle alone, and the edges close again when the radio is back.
+# MEASURED (20 seeds, sweeps/events_seeds.yaml): the formation error peaks at 12.0 - 30.3 mm during the
+# silence (r2_silent peak) and settles 0 - 22.8 s after the radio is back in 19 seeds (one settles within
+# 1 cm only after the end of its phase); 18 seeds end converged, 2 not_converged (none diverging); last-10 s
+# formation RMS <= 8.0 mm, max <= 11.5 mm, path RMS y_e <= 2.6 mm. Before that extrapolation the Nash DMPC
+# diverged on every seed (edge errors of 6 m during the silence). The thresholds below are about twice the
+# worst seed.
 name: paper_radio_silence
 seed: 1
 duration: 55.0
@@ -52,3 +54,9 @@ events:
   - {at: 30.0, name: r2_back, link_up: {robot: r2}}
 output:
   trace_rate: 60
+expect:
+  formation_rms_max: 0.016
+  formation_max: 0.023
+  y_e_rms_max: 0.0052
+  recovery_peak_max: {r2_silent: 0.06}
+  verdict: not_converged

@@ -19,6 +19,7 @@ NashRobotController::NashRobotController(std::shared_ptr<DmpcProblem> problem, c
 void NashRobotController::MapNeighbours() {
   const auto ids = local_.neighbours();
   nbr_.assign(ids.size(), NeighbourPlan{});
+  aged_u_.assign(ids.size(), {});
   heard_index_.clear();
   for (RobotId j : ids) {
     const auto it = std::find_if(task_.edges.begin(), task_.edges.end(), [j](const EdgeTask& e) { return e.j == j; });
@@ -47,6 +48,7 @@ void NashRobotController::Pack(Message& out) const {
 
 bool NashRobotController::Begin(const ControlInput& in, Message& out) {
   t_ = in.t;
+  step_ = in.step;
   const double hint = err_.hint;
   const double sigma_ref = TrajectoryProgress(task_.reference, task_.reference_sigma0, in.t);
   err_ = task_.trajectory ? TrajectoryError(in.belief, task_.path, sigma_ref, hint)
@@ -68,13 +70,34 @@ RoundOutput NashRobotController::Round(int r, std::span<const Heard> heard, Mess
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const auto e = static_cast<std::size_t>(heard_index_[k]);
     const Heard& h = heard[e];
-    if (h.heard) {
-      nbr_[k] = {ids[k], h.msg->scalar, std::span<const double>(h.msg->values.data(), static_cast<std::size_t>(h.msg->size))};
+    // How many control steps old the message is: 0 for one of this step (fresh, or an earlier round's
+    // kept after a loss); more when the radio lost every newer one or the neighbour fell silent.
+    const std::int64_t age = h.heard ? std::max<std::int64_t>(0, step_ - h.step) : 0;
+    if (h.heard && age <= problem_->params().P) {
+      const std::span<const double> u(h.msg->values.data(), static_cast<std::size_t>(h.msg->size));
+      double sigma = h.msg->scalar;
+      if (age == 0) {
+        nbr_[k] = {ids[k], sigma, u};
+      } else {
+        // An older plan, as the neighbour would carry it out: its progress advanced with the formation's
+        // reference since it was sent, its planned inputs shifted by `age` steps (past its control horizon it
+        // keeps to the reference: u~ = 0).
+        const double sent = t_ - static_cast<double>(age) * task_.period;
+        sigma += TrajectoryProgress(task_.reference, 0.0, t_) - TrajectoryProgress(task_.reference, 0.0, sent);
+        std::vector<double>& shifted = aged_u_[k];
+        shifted.assign(u.size(), 0.0);
+        const std::size_t skip = std::min(u.size(), 2 * static_cast<std::size_t>(age));
+        std::copy(u.begin() + static_cast<std::ptrdiff_t>(skip), u.end(), shifted.begin());
+        nbr_[k] = {ids[k], sigma, shifted};
+        ++neighbour_steps_aged_;
+      }
       // Its coupling row at its place (a no-op on the circles, where it never changes).
-      problem_->SetNeighbourGains(task_.id, static_cast<int>(k), Gains(task_.edges[e].path_j, task_.reference, h.msg->scalar, t_, T));
+      problem_->SetNeighbourGains(task_.id, static_cast<int>(k), Gains(task_.edges[e].path_j, task_.reference, sigma, t_, T));
     } else {
-      // Never heard: place j where the edge is satisfied, so it pulls neither way.
+      // Never heard, or nothing newer than the prediction horizon: place j where the edge is satisfied, so it
+      // pulls neither way (a neighbour whose radio stays silent does not drag the robot to its last place).
       nbr_[k] = {ids[k], err_.sigma - local_.terms()[k].s_ref, neutral_u_};
+      if (h.heard) ++neighbour_steps_lost_;
     }
   }
   last_solve_ = local_.Solve(err_.x, err_.sigma, nbr_, next_);
@@ -98,11 +121,19 @@ Command NashRobotController::Decide() {
 }
 
 Figures NashRobotController::Report() const {
-  if (!local_.constrained()) return {};
-  // Steps of this robot: the team's figure is the most any robot had (summed, it counted robot-steps).
-  return {{"constrained_steps_active", static_cast<double>(steps_active_), Aggregate::kMax},
-          {"qp_not_solved", static_cast<double>(solves_not_solved_)},
-          {"qp_relaxed", static_cast<double>(solves_relaxed_)}};
+  Figures f;
+  if (local_.constrained()) {
+    // Steps of this robot: the team's figure is the most any robot had (summed, it counted robot-steps).
+    f = {{"constrained_steps_active", static_cast<double>(steps_active_), Aggregate::kMax},
+         {"qp_not_solved", static_cast<double>(solves_not_solved_)},
+         {"qp_relaxed", static_cast<double>(solves_relaxed_)}};
+  }
+  // Only in runs where a neighbour's newest message was ever from an earlier control step (lossy or silent radios).
+  if (neighbour_steps_aged_ > 0 || neighbour_steps_lost_ > 0) {
+    f.push_back({"neighbour_rounds_aged", static_cast<double>(neighbour_steps_aged_)});
+    f.push_back({"neighbour_rounds_uncoupled", static_cast<double>(neighbour_steps_lost_)});
+  }
+  return f;
 }
 
 std::vector<std::unique_ptr<RobotController>> MakeNashTeam(std::shared_ptr<DmpcProblem> problem,

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "formsim/control/controller.hpp"
+#include "formsim/control/error_state.hpp"
 #include "formsim/control/nash_robot.hpp"
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/runner/exchange.hpp"
@@ -131,6 +132,53 @@ TEST(Exchange, InProcessRoundsEqualTheTeamNashSolver) {
     }
     EXPECT_FALSE(ex.Advance(36 * step + 1, in, beliefs, cmd));  // nothing between control ticks
   }
+}
+
+// A Nash robot given a neighbour's message from an earlier control step (lost radio messages, a silent
+// neighbour) plans as if it had heard that plan carried forward - the neighbour's progress advanced with the
+// reference over the message's age, its inputs shifted - and past the prediction horizon as if it had heard
+// nothing (docs/controller.md, "Messages that arrive late or not at all").
+TEST(NashRobot, AnOlderMessageIsCarriedForwardThenLeftUncoupled) {
+  const PreparedWorld w = Prepare((kWorlds / "paper_three_robots.yaml").string());
+  std::vector<Pose2> beliefs;
+  for (const auto& r : w.scenario.robots) beliefs.push_back(r.start);
+  control::ControllerConfig cfg;
+  cfg.params = ControllerParams(w.scenario);
+  const auto tasks = RobotTasks(w, beliefs);
+  ASSERT_EQ(tasks[0].edges.size(), 1u);  // r1's neighbour is r2
+  const int P = cfg.params.P;
+  const std::int64_t step = 10;
+  const double T = tasks[0].period, t = static_cast<double>(step) * T;
+  // What r1 plans in round 0 of `step` when it hears `h`.
+  auto plan_after = [&](const control::Heard& h) {
+    auto problem = std::make_shared<control::DmpcProblem>(cfg.params);
+    auto team = control::MakeNashTeam(problem, tasks);
+    control::Message out;
+    EXPECT_TRUE(team[0]->Begin({t, step, beliefs[0], Eigen::Matrix3d::Identity()}, out));
+    const std::vector<control::Heard> heard{h};
+    team[0]->Round(0, heard, out);
+    return std::vector<double>(out.values.begin(), out.values.begin() + out.size);
+  };
+  control::Message old;  // r2's message of two steps ago: its progress then and a non-zero plan
+  old.scalar = 0.5;
+  old.size = 2 * cfg.params.M;
+  for (int k = 0; k < old.size; ++k) old.values[static_cast<std::size_t>(k)] = 0.01 * (k + 1);
+  const std::int64_t age = 2;
+  ASSERT_LE(age, P);
+  control::Message carried = old;  // the same plan as r2 would have carried it out until now
+  const double sent = t - static_cast<double>(age) * T;
+  carried.scalar = old.scalar + (control::TrajectoryProgress(tasks[0].reference, 0.0, t) -
+                                 control::TrajectoryProgress(tasks[0].reference, 0.0, sent));
+  for (int k = 0; k < carried.size; ++k)
+    carried.values[static_cast<std::size_t>(k)] = k + 2 * age < carried.size ? old.values[static_cast<std::size_t>(k + 2 * age)] : 0.0;
+  ASSERT_NE(carried.scalar, old.scalar);
+
+  const auto aged = plan_after({1, true, false, step - age, 0, &old});
+  EXPECT_EQ(aged, plan_after({1, true, true, step, 0, &carried}));
+  EXPECT_NE(aged, plan_after({1, true, true, step, 0, &old}));  // the old message taken as current differs
+  // Older than the prediction horizon: as if nothing had been heard from r2.
+  EXPECT_EQ(plan_after({1, true, false, step - P - 1, 0, &old}), plan_after({1, false, false, -1, 0, nullptr}));
+  EXPECT_NE(plan_after({1, true, false, step - P, 0, &old}), plan_after({1, false, false, -1, 0, nullptr}));
 }
 
 // The centralized MPC on the paper's world in Bullet with EKFs: measured formation RMS over the last 10 s

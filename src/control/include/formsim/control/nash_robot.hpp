@@ -54,10 +54,13 @@ class NashRobotController final : public RobotController {
   ErrorState err_;
   Eigen::VectorXd plan_, next_;
   double t_ = 0.0;                   // of the current step [s]
+  std::int64_t step_ = 0;            // the current control step
   std::vector<StepReference> steps_; // the reference over the horizon (P)
   std::vector<NeighbourPlan> nbr_;   // in local_.neighbours() order
   std::vector<int> heard_index_;     // local neighbour k -> its entry in the task's edge order
   std::vector<double> neutral_u_;
+  std::vector<std::vector<double>> aged_u_;  // per local neighbour: its plan shifted to now (an older message)
+  long long neighbour_steps_aged_ = 0, neighbour_steps_lost_ = 0;  // Report(): rounds x neighbours
 };
 
 // The team's DMPC problem from its parameters (validated; rho(G^{-1} T) computed once), and one
