@@ -15,7 +15,8 @@ void ValidateLink(const LinkDef& d, const std::string& key, Diagnostics& diag) {
 }
 }  // namespace
 
-Network::Network(int n, const LinkDef& def, std::uint64_t seed, double dt) : n_(n), clock_{dt}, seed_(seed) {
+Network::Network(int n, const LinkDef& def, std::uint64_t seed, double dt, std::string_view streams)
+    : n_(n), clock_{dt}, seed_(seed) {
   Diagnostics diag;
   if (n < 1) diag.Error({"", 0, 0, "comms.robots"}, "need at least one robot");
   if (!(dt > 0.0)) diag.Error({"", 0, 0, "comms.dt"}, "must be > 0 [s]");
@@ -26,7 +27,7 @@ Network::Network(int n, const LinkDef& def, std::uint64_t seed, double dt) : n_(
   rngs_.reserve(nn);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      rngs_.emplace_back(seed, "link/" + std::to_string(i) + "->" + std::to_string(j));
+      rngs_.emplace_back(seed, std::string(streams) + "/" + std::to_string(i) + "->" + std::to_string(j));
       Channel& c = Ch(i, j);
       c.def = def;
       c.latency_ticks = TicksFor(def.latency);

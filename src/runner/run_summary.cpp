@@ -560,7 +560,7 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
     SafetySummary& f = s.safety.emplace();
     const scenario::SafetySpec& spec = layer->spec();
     f.min_distance = spec.min_distance, f.gamma = spec.gamma, f.offset = spec.offset, f.horizon = spec.horizon;
-    double change = 0.0;
+    double change = 0.0, age = 0.0;
     for (std::size_t i = 0; i < layer->robots().size(); ++i) {
       const RobotSafety& r = layer->robots()[i];
       f.ticks += r.ticks;
@@ -569,8 +569,19 @@ RunSummary Summarize(const Simulation& sim, const std::string& status, const Run
       change += r.change_sum;
       f.max_change = std::max(f.max_change, r.change_max);
       if (r.infeasible_ticks > 0) f.stopped_robots.push_back(sim.world().scenario.robots[i].name);
+      f.positions_used += r.positions_used;
+      age += r.age_sum;
+      f.age_max = std::max(f.age_max, r.age_max);
+      f.stale_ticks += r.stale_ticks;
+      f.unheard_ticks += r.unheard_ticks;
     }
     f.mean_change = f.active_ticks > 0 ? change / static_cast<double>(f.active_ticks) : 0.0;
+    f.age_mean = f.positions_used > 0 ? age / static_cast<double>(f.positions_used) : 0.0;
+    f.beacon_period = static_cast<double>(layer->beacon_ticks()) * sc.physics.dt;
+    f.max_age = layer->max_age();
+    f.stale = scenario::ToString(spec.stale);
+    f.radio = layer->radio() != nullptr;
+    f.beacons = layer->BeaconTotals();
   }
   s.warnings = std::move(warnings);
   if (sim.has_controller() && !sim.centralized()) {  // rate limits relaxed: per robot, and a warning each
@@ -673,7 +684,21 @@ std::string ToSummaryJson(const RunSummary& s) {
                    {"infeasible_ticks", f->infeasible_ticks},
                    {"mean_change_mps", f->mean_change},
                    {"max_change_mps", f->max_change},
-                   {"stopped_robots", f->stopped_robots}};
+                   {"stopped_robots", f->stopped_robots},
+                   {"beacon_period_s", f->beacon_period},
+                   {"max_age_s", f->max_age},
+                   {"stale", f->stale},
+                   {"beacons", {{"radio", f->radio},
+                                {"sent", f->beacons.sent},
+                                {"delivered", f->beacons.delivered},
+                                {"dropped_loss", f->beacons.dropped_loss},
+                                {"dropped_range", f->beacons.dropped_range},
+                                {"in_flight", f->beacons.in_flight()}}},
+                   {"positions_used", f->positions_used},
+                   {"position_age_mean_s", f->age_mean},
+                   {"position_age_max_s", f->age_max},
+                   {"stale_ticks", f->stale_ticks},
+                   {"unheard_ticks", f->unheard_ticks}};
   }
   return Dump(j);
 }

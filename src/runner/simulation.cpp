@@ -56,29 +56,16 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
   state_.robots.resize(n_);
   truth_poses_.resize(n_);
   ReadTruth();
+  std::vector<geom::Convex2> footprints_for_safety;
   {
     std::vector<geom::Convex2> footprints;
     for (const sim::RobotModel& m : world.models) footprints.push_back(sim::RobotFootprint(m, sc.physics.sphere_wheels));
-    const std::vector<geom::Convex2> footprints_for_safety = footprints;
+    footprints_for_safety = footprints;
     std::vector<geom::StaticBodyDef> statics;
     for (const scenario::ObstacleSpec& o : sc.obstacles) statics.push_back(o.body);
     proximity_ = std::make_unique<ProximityMonitor>(std::move(footprints), statics,
                                                     plant_->contacts_simulated() ? ContactSource::kManifolds : ContactSource::kFootprintOverlap);
     proximity_->Update(0.0, 0.0, truth_poses_, {});
-    if (sc.safety.enabled) {
-      std::vector<double> radii;
-      std::vector<control::DriveLimits> drives;
-      for (std::size_t i = 0; i < n_; ++i) {
-        radii.push_back(geom::BoundingRadius(footprints_for_safety[i], {0.0, 0.0}));
-        const sim::DriveModel& d = world.models[i].drive;
-        drives.push_back({d.wheel_radius, d.track, d.max_speed, d.max_acceleration});
-      }
-      std::vector<geom::Convex2> map;
-      for (const scenario::ObstacleSpec& o : sc.obstacles)
-        for (geom::Convex2& f : o.body.Footprints()) map.push_back(std::move(f));
-      safety_ = std::make_unique<SafetyLayer>(sc.safety, std::move(radii), drives, std::move(map));
-      beliefs_.resize(n_);
-    }
   }
   std::vector<Pose2> initial(n_);
   for (std::size_t i = 0; i < n_; ++i) initial[i] = state_.robots[i].truth.pose;
@@ -109,13 +96,33 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
     ctl_ = MakeControllers(world, initial);
   }
   control_every_ = std::llround(ctl_.period / dt_);
+  comms::LinkDef link;  // the world's radio (comms:)
+  link.latency = sc.comms.latency;
+  link.loss = sc.comms.loss;
+  if (sc.comms.range > 0) link.range = sc.comms.range;
+  if (sc.safety.enabled) {
+    std::vector<double> radii;
+    std::vector<control::DriveLimits> drives;
+    for (std::size_t i = 0; i < n_; ++i) {
+      radii.push_back(geom::BoundingRadius(footprints_for_safety[i], {0.0, 0.0}));
+      const sim::DriveModel& d = world.models[i].drive;
+      drives.push_back({d.wheel_radius, d.track, d.max_speed, d.max_acceleration});
+    }
+    std::vector<geom::Convex2> map;
+    for (const scenario::ObstacleSpec& o : sc.obstacles)
+      for (geom::Convex2& f : o.body.Footprints()) map.push_back(std::move(f));
+    std::optional<BeaconRadio> beacons;  // with comms the beacons go over a radio of their own (safety_layer.hpp)
+    if (sc.comms.enabled) beacons = BeaconRadio{link, sc.seed, dt_};
+    std::vector<Pose2> starts;
+    for (const scenario::RobotSpec& r : sc.robots) starts.push_back(r.start);
+    safety_ = std::make_unique<SafetyLayer>(sc.safety, std::move(radii), drives, std::move(map), dt_, control_every_, starts, beacons);
+    beliefs_.resize(n_);
+  }
   if (!ctl_.team.empty()) {
     std::optional<RadioSettings> radio;
-    if (sc.comms.enabled) {
+    if (sc.comms.enabled && sc.controller.enabled) {  // scripts send nothing: their comms is the beacons'
       radio.emplace();
-      radio->link.latency = sc.comms.latency;
-      radio->link.loss = sc.comms.loss;
-      if (sc.comms.range > 0) radio->link.range = sc.comms.range;
+      radio->link = link;
       radio->seed = sc.seed;
       radio->dt = dt_;
       radio->deadline_ticks = std::llround(sc.comms.command_deadline / dt_);
@@ -339,18 +346,19 @@ void Simulation::Advance() {
 }
 
 // Safety: every robot's command in force (commands_, the controller's or script's) through its CBF-QP filter,
-// with its belief, the positions broadcast at the last control tick, and the map (safety_layer.hpp).
-// Scripted robots have no estimator: they know their true pose (as their script does not need one).
+// with its belief, the positions heard from the others' beacons (sent every beacon period; over the radio
+// with comms:), and the map (safety_layer.hpp). Scripted robots have no estimator: they know their true pose
+// (as their script does not need one).
 void Simulation::Safety() {
   if (!safety_) return;
   const bool est = has_estimates();
+  const Tick tick = state_.tick;
   auto own = [&](std::size_t i) -> const Pose2& { return est ? state_.robots[i].belief : state_.robots[i].truth.pose; };
-  if (state_.tick % control_every_ == 0) {
+  if (tick % safety_->beacon_ticks() == 0)
     for (std::size_t i = 0; i < n_; ++i) beliefs_[i] = own(i);
-    safety_->Broadcast(beliefs_);
-  }
-  parallel_->For(n_, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) state_.robots[i].command = safety_->Filter(i, own(i), commands_[i]);
+  safety_->Beacons(tick, beliefs_, truth_poses_);
+  parallel_->For(n_, [&](std::size_t begin, std::size_t end) {  // captures this and own: no allocation per step
+    for (std::size_t i = begin; i < end; ++i) state_.robots[i].command = safety_->Filter(i, state_.tick, own(i), commands_[i]);
   });
 }
 

@@ -155,6 +155,15 @@ void ReadSafety(YamlMap& top, Scenario& sc, Diagnostics& diags) {
   s.gamma = m.Number("gamma", s.gamma, Range::Positive(), "1/s");
   s.offset = m.Number("offset", s.offset, Range::Positive(), "m");
   s.horizon = m.Number("horizon", s.horizon, Range::Positive(), "m");
+  s.beacon_period = m.OptionalNumber("beacon_period", Range::Positive(), "s");
+  if (s.beacon_period) {
+    const double steps = *s.beacon_period / sc.physics.dt;
+    if (std::abs(steps - std::round(steps)) > 1e-6 || steps < 1.0)
+      m.Error("beacon_period", "'beacon_period' = " + Fmt(*s.beacon_period) + " s must be a whole number of physics steps (dt = " +
+                                   Fmt(sc.physics.dt) + " s)");
+  }
+  s.max_age = m.OptionalNumber("max_age", Range::NonNegative(), "s");
+  s.stale = m.Enum("stale", s.stale, kStalePositionNames);
   m.Finish();
 }
 

@@ -176,6 +176,10 @@ class RangeChecker {
       Time("comms.latency", sc_.comms.latency);
       Time("comms.command_deadline", sc_.comms.command_deadline);
     }
+    if (sc_.safety.enabled) {
+      if (sc_.safety.beacon_period) Time("safety.beacon_period", *sc_.safety.beacon_period);
+      if (sc_.safety.max_age) Time("safety.max_age", *sc_.safety.max_age);
+    }
   }
 
   const YAML::Node& root_;

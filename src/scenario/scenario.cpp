@@ -501,7 +501,8 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
   if (sc.plant == Plant::kUnicycle && sc.estimator == EstimatorKind::kEkf && top.Has("estimator"))
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
   if (sc.plant == Plant::kUnicycle) sc.estimator = EstimatorKind::kGroundTruth;
-  if (sc.comms.enabled && !sc.controller.enabled) diags.Error(top.Location("comms"), "'comms' carries the controller's messages: it needs a 'controller'");
+  if (sc.comms.enabled && !sc.controller.enabled && !sc.safety.enabled)
+    diags.Error(top.Location("comms"), "'comms' carries the controller's messages and the safety layer's beacons: it needs a 'controller' or 'safety'");
   if (sc.formation.enabled && !sc.controller.enabled)
     diags.Error(top.Location("formation"), "a 'formation' needs a 'controller' to drive its robots (they take no scripted commands)");
   if (sc.plant == Plant::kUnicycle && !sc.controller.enabled) {

@@ -141,5 +141,100 @@ TEST(Obstacles, FarOutsideTheSceneIsAWarning) {
   EXPECT_TRUE(warned);
 }
 
+// The safety layer's beacons over the radio (comms:, docs/obstacles.md "The position beacons and the
+// radio"), on the same head-on drives.
+scenario::Override Set(const std::string& text) { return scenario::ParseOverride(text, {"--set", 0, 0, ""}); }
+
+struct Outcome {
+  RunSummary summary;
+  std::vector<Pose2> poses;  // the true poses at the end
+};
+Outcome RunSafe(const std::vector<std::string>& set, int threads = 1) {
+  std::vector<scenario::Override> o = {Set("safety.enabled=true")};
+  for (const std::string& s : set) o.push_back(Set(s));
+  const PreparedWorld w = Prepare(kWorld, o);
+  Simulation sim(w);
+  sim.SetThreads(threads);
+  sim.Run();
+  Outcome out{Summarize(sim, "complete", {}, {}), {}};
+  for (const RobotSimState& r : sim.state().robots) out.poses.push_back(r.truth.pose);
+  return out;
+}
+long long Contacts(const RunSummary& s) { return s.proximity.robot_robot.events + s.proximity.robot_obstacle.events; }
+
+// Loss 0, latency 0, no range: every beacon is delivered on the tick it is sent, before the filters run, so the
+// run is the perfect broadcast's bit for bit (scripted robots: a beacon every physics step).
+TEST(SafetyRadio, AnIdealRadioRunsAsThePerfectBroadcast) {
+  const Outcome perfect = RunSafe({}), radio = RunSafe({"comms.loss=0"});
+  ASSERT_TRUE(perfect.summary.safety && radio.summary.safety);
+  EXPECT_FALSE(perfect.summary.safety->radio);
+  EXPECT_TRUE(radio.summary.safety->radio);
+  for (std::size_t i = 0; i < perfect.poses.size(); ++i) {
+    EXPECT_EQ(perfect.poses[i].x, radio.poses[i].x) << i;
+    EXPECT_EQ(perfect.poses[i].y, radio.poses[i].y) << i;
+    EXPECT_EQ(perfect.poses[i].yaw, radio.poses[i].yaw) << i;
+  }
+  EXPECT_EQ(perfect.summary.safety->active_ticks, radio.summary.safety->active_ticks);
+  EXPECT_EQ(perfect.summary.safety->mean_change, radio.summary.safety->mean_change);
+  EXPECT_EQ(perfect.summary.safety->beacons.sent, radio.summary.safety->beacons.sent);
+  EXPECT_EQ(radio.summary.safety->beacons.delivered, radio.summary.safety->beacons.sent);
+  EXPECT_EQ(perfect.summary.safety->age_max, 0.0);  // a beacon every step, heard at once
+  EXPECT_EQ(radio.summary.safety->stale_ticks, 0);
+}
+
+// With 0.25 s of latency every position used is at least 0.25 s old (60 steps), so older than max_age
+// (3 steps): every one is inflated by 5 m/s (the diffbot's top speed) x its age, and the run stays without
+// a contact.
+TEST(SafetyRadio, WithLatencyThePositionsUsedAreThatOld) {
+  const Outcome o = RunSafe({"comms.latency=0.25"});
+  const SafetySummary& f = *o.summary.safety;
+  EXPECT_NEAR(f.age_max, 0.25, 1e-12);
+  EXPECT_EQ(f.unheard_ticks, 5 * 60);  // 5 robots, the first 60 steps: the start positions stand for them
+  EXPECT_EQ(f.stale_ticks, f.ticks - 5 * 4);  // ages above 3 steps: all but steps 0-3 (the start positions)
+  // every other robot's disc grown by 5 m/s x 0.25 s = 1.25 m: the head-on pair stops far apart (measured
+  // 1.34 m; as heard, stale: keep, 0.26 m)
+  ASSERT_TRUE(o.summary.proximity.min_separation);
+  EXPECT_GT(*o.summary.proximity.min_separation, 1.0);
+  EXPECT_EQ(Contacts(o.summary), 0);
+}
+
+// Heavy loss (90 %) of 5 Hz beacons: a robot often goes seconds without hearing the one coming at it (the
+// largest age used: 4.0 s). The inflated positions keep every robot clear; used as heard (stale: keep) or
+// left out (stale: drop) the head-on pair collides - the radio matters, and the inflation is what keeps the
+// layer safe. Measured over seeds 1-6: inflate 0 contacts on all (smallest separation 2.04 m: 5 m/s, the
+// diffbot's top speed, makes the discs large); keep collides on 5 of 6 (seed 1, the world's: 1 contact),
+// drop on all 6.
+TEST(SafetyRadio, HeavyLossStaysClearOnlyWithInflatedPositions) {
+  const std::vector<std::string> lossy = {"comms.loss=0.9", "safety.beacon_period=0.2"};
+  auto with = [&](const std::string& stale) {
+    std::vector<std::string> s = lossy;
+    s.push_back("safety.stale=" + stale);
+    return RunSafe(s);
+  };
+  const Outcome inflate = with("inflate"), keep = with("keep"), drop = with("drop");
+  const SafetySummary& f = *inflate.summary.safety;
+  EXPECT_EQ(Contacts(inflate.summary), 0);
+  EXPECT_GT(f.beacons.dropped_loss, f.beacons.delivered);
+  EXPECT_GT(f.stale_ticks, 0);
+  EXPECT_GT(f.age_max, 1.0);
+  ASSERT_TRUE(inflate.summary.proximity.min_separation);
+  EXPECT_GT(*inflate.summary.proximity.min_separation, 0.1);  // min_distance
+  EXPECT_GT(Contacts(keep.summary), 0);
+  EXPECT_GT(Contacts(drop.summary), 0);
+}
+
+// The beacons' radio on one and two threads: the same run, bit for bit.
+TEST(SafetyRadio, OneAndTwoThreadsGiveTheSameRun) {
+  const std::vector<std::string> set = {"comms.loss=0.5", "comms.latency=0.02", "safety.beacon_period=0.05"};
+  const Outcome one = RunSafe(set, 1), two = RunSafe(set, 2);
+  for (std::size_t i = 0; i < one.poses.size(); ++i) {
+    EXPECT_EQ(one.poses[i].x, two.poses[i].x) << i;
+    EXPECT_EQ(one.poses[i].y, two.poses[i].y) << i;
+  }
+  EXPECT_EQ(one.summary.safety->beacons.delivered, two.summary.safety->beacons.delivered);
+  EXPECT_EQ(one.summary.safety->age_mean, two.summary.safety->age_mean);
+  EXPECT_EQ(one.summary.safety->active_ticks, two.summary.safety->active_ticks);
+}
+
 }  // namespace
 }  // namespace formsim::runner

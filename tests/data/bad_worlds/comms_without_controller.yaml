@@ -1,4 +1,4 @@
-# expect: comms_without_controller.yaml:9:3: error: 'comms' carries the controller's messages: it needs a 'controller' [comms]
+# expect: comms_without_controller.yaml:9:3: error: 'comms' carries the controller's messages and the safety layer's beacons: it needs a 'controller' or 'safety' [comms]
 # expect: comms_without_controller.yaml:5:3: error: a 'formation' needs a 'controller' to drive its robots (they take no scripted commands) [formation]
 duration: 5.0
 formation:

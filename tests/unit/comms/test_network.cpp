@@ -46,6 +46,29 @@ TEST(Network, IdealLinksDeliverOnTheSameTick) {
   EXPECT_EQ(net.Counters(0, 1).sent, 0);
 }
 
+// The loss streams are named: the default ("link", the controllers' radio) draws what it always drew, and
+// a second network on the same seed with other streams ("beacon", the safety layer's) draws independently.
+TEST(Network, NamedStreamsDrawIndependentLosses) {
+  auto pattern = [](Network& net) {
+    std::vector<bool> queued;
+    for (Tick k = 0; k < 200; ++k) queued.push_back(net.Send(k, 1, Msg(0, k, 1), 1.0) == SendOutcome::kQueued);
+    return queued;
+  };
+  Network plain(2, LinkDef{0.0, 0.5}, 3, kDt), link(2, LinkDef{0.0, 0.5}, 3, kDt, "link"), beacon(2, LinkDef{0.0, 0.5}, 3, kDt, "beacon");
+  const std::vector<bool> a = pattern(plain), b = pattern(link), c = pattern(beacon);
+  EXPECT_EQ(a, b);
+  int differ = 0, lost_c = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    differ += a[k] != c[k] ? 1 : 0;
+    lost_c += c[k] ? 0 : 1;
+  }
+  // two independent Bernoulli(0.5) sequences differ in half the draws: 100 of 200, 5 sigma = 35
+  EXPECT_GT(differ, 65);
+  EXPECT_LT(differ, 135);
+  EXPECT_GT(lost_c, 65);
+  EXPECT_LT(lost_c, 135);
+}
+
 TEST(Network, LatencyDeliversOnTheFirstTickAtOrAfterSendPlusLatency) {
   Network net(2, LinkDef{0.01, 0.0}, 1, kDt);  // 2.4 ticks -> 3
   EXPECT_EQ(net.LatencyTicks(0, 1), 3);

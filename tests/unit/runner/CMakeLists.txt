@@ -9,3 +9,5 @@ if(NOT FORMSIM_SANITIZE)
 endif()
 # The table of controller types against the docs' tables and the controller section's keys.
 formsim_add_gtest(test_controller_registry SOURCES test_controller_registry.cpp DEPS formsim::runner LABELS unit)
+# The safety layer's position beacons: the perfect broadcast and the radio (loss, latency, range, staleness).
+formsim_add_gtest(test_safety_layer SOURCES test_safety_layer.cpp DEPS formsim::runner LABELS unit)

@@ -69,6 +69,20 @@ TEST(Threads, OverTheRadioTheTraceBytesAreTheSameToo) {
   EXPECT_TRUE(one == RunWith(w, tmp.path() / "r3", 3));
 }
 
+// The safety layer's beacons over a radio of their own beside the controllers' (both lossy, with latency):
+// the bytes do not move either.
+TEST(Threads, WithTheSafetyLayersBeaconsOverTheRadioTheTraceBytesAreTheSame) {
+  const test_support::ScratchDir tmp;
+  const PreparedWorld w =
+      PrepareText(tmp, TeamWorld("chain", "comms: {loss: 0.2, latency: 0.01}\nsafety: {beacon_period: 0.05, max_age: 0.05}\n"));
+  const std::string one = RunWith(w, tmp.path() / "s1", 1);
+  const Json safety = Json::parse(ReadFile((tmp.path() / "s1" / "summary.json").string()))["safety"];
+  EXPECT_TRUE(safety["beacons"]["radio"].get<bool>());
+  EXPECT_GT(safety["beacons"]["dropped_loss"].get<long long>(), 0);
+  EXPECT_TRUE(one == RunWith(w, tmp.path() / "s2", 2));
+  EXPECT_EQ(safety, Json::parse(ReadFile((tmp.path() / "s2" / "summary.json").string()))["safety"]);
+}
+
 // 40 robots (rings of 12, 18 and 10) are two physics shards (shard_capacity 32): --threads drives the
 // shards too (one arena with the per-robot stages), and the bytes still do not move.
 TEST(Threads, PhysicsShardsOnTheThreadsKeepTheTraceBytes) {

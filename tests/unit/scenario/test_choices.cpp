@@ -72,6 +72,7 @@ TEST(Choices, TheKeysTableListsEachTablesNamesAndDefault) {
   check("virtual_vehicle", Names(kVirtualVehicleNames), ToString(def.formation.virtual_vehicle));
   check("tail", Names(kTailNames), ToString(def.controller.tail));
   check("arc_progress", Names(kArcProgressNames), ToString(def.controller.arc_progress));
+  check("stale", Names(kStalePositionNames), ToString(def.safety.stale));
   // plant, estimator and render.camera are described in prose: every name appears there in code, as
   // `name` or `key: name`.
   const auto in_prose = [&](const std::string& key, const std::vector<std::string>& names) {
@@ -99,6 +100,8 @@ TEST(Choices, TheParserTakesEachNameAndRefusesOthersNamingThem) {
     EXPECT_EQ(ParseScenario(World("estimator: " + std::string(c.name) + "\n"), "w.yaml").estimator, c.value);
   for (const auto& c : kCameraNames)
     EXPECT_EQ(*ParseScenario(World("render: {camera: " + std::string(c.name) + "}\n"), "w.yaml").render.camera, c.value);
+  for (const auto& c : kStalePositionNames)
+    EXPECT_EQ(ParseScenario(World("safety: {stale: " + std::string(c.name) + "}\n"), "w.yaml").safety.stale, c.value);
   try {
     ParseScenario(World("plant: mujoco\n"), "w.yaml");
     FAIL() << "plant: mujoco was accepted";

@@ -11,7 +11,8 @@
 //     whose delivery tick is <= now into their receivers' inboxes. This is how several Nash rounds run
 //     inside one tick over ideal links: send -> Deliver(k) -> read -> send -> Deliver(k) -> ...
 //   * Loss: each message draws one Bernoulli(loss) from the link's own stream
-//     RngStream(seed, "link/<i>-><j>"), always (also when out of range), so geometry never shifts the
+//     RngStream(seed, "<streams>/<i>-><j>") ("link" for the controllers' radio, "beacon" for the safety
+//     layer's beacons: two networks on one seed draw independent losses), always (also when out of range), so geometry never shifts the
 //     loss sequence. Range: a message whose sender-receiver distance at send time exceeds the link's range
 //     is dropped (counted as dropped_range; range drop wins over loss in the counters).
 //   * Per link FIFO: latency is constant per link, so delivery order = send order. Inboxes are filled in
@@ -25,6 +26,7 @@
 #include <limits>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "formsim/core/clock.hpp"
@@ -67,9 +69,10 @@ enum class SendOutcome { kQueued, kDroppedLoss, kDroppedRange };
 
 class Network {
  public:
-  // n robots, every directed link i != j with `default_link`; dt the physics step [s]. Throws InputError
-  // for a bad LinkDef. Allocates.
-  Network(int n_robots, const LinkDef& default_link, std::uint64_t master_seed, double dt);
+  // n robots, every directed link i != j with `default_link`; dt the physics step [s]; `streams` names the
+  // links' loss streams (RngStream(master_seed, streams + "/i->j")). Throws InputError for a bad LinkDef.
+  // Allocates.
+  Network(int n_robots, const LinkDef& default_link, std::uint64_t master_seed, double dt, std::string_view streams = "link");
 
   // Overrides one directed link (setup only, before the first Send).
   void SetLink(RobotId from, RobotId to, const LinkDef& def);

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "formsim/comms/network.hpp"
 #include "formsim/control/figures.hpp"
 #include "formsim/runner/metrics.hpp"
 #include "formsim/scenario/scenario.hpp"
@@ -175,6 +176,16 @@ struct SafetySummary {
   double mean_change = 0.0;        // ||u - u_nom|| over the active ticks [m/s]
   double max_change = 0.0;         // [m/s]
   std::vector<std::string> stopped_robots;  // robots that were stopped on an infeasible QP at least once
+  // The position beacons (safety_layer.hpp): their period and staleness bound [s], the stale policy, and
+  // whether they went over the radio (comms:) or the perfect broadcast.
+  double beacon_period = 0.0, max_age = 0.0;
+  std::string stale;
+  bool radio = false;
+  comms::LinkCounters beacons;  // over every directed link (the perfect broadcast: sent = delivered)
+  long long positions_used = 0;  // other robots' positions used, robot-ticks x robots
+  double age_mean = 0.0, age_max = 0.0;  // of the positions used [s]
+  long long stale_ticks = 0;    // robot-ticks with a position older than max_age
+  long long unheard_ticks = 0;  // robot-ticks with another robot never heard from
 };
 
 struct RunSummary {

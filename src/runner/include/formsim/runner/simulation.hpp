@@ -232,7 +232,7 @@ class Simulation {
   std::vector<Pose2> truth_poses_;            // ground-truth poses at the current tick (proximity)
   std::unique_ptr<ProximityMonitor> proximity_;
   std::unique_ptr<SafetyLayer> safety_;
-  std::vector<Pose2> beliefs_;  // the safety layer's broadcast
+  std::vector<Pose2> beliefs_;  // the safety layer's beacons (each robot's own pose, at a beacon tick)
   RunMetrics metrics_;
   RecordedTick recorded_;
   StageTimes stage_times_;

@@ -29,6 +29,10 @@ enum class PredictionTail { kHold, kZero };                    // the DMPC's inp
 enum class ArcProgressModel { kAuto, kOmega, kSpeed };         // auto: omega on circles, speed elsewhere
 enum class PhysicsSolver { kMlcpDantzig, kPgs };
 enum class CameraChoice { kAuto, kFit, kFollow };
+// What the safety layer does with a position heard longer ago than safety.max_age:
+//   inflate: keep it, its disc grown by the distance the robot could have driven since (top speed x age);
+//   keep: use it as if fresh; drop: leave that robot out of the QP (keep and drop are for studies: not safe).
+enum class StalePosition { kInflate, kKeep, kDrop };
 
 inline constexpr std::array<Choice<Plant>, 2> kPlantNames{{{Plant::kBullet, "bullet"}, {Plant::kUnicycle, "unicycle"}}};
 inline constexpr std::array<Choice<EstimatorKind>, 2> kEstimatorNames{
@@ -42,6 +46,8 @@ inline constexpr std::array<Choice<PhysicsSolver>, 2> kSolverNames{
     {{PhysicsSolver::kMlcpDantzig, "mlcp_dantzig"}, {PhysicsSolver::kPgs, "pgs"}}};
 inline constexpr std::array<Choice<CameraChoice>, 3> kCameraNames{
     {{CameraChoice::kAuto, "auto"}, {CameraChoice::kFit, "fit"}, {CameraChoice::kFollow, "follow"}}};
+inline constexpr std::array<Choice<StalePosition>, 3> kStalePositionNames{
+    {{StalePosition::kInflate, "inflate"}, {StalePosition::kKeep, "keep"}, {StalePosition::kDrop, "drop"}}};
 
 // An obstacle's `kind` (obstacles.cpp; geom::ShapeKind).
 inline constexpr std::array<Choice<geom::ShapeKind>, 4> kObstacleKindNames{{{geom::ShapeKind::kBox, "box"},
@@ -56,6 +62,7 @@ inline const char* ToString(PredictionTail v) { return NameOf(v, kTailNames); }
 inline const char* ToString(ArcProgressModel v) { return NameOf(v, kArcProgressNames); }
 inline const char* ToString(PhysicsSolver v) { return NameOf(v, kSolverNames); }
 inline const char* ToString(CameraChoice v) { return NameOf(v, kCameraNames); }
+inline const char* ToString(StalePosition v) { return NameOf(v, kStalePositionNames); }
 
 // One change to a world before it is validated: the value (YAML text) at a dotted key path such as
 // `comms.loss`, `robots[1].start.yaw` or `seed` (the grammar of `--set` and of a world file's `set:`).
@@ -287,6 +294,13 @@ struct SafetySpec {
   double gamma = 2.0;         // barrier gain [1/s]
   double offset = 0.05;       // the steered point ahead of the axle [m]
   double horizon = 3.0;       // neighbours and obstacles farther (clearance) are left out [m]
+  // Each robot's position beacon: sent every `beacon_period` [s] (none: the control period), over the
+  // simulated radio when the world has `comms` (its loss, latency and range), else heard by all at once.
+  std::optional<double> beacon_period;
+  // A position heard longer ago than `max_age` [s] (none: 3 beacon periods) is stale, and `stale` says what
+  // the filter does with it.
+  std::optional<double> max_age;
+  StalePosition stale = StalePosition::kInflate;
   SourceLocation location;
 };
 
