@@ -12,6 +12,7 @@
 #include "formsim/core/atomic_file.hpp"
 #include "formsim/scenario/ranges.hpp"
 #include "formsim/scenario/yaml_reader.hpp"
+#include "events_reader.hpp"
 #include "formation.hpp"
 #include "obstacles.hpp"
 #include "overrides.hpp"
@@ -110,9 +111,18 @@ std::string ResolvePath(const std::string& p, const fs::path& base) {
 }
 
 // One `expect:` entry (or --expect value): a known metric and a finite non-negative limit.
-std::optional<Expectation> MakeExpectation(const std::string& metric, const std::string& value, const SourceLocation& where,
+// The metrics bounded per event (a limit for every event, or one per named event).
+bool IsEventMetric(const std::string& metric) { return metric == "recovery_time_max" || metric == "recovery_peak_max"; }
+
+std::optional<Expectation> MakeExpectation(const std::string& metric_text, const std::string& value, const SourceLocation& where,
                                            Diagnostics& diags) {
   const auto& known = ExpectationMetrics();
+  // METRIC.EVENT (the --expect form of a per-event limit)
+  std::string metric = metric_text, event;
+  if (const auto dot = metric_text.find('.'); dot != std::string::npos && IsEventMetric(metric_text.substr(0, dot))) {
+    metric = metric_text.substr(0, dot);
+    event = metric_text.substr(dot + 1);
+  }
   const bool ok = std::any_of(known.begin(), known.end(), [&](const ExpectationMetric& m) { return metric == m.name; });
   if (!ok) {
     std::string names;
@@ -122,6 +132,7 @@ std::optional<Expectation> MakeExpectation(const std::string& metric, const std:
   }
   Expectation e;
   e.metric = metric;
+  e.event = event;
   e.location = where;
   if (metric == "verdict") {
     if (value != "converged" && value != "not_converged") {
@@ -149,6 +160,23 @@ void ReadExpectations(YamlMap& top, Scenario& sc, const std::string& path, Diagn
   }
   for (const auto& kv : node) {
     const SourceLocation where = NodeLocation(kv.first, path, "expect." + (kv.first.IsScalar() ? kv.first.Scalar() : std::string("?")));
+    if (kv.first.IsScalar() && IsEventMetric(kv.first.Scalar()) && kv.second.IsMap()) {  // {event name: limit, ...}
+      for (const auto& ev : kv.second) {
+        const std::string name = ev.first.IsScalar() ? ev.first.Scalar() : "?";
+        const SourceLocation at = NodeLocation(ev.first, path, where.key + "." + name);
+        if (!ev.second.IsScalar()) {
+          diags.Error(at, "expected 'event name: limit' with a number");
+          continue;
+        }
+        const bool named = std::any_of(sc.events.begin(), sc.events.end(), [&](const Event& x) { return x.name == name; });
+        if (!named) {
+          diags.Error(at, "expectation '" + kv.first.Scalar() + "': no event named '" + name + "' (give the event a 'name')");
+          continue;
+        }
+        if (auto e = MakeExpectation(kv.first.Scalar() + "." + name, ev.second.Scalar(), at, diags)) sc.expect.push_back(*e);
+      }
+      continue;
+    }
     if (!kv.first.IsScalar() || !kv.second.IsScalar()) {
       diags.Error(where, "expected 'metric: limit' with a name and a number");
       continue;
@@ -501,6 +529,7 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
   if (sc.plant == Plant::kUnicycle && sc.estimator == EstimatorKind::kEkf && top.Has("estimator"))
     top.Error("estimator", "estimator 'ekf' needs wheel encoders: use plant 'bullet', or estimator 'ground_truth' on the unicycle");
   if (sc.plant == Plant::kUnicycle) sc.estimator = EstimatorKind::kGroundTruth;
+  detail::ReadEvents(top, sc, diags);  // events.cpp: what happens during the run (after the plant and estimator)
   if (sc.comms.enabled && !sc.controller.enabled && !sc.safety.enabled)
     diags.Error(top.Location("comms"), "'comms' carries the controller's messages and the safety layer's beacons: it needs a 'controller' or 'safety'");
   if (sc.formation.enabled && !sc.controller.enabled)
@@ -579,6 +608,9 @@ const std::vector<ExpectationMetric>& ExpectationMetrics() {
       {"collisions_max", "events", "contact events of the run, robot-robot and robot-obstacle (Bullet's contact manifolds)"},
       {"min_separation_m", "m", "every robot's smallest footprint distance to another robot over the run (a lower bound)", true},
       {"min_clearance_m", "m", "every robot's smallest footprint distance to an obstacle over the run (a lower bound)", true},
+      {"recovery_time_max", "s",
+       "every event's (or the named event's) recovery time: from the event until the formation error stays below 1 cm for the rest of its phase"},
+      {"recovery_peak_max", "m", "every event's (or the named event's) largest formation error in its phase"},
       {"verdict", "", "the run's verdict is this or better: converged | not_converged"},
   };
   return kMetrics;

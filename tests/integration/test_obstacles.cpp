@@ -223,6 +223,19 @@ TEST(SafetyRadio, HeavyLossStaysClearOnlyWithInflatedPositions) {
   EXPECT_GT(Contacts(drop.summary), 0);
 }
 
+// A link_down event on r3's radio (world events, events.md) loses its beacons too: from 1 s on the others use
+// r3's last position, older every tick (up to the 3 s left of the run), inflated, and nobody touches.
+TEST(SafetyRadio, ALinkDownLosesTheBeaconsToo) {
+  const Outcome o = RunSafe({"comms.loss=0", "events=[{at: 1.0, link_down: {robot: r3}}]"});
+  const SafetySummary& f = *o.summary.safety;
+  EXPECT_GT(f.beacons.dropped_down, 0);
+  EXPECT_EQ(f.beacons.dropped_loss, 0);
+  EXPECT_GT(f.age_max, 2.9);
+  EXPECT_LT(f.age_max, 3.0 + 1e-9);
+  EXPECT_GT(f.stale_ticks, 0);
+  EXPECT_EQ(Contacts(o.summary), 0);
+}
+
 // The beacons' radio on one and two threads: the same run, bit for bit.
 TEST(SafetyRadio, OneAndTwoThreadsGiveTheSameRun) {
   const std::vector<std::string> set = {"comms.loss=0.5", "comms.latency=0.02", "safety.beacon_period=0.05"};

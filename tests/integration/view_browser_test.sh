@@ -26,6 +26,16 @@ expect_exit "ring run --view" 0 "$bin" --log-level warn run "$src/worlds/six_rob
 expect_exit "polyline paths run --view" 0 "$bin" --log-level warn run "$src/tests/data/worlds/view_square_track.yaml" --out "$tmp/square" --progress off --view
 /usr/bin/python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["paths"]; sys.exit(0 if len(p) == 4 and all(x["type"] == "polyline" for x in p) else 1)' "$tmp/square/scene.json"
 check "the square track's scene.json has 4 polyline paths (3 robots and the base path)" $?
+# A run with events (a robot's motors die, then the formation changes): marks on the time line and the plots.
+sed 's|\.\./models/|'"$src"'/models/|' "$src/worlds/paper_three_robots_kinematic.yaml" >"$tmp/events.yaml"
+cat >>"$tmp/events.yaml" <<'YAML'
+events:
+  - {at: 2.0, robot_stop: {robot: r3}}
+  - at: 4.0
+    name: closer
+    formation: {separations: [{i: r1, j: r2, separation: 0.7}]}
+YAML
+expect_exit "events run --view" 0 "$bin" --log-level warn run "$tmp/events.yaml" --set duration=8 --out "$tmp/events" --progress off --view
 expect_exit "scripted run --view" 0 "$bin" --log-level warn run "$src/worlds/scripted_drive.yaml" --out "$tmp/scripted" --progress off --view
 expect_exit "synthetic 1000-robot run" 0 "$synth" "$tmp/swarm1000" 1000 10 24
 expect_exit "view of the 1000-robot run" 0 "$bin" --log-level warn view "$tmp/swarm1000"
@@ -50,7 +60,7 @@ kill -INT "$long_pid"; wait "$long_pid"; code=$?; long_pid=
 
 shots=()
 [ -n "${FORMSIM_VIEW_SCREENSHOTS:-}" ] && shots=(--screenshots "$FORMSIM_VIEW_SCREENSHOTS")
-node "$src/viewer/test/browser_test.mjs" "${shots[@]}" "$tmp/paper" "$tmp/ring" "$tmp/square" "$tmp/scripted" "$tmp/interrupted" \
+node "$src/viewer/test/browser_test.mjs" "${shots[@]}" "$tmp/paper" "$tmp/ring" "$tmp/square" "$tmp/scripted" "$tmp/events" "$tmp/interrupted" \
   "$tmp/swarm1000:$kLargeReadyLimitMs"
 check "the pages in Chromium (viewer/test/browser_test.mjs)" $?
 finish view_browser_test

@@ -227,3 +227,38 @@ def test_iterative_controller_rounds(short_paper):
     sim = formsim.Simulation(formsim.load_world(short_paper), Iterating)
     sim.step_until(1.0)
     assert sim.control["last_rounds"] == 3 and sim.control["rounds_max"] == 3
+
+
+class TaskTaker(ArcFollower):
+    """ArcFollower that records the formation changes it is told of; robot 2 (id 1) does not take them over."""
+    told = []
+    made = []
+
+    def __init__(self, task, params=None):
+        super().__init__(task, params)
+        TaskTaker.made.append(task.id)
+
+    def on_task_change(self, task, change):
+        TaskTaker.told.append((task.id, change.t, change.neighbours, [e.separation for e in task.edges]))
+        if task.id == 1:
+            return False  # made anew from the class, for the new task
+        return super().on_task_change(task, change)
+
+
+def test_a_formation_change_is_told_through_on_task_change(tmp_path):
+    """A world's formation change reaches the Python controllers whose edges changed (docs/events.md), with
+    their whole new task; one that returns False is made anew; a fault (robot_stop) is not announced."""
+    events = ("events:\n  - {at: 0.5, robot_stop: {robot: r3}}\n"
+              "  - at: 1.01\n    formation: {separations: [{i: r1, j: r2, separation: 0.7}]}\n")
+    world = write_world(tmp_path, KINEMATIC, "ev.yaml", [("duration: 45.0", "duration: 2.0")], append=events)
+    TaskTaker.told, TaskTaker.made = [], []
+    run = formsim.run(world, out=tmp_path / "ev", controller=TaskTaker)
+    assert run.run["status"] == "complete"
+    assert TaskTaker.made == [0, 1, 2, 1]  # three at the start, robot 2 again for its new task
+    told = sorted(TaskTaker.told)
+    assert [t[0] for t in told] == [0, 1]  # r3's edge (r2 - r3) did not change; its stop is not announced
+    assert told[0][1] == pytest.approx(1.01, abs=1e-2) and not told[0][2]
+    assert told[0][3] == [pytest.approx(0.7)]
+    assert told[1][3][0] == pytest.approx(-0.7)  # seen from r2: s^R_21 = -s^R_12
+    events = run.summary["events"]
+    assert [e["action"] for e in events] == ["robot_stop", "formation"] and all(e["applied"] for e in events)

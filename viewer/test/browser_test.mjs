@@ -459,6 +459,23 @@ async function testPage(browser, run, readyLimitMs, shots) {
   s = await page.evaluate(() => window.formsimView.state());
   check(L + ': space pauses', !s.playing && s.frame === paused.frame);
 
+  // The world's events (scene.json events[]): one mark each on the time line, coloured by kind; a click on
+  // one goes to its time (the frame at or before it) and selects its robot.
+  const sceneEvents = (run.scene.events || []).filter((e) => e.t >= t0 && e.t <= t1);
+  const marks = await page.$$eval('#events .event', (els) => els.map((e) => ({ fault: e.classList.contains('fault'), title: e.title })));
+  check(L + ': one time-line mark per event', marks.length === sceneEvents.length, marks.length + ' of ' + sceneEvents.length);
+  check(L + ': the marks say what happened', marks.every((m, k) => m.title.includes(sceneEvents[k].label) && m.fault === sceneEvents[k].fault),
+    JSON.stringify(marks));
+  if (sceneEvents.length) {
+    const ev = sceneEvents[sceneEvents.length - 1];
+    await page.click('#events .event:nth-child(' + sceneEvents.length + ')', { force: true });
+    await drawn(page);
+    s = await page.evaluate(() => window.formsimView.state());
+    const wantTick = run.ticks.filter((k) => run.byTick.get(k).t <= ev.t + 1e-9).pop();
+    check(L + ': a click on an event mark goes to its time', api.stride > 1 || s.tick === wantTick, s.tick + ' vs ' + wantTick);
+    check(L + ': and selects its robot', ev.robot < 0 || s.selectedRobot === ev.robot, s.selectedRobot + ' vs ' + ev.robot);
+  }
+
   const status = JSON.parse(fs.readFileSync(path.join(run.dir, 'run.json'), 'utf8')).status;
   const banner = await page.$eval('#banner', (e) => (e.hidden ? '' : e.textContent));
   check(L + ': a run that did not complete says so', status === 'complete' ? banner === '' : banner.includes(status), banner);

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "formsim/scenario/scenario.hpp"
@@ -84,6 +85,9 @@ TEST(Choices, TheKeysTableListsEachTablesNamesAndDefault) {
   in_prose("estimator", Names(kEstimatorNames));
   in_prose("camera", Names(kCameraNames));
   in_prose("kind", Names(kObstacleKindNames));  // obstacles[].kind (the paths' `kind` row comes first)
+  // An event's side and sensor (the events actions table): each name in code.
+  in_prose("side", Names(kWheelSideNames));
+  in_prose("sensor", Names(kSensorKindNames));
 }
 
 const std::string kUrdf = std::string(FORMSIM_SOURCE_DIR) + "/models/formsim_diffbot.urdf";
@@ -102,6 +106,18 @@ TEST(Choices, TheParserTakesEachNameAndRefusesOthersNamingThem) {
     EXPECT_EQ(*ParseScenario(World("render: {camera: " + std::string(c.name) + "}\n"), "w.yaml").render.camera, c.value);
   for (const auto& c : kStalePositionNames)
     EXPECT_EQ(ParseScenario(World("safety: {stale: " + std::string(c.name) + "}\n"), "w.yaml").safety.stale, c.value);
+  for (const auto& c : kWheelSideNames) {
+    const Scenario sc = ParseScenario(World("events:\n  - {at: 0.5, motor_off: {robot: a, side: " + std::string(c.name) + "}}\n"), "w.yaml");
+    EXPECT_EQ(std::get<MotorOff>(sc.events.at(0).action).side, c.value);
+    EXPECT_STREQ(ToString(c.value), c.name);
+  }
+  for (const auto& c : kSensorKindNames) EXPECT_STREQ(ToString(c.value), c.name);  // parsed in test_events (needs an EKF world)
+  try {
+    ParseScenario(World("events:\n  - {at: 0.5, motor_off: {robot: a, side: middle}}\n"), "w.yaml");
+    FAIL() << "side: middle was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'side' = 'middle' is not one of: both, left, right"), std::string::npos) << e.what();
+  }
   try {
     ParseScenario(World("plant: mujoco\n"), "w.yaml");
     FAIL() << "plant: mujoco was accepted";

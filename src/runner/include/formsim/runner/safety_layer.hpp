@@ -87,6 +87,11 @@ class SafetyLayer {
   // The beacons' radio (its per-link counters; world events switch its links), or nullptr: perfect broadcast.
   const comms::Network* radio() const { return net_ ? &*net_ : nullptr; }
   comms::Network* radio() { return net_ ? &*net_ : nullptr; }
+  // World events on the beacons' radio (as on the controllers'; no-ops for the perfect broadcast): the links
+  // between robots a and b, or every link of a when b < 0, go down (every beacon over them is lost) or up;
+  // every link's loss or latency changes from now on.
+  void SetLinks(RobotId a, RobotId b, bool up);
+  void ChangeLinks(std::optional<double> loss, std::optional<double> latency);
   // The beacons over every directed link: the radio's totals, or the perfect broadcast's (all delivered).
   comms::LinkCounters BeaconTotals() const;
 
