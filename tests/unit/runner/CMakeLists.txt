@@ -11,3 +11,5 @@ formsim_add_gtest(test_events SOURCES test_events.cpp DEPS formsim::runner LABEL
 target_link_libraries(test_events PRIVATE nlohmann_json::nlohmann_json)
 # The table of controller types against the docs' tables and the controller section's keys.
 formsim_add_gtest(test_controller_registry SOURCES test_controller_registry.cpp DEPS formsim::runner LABELS unit)
+# The safety layer's position beacons: the perfect broadcast and the radio (loss, latency, range, staleness).
+formsim_add_gtest(test_safety_layer SOURCES test_safety_layer.cpp DEPS formsim::runner LABELS unit)

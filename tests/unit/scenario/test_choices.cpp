@@ -73,6 +73,7 @@ TEST(Choices, TheKeysTableListsEachTablesNamesAndDefault) {
   check("virtual_vehicle", Names(kVirtualVehicleNames), ToString(def.formation.virtual_vehicle));
   check("tail", Names(kTailNames), ToString(def.controller.tail));
   check("arc_progress", Names(kArcProgressNames), ToString(def.controller.arc_progress));
+  check("stale", Names(kStalePositionNames), ToString(def.safety.stale));
   // plant, estimator and render.camera are described in prose: every name appears there in code, as
   // `name` or `key: name`.
   const auto in_prose = [&](const std::string& key, const std::vector<std::string>& names) {
@@ -103,6 +104,8 @@ TEST(Choices, TheParserTakesEachNameAndRefusesOthersNamingThem) {
     EXPECT_EQ(ParseScenario(World("estimator: " + std::string(c.name) + "\n"), "w.yaml").estimator, c.value);
   for (const auto& c : kCameraNames)
     EXPECT_EQ(*ParseScenario(World("render: {camera: " + std::string(c.name) + "}\n"), "w.yaml").render.camera, c.value);
+  for (const auto& c : kStalePositionNames)
+    EXPECT_EQ(ParseScenario(World("safety: {stale: " + std::string(c.name) + "}\n"), "w.yaml").safety.stale, c.value);
   for (const auto& c : kWheelSideNames) {
     const Scenario sc = ParseScenario(World("events:\n  - {at: 0.5, motor_off: {robot: a, side: " + std::string(c.name) + "}}\n"), "w.yaml");
     EXPECT_EQ(std::get<MotorOff>(sc.events.at(0).action).side, c.value);
