@@ -37,3 +37,15 @@ robots:
   - {name: b2, urdf: ../models/formsim_diffbot.urdf, offset: 0.0, start: {along: 22.095081934879005, lateral: -0.1, heading_error: 0.0}}
 output:
   trace_rate: 60
+# What this world's regression test holds it to (tests/regression/test_obstacle_worlds.cpp; sweeps/world_seeds.yaml
+# checks every seed). Set from 20 seeds (1-20) with the layer: no contact on any (without it 3-4 robot-robot
+# contact events on every seed, the first at 3.7 s); smallest separation measured 0.142 m, bound 0.10;
+# formation RMS over the last 10 s measured 2.5 mm, bound 5.0; settle measured 8.9 s, bound 10; y_e RMS
+# measured 2.2 mm, bound 4.5; converged on all 20.
+expect:
+  collisions_max: 0
+  min_separation_m: 0.10
+  formation_rms_max: 0.0050
+  settle_time_max: 10.0
+  y_e_rms_max: 0.0045
+  verdict: converged

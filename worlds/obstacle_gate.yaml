@@ -40,3 +40,16 @@ robots:
   - {name: r3, urdf: ../models/formsim_diffbot.urdf, offset: -0.8, start: {along: -0.3, lateral: -0.9, heading_error: 0.0}}
 output:
   trace_rate: 60
+# What this world's regression test holds it to (tests/regression/test_obstacle_worlds.cpp; sweeps/world_seeds.yaml
+# checks every seed). Set from 20 seeds (1-20) with the layer: no contact on any (without it 12-18 contact
+# events on every seed, the first at 5.6 s); smallest separation measured 0.669 m, bound 0.5; smallest
+# clearance measured 0.138 m, bound 0.10; formation RMS over the last 10 s measured 1.2 mm, bound 2.5;
+# settle measured 13.7 s, bound 15; y_e RMS measured 2.0 mm, bound 4.0; converged on all 20.
+expect:
+  collisions_max: 0
+  min_separation_m: 0.5
+  min_clearance_m: 0.10
+  formation_rms_max: 0.0025
+  settle_time_max: 15.0
+  y_e_rms_max: 0.0040
+  verdict: converged

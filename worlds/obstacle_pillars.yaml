@@ -53,3 +53,18 @@ robots:
     start: {angle: -1.0, distance: 1.6, heading_error: -0.25}
 output:
   trace_rate: 60
+# What this world's regression test holds it to (tests/regression/test_obstacle_worlds.cpp; sweeps/world_seeds.yaml
+# checks every seed). Set from 20 seeds (1-20) with the layer: no contact on any (without it 6-38 contact
+# events on every seed, robot-robot ones among them on all 20); smallest separation measured 0.591 m, bound
+# 0.45; smallest clearance measured 0.094 m, bound 0.065; formation RMS over the last 10 s measured 106 mm,
+# bound 150; largest formation error over the run measured 0.559 m, bound 0.75; y_e RMS measured 77 mm,
+# bound 110. No verdict: the swerves come back every lap (12.6 s), so the formation never settles, and the
+# verdict's drift test, which compares the last 10 s with the 10 s before, says `diverging` on every seed;
+# over 120 s (seed 1) the mean |formation error| per lap stays at 7.4-7.7 cm from the second lap on.
+expect:
+  collisions_max: 0
+  min_separation_m: 0.45
+  min_clearance_m: 0.065
+  formation_rms_max: 0.150
+  formation_run_max: 0.75
+  y_e_rms_max: 0.110

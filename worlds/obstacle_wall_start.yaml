@@ -36,3 +36,17 @@ robots:
   - {name: r3, urdf: ../models/formsim_diffbot.urdf, offset: -0.8, start: {along: 0.6, lateral: -0.9, heading_error: 0.0}}
 output:
   trace_rate: 60
+# What this world's regression test holds it to (tests/regression/test_obstacle_worlds.cpp; sweeps/world_seeds.yaml
+# checks every seed). Set from 20 seeds (1-20) with the layer: no contact on any (without it r2 hits the
+# wall at 0.125 s on every seed); smallest clearance measured 16.5 mm (from 32 mm at the start), bound 10;
+# smallest separation measured 0.554 m, bound 0.45; formation RMS over the last 10 s measured 2.5 mm, bound
+# 5.0; settle measured 2.3 s, bound 3.0; y_e RMS measured 72 mm (r2, which the layer keeps off the wall:
+# its lane is nearer the wall than the layer's margin), bound 90; converged on all 20.
+expect:
+  collisions_max: 0
+  min_separation_m: 0.45
+  min_clearance_m: 0.010
+  formation_rms_max: 0.0050
+  settle_time_max: 3.0
+  y_e_rms_max: 0.090
+  verdict: converged
