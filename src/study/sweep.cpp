@@ -60,8 +60,9 @@ std::vector<AxisValue> RangeValues(const YAML::Node& node, const std::string& ke
   return values;
 }
 
+// `distinct`: a value may not repeat (an axis; a zip group's key may repeat one, its rows must differ).
 std::vector<AxisValue> AxisValues(const YAML::Node& node, const std::string& key, const std::string& file,
-                                  Diagnostics& diags) {
+                                  bool distinct, Diagnostics& diags) {
   if (node.IsMap()) return RangeValues(node, key, file, diags);
   if (!node.IsSequence() || node.size() == 0) {
     diags.Error(NodeLocation(node, file, key), "an axis takes a non-empty list of values or {range: [FIRST, LAST]}");
@@ -71,7 +72,8 @@ std::vector<AxisValue> AxisValues(const YAML::Node& node, const std::string& key
   std::set<std::string> seen;
   for (const YAML::Node& v : node) {
     AxisValue av{ValueText(v), NodeLocation(v, file, key)};
-    if (!seen.insert(av.text).second) diags.Error(av.where, "the value " + av.text + " is listed twice in axis '" + key + "'");
+    if (!seen.insert(av.text).second && distinct)
+      diags.Error(av.where, "the value " + av.text + " is listed twice in axis '" + key + "'");
     values.push_back(std::move(av));
   }
   return values;
@@ -87,7 +89,8 @@ void CheckKey(const std::string& key, const SourceLocation& where, bool axis, Di
 }
 
 // `axes:` (one dimension per key) or one group of `zip:` (one dimension, equal lengths).
-std::vector<Axis> ReadAxes(const YAML::Node& node, const std::string& path, const std::string& file, Diagnostics& diags) {
+std::vector<Axis> ReadAxes(const YAML::Node& node, const std::string& path, const std::string& file, bool zip,
+                           Diagnostics& diags) {
   std::vector<Axis> axes;
   if (!node.IsMap()) {
     diags.Error(NodeLocation(node, file, path), "expected a mapping of dotted world keys to lists of values");
@@ -98,7 +101,7 @@ std::vector<Axis> ReadAxes(const YAML::Node& node, const std::string& path, cons
     ax.key = kv.first.Scalar();
     ax.where = NodeLocation(kv.first, file, path + "." + ax.key);
     CheckKey(ax.key, ax.where, true, diags);
-    ax.values = AxisValues(kv.second, ax.key, file, diags);
+    ax.values = AxisValues(kv.second, ax.key, file, !zip, diags);
     axes.push_back(std::move(ax));
   }
   return axes;
@@ -110,16 +113,31 @@ void ReadDimensions(YamlMap& top, SweepSpec& spec, Diagnostics& diags) {
     diags.Error(top.Location("zip"), "'zip' takes a list of groups, each a mapping of keys to lists of equal length");
   if (zip.IsSequence()) {
     for (std::size_t g = 0; g < zip.size(); ++g) {
-      Dimension d{ReadAxes(zip[g], "zip[" + std::to_string(g) + "]", spec.file, diags), true};
+      Dimension d{ReadAxes(zip[g], "zip[" + std::to_string(g) + "]", spec.file, true, diags), true};
+      bool equal_lengths = true;
       for (const Axis& ax : d.axes)
-        if (ax.values.size() != d.size() && !ax.values.empty() && d.size() != 0)
+        if (ax.values.size() != d.size() && !ax.values.empty() && d.size() != 0) {
+          equal_lengths = false;
           diags.Error(ax.where, "zip group " + std::to_string(g) + ": '" + ax.key + "' has " + std::to_string(ax.values.size()) +
                                     " values, '" + d.axes.front().key + "' has " + std::to_string(d.size()) + " (they must match)");
+        }
+      // A key's values may repeat (pairs such as world and controller), a row may not: it would be one run twice.
+      if (equal_lengths && !d.axes.empty()) {
+        std::map<std::vector<std::string>, std::size_t> rows;
+        for (std::size_t r = 0; r < d.size(); ++r) {
+          std::vector<std::string> row;
+          for (const Axis& ax : d.axes) row.push_back(ax.values[r].text);
+          if (const auto [it, fresh] = rows.emplace(row, r); !fresh)
+            diags.Error(d.axes.front().values[r].where, "zip group " + std::to_string(g) + ": row " + std::to_string(r + 1) +
+                                                             " repeats row " + std::to_string(it->second + 1) +
+                                                             " (every key's value the same): it would be the same runs twice");
+        }
+      }
       if (!d.axes.empty()) spec.dims.push_back(std::move(d));
     }
   }
   if (const YAML::Node axes = top.Child("axes"); axes.IsDefined())
-    for (Axis& ax : ReadAxes(axes, "axes", spec.file, diags)) spec.dims.push_back({{std::move(ax)}, false});
+    for (Axis& ax : ReadAxes(axes, "axes", spec.file, false, diags)) spec.dims.push_back({{std::move(ax)}, false});
   if (spec.dims.empty()) diags.Error(top.MapLocation(), "the sweep has no axes: give 'axes:' or 'zip:'");
   std::map<std::string, SourceLocation> keys;
   for (const Assignment& f : spec.fixed) keys.emplace(f.key, f.value.where);

@@ -74,6 +74,28 @@ TEST(Sweep, ZipGroupsVaryTogether) {
     EXPECT_EQ(Value(r, "comms.enabled") == "true", Value(r, "comms.loss") == "0.2") << r.id;
 }
 
+// A zip group's key may repeat a value across rows (pairs of world and controller, leaving out a pair that
+// cannot run); only a repeated row - the same runs twice - is an error.
+TEST(Sweep, ZipRowsMayRepeatAKeysValueButNotARow) {
+  const SweepSpec s = Parse(
+      "zip:\n  - {controller.type: [nash_dmpc, consensus, nash_dmpc], comms.loss: [0, 0, 0.2]}\n"
+      "axes:\n  seed: [1, 2]\n");
+  const std::vector<RunSpec> runs = Expand(s);
+  ASSERT_EQ(runs.size(), 6u);
+  std::set<std::string> ids, cells;
+  for (const RunSpec& r : runs) {
+    ids.insert(r.id);
+    cells.insert(r.cell);
+  }
+  EXPECT_EQ(ids.size(), 6u);
+  EXPECT_EQ(cells.size(), 3u);
+  EXPECT_EQ(Value(runs[4], "controller.type"), "nash_dmpc");
+  EXPECT_EQ(Value(runs[4], "comms.loss"), "0.2");
+  EXPECT_NE(ErrorOf([] { Parse("zip:\n  - {a.b: [1, 2, 1], c.d: [3, 4, 3]}\n", "s.yaml"); })
+                .find("s.yaml:3:18: error: zip group 0: row 3 repeats row 1"),
+            std::string::npos);
+}
+
 TEST(Sweep, RangeWithStepAndListsOfAnyYaml) {
   const SweepSpec s = Parse(
       "axes:\n  seed: {range: [2, 10], step: 4}\n  robots[1].start: [{angle: 0.1, distance: 0.6}, {angle: 0.2, distance: 0.6}]\n"
