@@ -24,3 +24,5 @@ add_test(NAME DocFigures.FromFreshRuns
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/doc_figures.py --formsim $<TARGET_FILE:formsim>
                  --only paper_seed1 --only constrained_table ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/docs)
 set_tests_properties(DocFigures.FromFreshRuns PROPERTIES LABELS regression TIMEOUT 300)
+# The obstacle worlds (docs/obstacles.md): no contact with the safety layer, at least one without it.
+formsim_add_gtest(test_obstacle_worlds SOURCES test_obstacle_worlds.cpp DEPS formsim::runner LABELS regression TIMEOUT 600)
