@@ -18,7 +18,8 @@ rewrites them (--write). Generators (NAME):
   paper_seeds_summary README: sweeps/paper_seeds.yaml's distribution in one paragraph (needs --sweep)
   paper_seeds_table   docs/sweeps.md: the same as a table (needs --sweep)
   sweep_table SWEEP   a study's table, one row per cell (needs --sweep SWEEP=DIR; the columns of each shipped
-                      study are in SWEEP_TABLES)
+                      study are in SWEEP_TABLES: expect: metrics from summary.json's `metrics`, or any other
+                      scalar of summary.json by its dotted path)
 
 Usage:
   doc_figures.py [--write] [--formsim BIN] [--sweep paper_seeds=DIR] [--only NAME]... FILE|DIR...
@@ -231,6 +232,22 @@ SWEEP_TABLES = {
                    ("controller.type", "controller", str)],
         "columns": [("formation_rms_max [mm]: mean [95 % CI] (range)", "formation_rms_max", "mean_ci_range", 1000, 1),
                     ("settle_time_max [s]: mean (range), runs in which every edge settles", "settle_time_max", "settled", 1, 1)]},
+    "obstacle_seeds": {
+        "labels": [("world", "world", world_stem), ("safety.enabled", "safety layer", lambda v: "on" if v == "true" else "off")],
+        "columns": [("runs with a collision (events)", "collisions_max", "runs_with", 1, 0),
+                    ("min separation [mm]", "min_separation_m", "min", 1000, 0),
+                    ("min clearance [mm]", "min_clearance_m", "min", 1000, 0),
+                    ("formation RMS, last 10 s [mm]: median (range)", "formation_rms_max", "median_range", 1000, 1),
+                    ("y_e RMS [mm]: median (range)", "y_e_rms_max", "median_range", 1000, 1),
+                    ("safety active [%]: median (range)", "safety.active_fraction", "median_range", 100, 0)]},
+    "safety_controllers": {
+        "labels": [("world", "world", world_stem), ("controller.type", "controller", str),
+                   ("safety.enabled", "safety layer", lambda v: "on" if v == "true" else "off")],
+        "columns": [("runs with a collision (events)", "collisions_max", "runs_with", 1, 0),
+                    ("min separation [mm]", "min_separation_m", "min", 1000, 0),
+                    ("min clearance [mm]", "min_clearance_m", "min", 1000, 0),
+                    ("formation RMS, last 10 s [mm]: median (range)", "formation_rms_max", "median_range", 1000, 1),
+                    ("safety active [%]: median (range)", "safety.active_fraction", "median_range", 100, 0)]},
 }
 
 
@@ -239,6 +256,23 @@ def sweep_cells(ctx, name):
     for j, _, s in sweep_jobs(ctx, name):
         cells.setdefault(j["cell"], {"axes": j["axes"], "runs": []})["runs"].append(s)
     return list(cells.values())
+
+
+MISSING = object()
+
+
+def run_value(s, metric):
+    """A run's figure: the expect: metric of that name from summary.json's `metrics` (None for "never"), else
+    the scalar at that dotted path of summary.json (e.g. safety.active_fraction); MISSING when it has neither."""
+    m = (s.get("metrics") or {}).get(metric)
+    if m is not None:
+        return None if m["value"] == "never" else m["value"]
+    v = s
+    for k in metric.split("."):
+        if not isinstance(v, dict) or k not in v:
+            return MISSING
+        v = v[k]
+    return v
 
 
 def fmt_n(x, scale, decimals):
@@ -257,14 +291,16 @@ def gen_sweep_table(ctx, sweep):
         cols = [fmtr(str(cell["axes"][key])) for key, _, fmtr in t["labels"]]
         cols.append("%d/%d" % (sum(1 for s in runs if s["verdict"]["status"] == "converged"), n))
         for _, metric, stat, scale, dec in t["columns"]:
-            vals = []
-            for s in runs:
-                m = (s.get("metrics") or {}).get(metric)
-                if m is not None:
-                    vals.append(None if m["value"] == "never" else m["value"])
+            vals = [v for v in (run_value(s, metric) for s in runs) if v is not MISSING]
             finite = [v for v in vals if v is not None]
             f = lambda x: fmt_n(x, scale, dec)
-            if stat == "median_range":
+            if not vals or (not finite and stat in ("runs_with", "min")):  # nothing to measure: the safety layer's
+                cols.append("–")  # figures of runs without it, the clearance in a world without obstacles
+            elif stat == "runs_with":  # runs whose value is at least 1, of the cell's runs (the values' sum)
+                cols.append("%d/%d (%s)" % (sum(1 for v in finite if v >= 1), n, f(sum(finite))))
+            elif stat == "min":
+                cols.append(f(min(finite)) if len(finite) == len(vals) else "%s, %d of %d" % (f(min(finite)), len(finite), len(vals)))
+            elif stat == "median_range":
                 cols.append("%s (%s–%s)" % (f(median(finite)), f(min(finite)), f(max(finite))) if len(finite) == len(vals) and vals
                             else "%s (%s–%s), %d of %d" % (f(median(finite)), f(min(finite)), f(max(finite)), len(finite), len(vals))
                             if finite else "never")

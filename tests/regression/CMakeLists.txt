@@ -26,3 +26,7 @@ add_test(NAME DocFigures.FromFreshRuns
 set_tests_properties(DocFigures.FromFreshRuns PROPERTIES LABELS regression TIMEOUT 300)
 # The obstacle worlds (docs/obstacles.md): no contact with the safety layer, at least one without it.
 formsim_add_gtest(test_obstacle_worlds SOURCES test_obstacle_worlds.cpp DEPS formsim::runner LABELS regression TIMEOUT 600)
+# tools/doc_figures.py's sweep tables (the obstacle studies' blocks in docs/obstacles.md) on a made-up sweep folder.
+add_test(NAME DocFigures.SweepTableFromRuns
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_figures_sweep_table_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(DocFigures.SweepTableFromRuns PROPERTIES LABELS regression TIMEOUT 120)
