@@ -369,9 +369,16 @@ std::vector<Point> Path::Polyline(double offset, double max_chord_error, double 
   for (const Piece& pc : pieces_) {
     int n = 1;
     if (pc.type != Piece::Type::kLine) {
-      const double k = std::max(std::abs(pc.k0), std::abs(pc.k1));
-      const double k_off = k / std::max(1e-9, 1.0 - k * std::abs(offset));  // the parallel's curvature
-      const double step = std::min(max_step, 2.0 * std::sqrt(2.0 * max_chord_error / std::max(k_off, 1e-12)));
+      // The parallel's curvature k / (1 - k d) (signed: d to the left, k > 0 turning left) grows with k, so its
+      // largest size on the piece is at an end. On the outside of a turn it is smaller than k: taking |d| there
+      // made the parallel at d = -1/k (the paper's 2 m circle about a 1 m base path) look like a cusp and
+      // cost millions of points. The step is the parallel's, taken along the base path: on the outside the
+      // parallel is longer by 1 - k d (the inside keeps the base path's step, as before).
+      auto parallel = [&](double k) { return std::abs(k) / std::max(1e-9, 1.0 - k * offset); };
+      const double k_off = std::max(parallel(pc.k0), parallel(pc.k1));
+      const double stretch = std::max({1.0, 1.0 - pc.k0 * offset, 1.0 - pc.k1 * offset});
+      const double step =
+          std::min(max_step, 2.0 * std::sqrt(2.0 * max_chord_error / std::max(k_off, 1e-12))) / stretch;
       n = std::max(2, static_cast<int>(std::ceil(pc.length / step)));
     }
     for (int j = 0; j < n; ++j) add(pc.s0 + pc.length * j / n);

@@ -92,5 +92,24 @@ TEST(PathPolyline, PointsLieOnTheParallelWithinTheChordError) {
   EXPECT_NEAR(hi.y, 2.0, 1e-3);
 }
 
+// On the outside of a turn the parallel bends less than the path: the parallel 1 m outside a circle of 1 m
+// (the paper's 2 m circle about its 1 m base path) is a 2 m circle, drawn with the points that needs, not
+// with the millions a cusp would (the size of the offset mistaken for the inside's).
+TEST(PathPolyline, TheOutsideOfATurnTakesThePointsItsOwnCurvatureNeeds) {
+  const Path c = Path::Circle({0.0, 0.0}, 1.0);
+  constexpr double kChordM = 0.002;
+  const auto outside = c.Polyline(-1.0, kChordM);
+  const auto same_circle = Path::Circle({0.0, 0.0}, 2.0).Polyline(0.0, kChordM);
+  EXPECT_LE(outside.size(), same_circle.size() + 1);
+  ASSERT_GT(outside.size(), 20u);
+  for (const Point& p : outside) EXPECT_NEAR(std::hypot(p.x, p.y), 2.0, kExactM);
+  for (std::size_t k = 0; k + 1 < outside.size(); ++k) {
+    const double chord = std::hypot(outside[k + 1].x - outside[k].x, outside[k + 1].y - outside[k].y);
+    EXPECT_LE(2.0 - std::sqrt(4.0 - 0.25 * chord * chord), kChordM);
+  }
+  const Path cw = Path::Circle({0.0, 0.0}, 1.0, /*clockwise=*/true);  // its outside is to the left
+  EXPECT_LE(cw.Polyline(1.0, kChordM).size(), same_circle.size() + 1);
+}
+
 }  // namespace
 }  // namespace formsim::path
