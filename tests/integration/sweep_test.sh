@@ -43,7 +43,7 @@ grep -q "bad_expect.yaml:5:23: error: unknown statistic 'p90'" "$tmp/err"; check
 [ ! -e "$tmp/bade/jobs.jsonl" ]; check "nothing prepared for a bad expect:" $?
 
 # The shipped studies expand and validate (run counts as documented in their files and docs/sweeps.md).
-for s in loss_latency:150 controllers:160 paper_seeds:20 world_seeds:100 path_seeds:100; do
+for s in loss_latency:150 controllers:160 paper_seeds:20 world_seeds:180 path_seeds:100 safety_controllers:150 obstacle_seeds:160; do
   expect_exit "shipped sweep ${s%%:*} validates" 0 "$bin" sweep "$src/sweeps/${s%%:*}.yaml" --out "$tmp/dry_${s%%:*}" --dry-run
   [ "$(wc -l <"$tmp/dry_${s%%:*}/jobs.jsonl")" -eq "${s##*:}" ]; check "${s%%:*}: ${s##*:} runs" $?
 done
