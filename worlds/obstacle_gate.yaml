@@ -9,6 +9,8 @@
 # and Bullet shoves them through. gamma 4 /s rather than the default 2: the layer treats every other robot
 # as standing still, so with 2 /s the robots behind r1 were held back and pushed aside (r2 5 cm off its path
 # at the end). formsim's own robot on Bullet with EKF estimates.
+# The run goes on for 11.7 s after the reference stops at the lane's end (formsim warns about that), so that
+# the last 10 s, which the expect: thresholds judge, are the echelon at rest.
 name: obstacle_gate
 seed: 1
 duration: 36.0

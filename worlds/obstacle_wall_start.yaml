@@ -6,6 +6,8 @@
 # that cover the footprints), so the filter turns r2 away from the wall first and keeps it a few cm inside its
 # lane for the rest of the run (its y_e). gamma 4 /s: with the default 2 the layer, which treats the other
 # robots as standing still, held r2 and r3 back behind r1. Bullet, EKF estimates, the Nash DMPC.
+# The run goes on for 9.9 s after the reference stops at the lane's end (formsim warns about that): the
+# robots at rest in formation.
 name: obstacle_wall_start
 seed: 1
 duration: 25.0

@@ -48,8 +48,9 @@ TEST(WorldChecks, ShippedWorldsLocalHessiansAreWellConditioned) {
 
 // Every shipped world but low_grip.yaml (which is there to slide) and paper_constrained.yaml (motors just
 // above the outer wheels' need, so that the limits bind), the swarm worlds (chains of 100 and 1000 robots,
-// whose slowest modes are barely stable by nature) and lane_wedge*.yaml (which outlasts its lane on purpose,
-// to rest at its end) passes every check without a warning.
+// whose slowest modes are barely stable by nature) and lane_wedge*.yaml, obstacle_gate.yaml and
+// obstacle_wall_start.yaml (which outlast their lanes on purpose, to rest at the end) passes every check
+// without a warning.
 TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
   int n = 0;
   for (const auto& f : fs::directory_iterator(kSource / "worlds")) {
@@ -73,7 +74,8 @@ TEST(WorldChecks, ShippedWorldsRaiseNoFalseAlarm) {
           EXPECT_NE(x.message.find("spectral radius 1 - "), std::string::npos) << x.message;
         }
       }
-    } else if (f.path().stem().string().rfind("lane_wedge", 0) == 0) {  // the run goes on after the lane ends
+    } else if (f.path().stem().string().rfind("lane_wedge", 0) == 0 || f.path().stem() == "obstacle_gate" ||
+               f.path().stem() == "obstacle_wall_start") {  // the run goes on after the lane ends
       EXPECT_EQ(w.warnings.size(), 1u);
       EXPECT_EQ(Of(w.warnings, "path_end").size(), 1u);
     } else if (f.path().stem() == "paper_constrained") {  // its motors are set just above the outer wheels' need
