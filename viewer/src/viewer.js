@@ -894,6 +894,27 @@
       el.appendChild(body);
       host.appendChild(el);
 
+      // The world's events (scene.json events[]): a dashed vertical line on the plot (red: a fault, blue: a
+      // formation change).
+      const drawEventLines = (u) => {
+        const events = D.scene.events || [];
+        if (!events.length) return;
+        const plotCtx = u.ctx;
+        plotCtx.save();
+        plotCtx.lineWidth = Math.max(1, window.devicePixelRatio || 1);
+        plotCtx.setLineDash([6, 4]);
+        for (const ev of events) {
+          const x = u.valToPos(ev.t, 'x', true);
+          if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) continue;
+          plotCtx.strokeStyle = ev.fault ? 'rgba(191, 31, 31, 0.8)' : 'rgba(31, 82, 178, 0.8)';
+          plotCtx.beginPath();
+          plotCtx.moveTo(x, u.bbox.top);
+          plotCtx.lineTo(x, u.bbox.top + u.bbox.height);
+          plotCtx.stroke();
+        }
+        plotCtx.restore();
+      };
+
       const panel = {
         spec, el, u: null, series: [], now: null,
         rebuild() {
@@ -917,6 +938,7 @@
             },
             hooks: {
               ready: [(u) => { if (!hoverPlot) u.setLegend({ idx: S.frame }); }],  // its first layout clears the legend
+              draw: [drawEventLines],
               setScale: [(u, key) => {
                 if (key !== 'x' || syncingScale) return;
                 syncingScale = true;
@@ -1245,15 +1267,18 @@
       S.dirty = true;
       S.hudFrame = -1;
     }
-    // Events of the run (run.json or summary.json "events": [{t, ...}]): marks on the time line.
+    // The world's events (scene.json events[]: t, label, action, robot, fault): marks on the time line, a
+    // fault red and a formation change blue (as the plots' lines); a click goes there and selects its robot.
     function buildEvents() {
-      const events = [].concat(D.run.events || [], D.summary.events || []).filter((e) => e && typeof e.t === 'number');
+      const events = (D.scene.events || []).filter((e) => e && typeof e.t === 'number');
       const t0 = D.t[0]; const t1 = D.t[D.F - 1];
       for (const ev of events) {
+        if (ev.t < t0 || ev.t > t1) continue;  // after the end of what was recorded (an interrupted run)
         const m = document.createElement('div');
-        m.className = 'event';
+        m.className = 'event' + (ev.fault ? ' fault' : ' change');
         m.style.left = (100 * (ev.t - t0) / Math.max(t1 - t0, 1e-9)) + '%';
-        m.title = 't = ' + fmtTime(ev.t) + ': ' + Object.entries(ev).filter(([k]) => k !== 't').map(([k, v]) => k + ' ' + JSON.stringify(v)).join(', ');
+        const who = typeof ev.robot === 'number' && ev.robot >= 0 && ev.robot < D.N ? ' (' + D.scene.robots[ev.robot].name + ')' : '';
+        m.title = 't = ' + fmtTime(ev.t) + ': ' + (ev.label || ev.action || 'event') + who;
         m.addEventListener('click', () => {
           seekTime(ev.t);
           if (typeof ev.robot === 'number' && ev.robot >= 0 && ev.robot < D.N) select({ robot: ev.robot });

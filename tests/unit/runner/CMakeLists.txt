@@ -7,5 +7,7 @@ formsim_add_gtest(test_threads SOURCES test_threads.cpp DEPS formsim::runner LAB
 if(NOT FORMSIM_SANITIZE)
   formsim_add_gtest(test_runner_alloc SOURCES test_alloc.cpp DEPS formsim::runner LABELS unit)
 endif()
+formsim_add_gtest(test_events SOURCES test_events.cpp DEPS formsim::runner LABELS unit TIMEOUT 600)
+target_link_libraries(test_events PRIVATE nlohmann_json::nlohmann_json)
 # The table of controller types against the docs' tables and the controller section's keys.
 formsim_add_gtest(test_controller_registry SOURCES test_controller_registry.cpp DEPS formsim::runner LABELS unit)
