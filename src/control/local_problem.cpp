@@ -78,6 +78,27 @@ LocalProblem::LocalProblem(const DmpcParams& p, RobotId i, std::span<const Coupl
   bq_.resize(nu_, 3 * p.P);
   A_.resize(0, nu_);
   if (!p.constraints.empty() && p.constraints[ui].Any()) BuildConstraints(p.constraints[ui], p.T);
+  if (p.keep_out.enabled) {
+    keep_out_ = true;
+    ko_weight_ = p.keep_out.slack_weight;
+    ko_max_ = p.P * p.keep_out.max_per_step;
+    const auto nA = A_.rows();
+    ko_G_ = Eigen::MatrixXd::Zero(nu_ + 1, nu_ + 1);
+    ko_G_.topLeftCorner(nu_, nu_) = G_;
+    ko_G_(nu_, nu_) = ko_weight_;
+    ko_A_ = Eigen::MatrixXd::Zero(nA + 1 + ko_max_, nu_ + 1);
+    ko_A_.topLeftCorner(nA, nu_) = A_;
+    ko_A_(nA, nu_) = -1.0;  // t >= 0
+    ko_cx_ = Eigen::MatrixXd::Zero(ko_max_, 3);
+    ko_d_ = Eigen::VectorXd::Zero(ko_max_);
+    const bool ok = ko_qp_.Setup(ko_G_, static_cast<int>(ko_A_.rows()));
+    FORMSIM_ASSERT(ok, "G_i is not positive definite");
+    ko_g_.resize(nu_ + 1);
+    ko_b_.resize(ko_A_.rows());
+    ko_z_.resize(nu_ + 1);
+    g_.resize(nu_);
+    b_.resize(nA);
+  }
 }
 
 bool LocalProblem::Relinearize(std::span<const StepReference> steps, const ProgressGains& gains) {
@@ -113,6 +134,11 @@ bool LocalProblem::Relinearize(std::span<const StepReference> steps, const Progr
     const bool ok = qp_.Refactor(G_);
     FORMSIM_ASSERT(ok, "G_i is not positive definite");
     rhs_dirty_ = true;
+  }
+  if (keep_out_) {
+    ko_G_.topLeftCorner(nu_, nu_) = G_;
+    const bool ok = ko_qp_.Refactor(ko_G_);
+    FORMSIM_ASSERT(ok, "G_i is not positive definite");
   }
   ++revision_;
   return true;
@@ -264,6 +290,7 @@ LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double sigma, std::
   }
   u_out.noalias() = H_ * x;  // eq. 16 in closed form
   u_out += sum * psi_;
+  if (ko_count_ > 0) return SolveKeepOut(x, u_out);
   if (!constrained_) {
     llt_.solveInPlace(u_out);
     u_out = -u_out;
@@ -277,6 +304,11 @@ LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double sigma, std::
     rhs_alpha_ = x(2);
     rhs_dirty_ = false;
   }
+  return SolveInputLimits(u_out);
+}
+
+// The input-limit solve from the closed-form minimizer u_out, with g_ and b_ set.
+LocalSolveInfo LocalProblem::SolveInputLimits(Eigen::Ref<Eigen::VectorXd> u_out) const {
   if (ClosedFormFeasible(u_out)) {  // no limit active: what the QP would return, without its setup cost
     qp_.ResetWarmStart();
     return {true, QpStatus::kSolved, 0, 0, false};
@@ -323,6 +355,83 @@ LocalSolveInfo LocalProblem::Solve(const Eigen::Vector3d& x, double sigma, std::
   info.status = r.status;
   info.iterations = r.iterations;
   info.active = r.active_count;
+  return info;
+}
+
+void LocalProblem::SetKeepOut(std::span<const KeepOutRow> rows) {
+  FORMSIM_ASSERT(keep_out_ || rows.empty(), "LocalProblem::SetKeepOut: keep-out is not enabled (DmpcParams::keep_out)");
+  FORMSIM_ASSERT(static_cast<int>(rows.size()) <= ko_max_, "LocalProblem::SetKeepOut: more rows than P * max_per_step");
+  const auto r0 = A_.rows() + 1;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const KeepOutRow& k = rows[r];
+    FORMSIM_ASSERT(k.step >= 1 && k.step <= P_, "LocalProblem::SetKeepOut: a row's step is outside 1..P");
+    const auto i = static_cast<Eigen::Index>(r);
+    const auto x0 = static_cast<Eigen::Index>(3 * (k.step - 1));
+    // c . x_k >= d with x_k = A~_k x + B~_k u: -c^T B~_k u - t <= c^T A~_k x - d.
+    ko_A_.row(r0 + i).head(nu_).noalias() = -(k.c.transpose() * pred_.B_tilde.middleRows(x0, 3));
+    ko_A_(r0 + i, nu_) = -1.0;
+    ko_cx_.row(i).noalias() = k.c.transpose() * pred_.A_tilde.middleRows(x0, 3);
+    ko_d_(i) = k.d;
+  }
+  ko_count_ = static_cast<int>(rows.size());
+}
+
+// The keep-out solve: the closed-form minimizer `u_out` (H x + Psi^T sum w Phi in g_... set by the caller) is
+// the answer when it meets every row; otherwise the QP over (u~, t).
+LocalSolveInfo LocalProblem::SolveKeepOut(const Eigen::Vector3d& x, Eigen::Ref<Eigen::VectorXd> u_out) const {
+  g_ = u_out;
+  llt_.solveInPlace(u_out);
+  u_out = -u_out;
+  const auto nA = A_.rows();
+  if (constrained_ && (rhs_dirty_ || !(x(2) == rhs_alpha_))) {
+    ConstraintRhs(x(2), b_);
+    rhs_alpha_ = x(2);
+    rhs_dirty_ = false;
+  }
+  const auto m = nA + 1 + ko_count_;
+  ko_b_.head(nA) = b_.head(nA);
+  ko_b_(nA) = 0.0;
+  ko_b_.segment(nA + 1, ko_count_).noalias() = ko_cx_.topRows(ko_count_) * x;
+  ko_b_.segment(nA + 1, ko_count_) -= ko_d_.head(ko_count_);
+  LocalSolveInfo info;
+  info.constrained = true;
+  info.keep_out_rows = ko_count_;
+  bool feasible = !constrained_ || ClosedFormFeasible(u_out);
+  for (int r = 0; feasible && r < ko_count_; ++r) {
+    const auto i = nA + 1 + r;
+    const double b = ko_b_(i);
+    if (b - ko_A_.row(i).head(nu_).dot(u_out) < -kQpViolationTol * (1.0 + std::abs(b))) feasible = false;
+  }
+  if (feasible) {
+    ko_qp_.ResetWarmStart();
+    return info;
+  }
+  ko_g_.head(nu_) = g_;
+  ko_g_(nu_) = ko_weight_;
+  ko_z_.head(nu_) = u_out;
+  ko_z_(nu_) = 0.0;
+  const QpResult r = ko_qp_.Solve(ko_g_, ko_A_.topRows(m), ko_b_.head(m), ko_z_);
+  if (r.status == QpStatus::kInfeasible) {
+    // With the slack the keep-out rows can always be met; only the input limits' rate rows can make this
+    // infeasible. Then drop the keep-out rows for this solve and solve as without them (with the rate rows'
+    // own relaxation), and say so.
+    ko_qp_.ResetWarmStart();
+    u_out = g_;
+    llt_.solveInPlace(u_out);
+    u_out = -u_out;
+    LocalSolveInfo again = SolveInputLimits(u_out);
+    again.keep_out_rows = ko_count_;
+    again.keep_out_dropped = true;
+    return again;
+  }
+  u_out = ko_z_.head(nu_);
+  info.status = r.status;
+  info.iterations = r.iterations;
+  info.slack = std::max(0.0, ko_z_(nu_));
+  for (const int k : ko_qp_.active_set()) {
+    if (k < nA) ++info.active;
+    else if (k > nA) ++info.keep_out_active;
+  }
   return info;
 }
 

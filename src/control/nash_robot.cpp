@@ -20,6 +20,31 @@ NashRobotController::NashRobotController(std::shared_ptr<DmpcProblem> problem, c
     FORMSIM_ASSERT(it != task_.edges.end(), "NashRobotController: a coupling neighbour is not a task edge");
     heard_index_.push_back(static_cast<int>(it - task_.edges.begin()));
   }
+  if (local_.keep_out()) {
+    radius_ = task_.footprint.vertices.empty() ? 0.0 : geom::BoundingRadius(task_.footprint, {0.0, 0.0});
+    vv_.resize(steps_.size());
+    xbar_.resize(static_cast<Eigen::Index>(3 * steps_.size()));
+    ko_rows_.reserve(steps_.size() * static_cast<std::size_t>(problem_->params().keep_out.max_per_step));
+  }
+}
+
+// The rows of this step about the trajectory the previous plan (the warm start) predicts from the current error
+// state, with the virtual vehicle advanced along the path by the reference's motion over each step (the
+// frame the model's error states are relative to).
+void NashRobotController::BuildKeepOut() {
+  const Prediction& pr = local_.prediction();
+  xbar_.noalias() = pr.A_tilde * err_.x;
+  xbar_.noalias() += pr.B_tilde * plan_;
+  const double T = problem_->params().T;
+  const double at = task_.trajectory ? TrajectoryProgress(task_.reference, task_.reference_sigma0, t_) : err_.sigma;
+  const double d0 = task_.reference.DistanceAt(t_);
+  for (std::size_t k = 0; k < vv_.size(); ++k) {
+    const path::Frame f = task_.path.At(at + (task_.reference.DistanceAt(t_ + static_cast<double>(k + 1) * T) - d0));
+    vv_[k] = {f.x, f.y, f.heading};
+  }
+  BuildKeepOutRows(problem_->params().keep_out, xbar_, vv_, task_.obstacles, radius_, ko_rows_);
+  problem_->SetKeepOut(task_.id, ko_rows_);
+  if (!ko_rows_.empty()) ++ko_steps_near_;
 }
 
 void NashRobotController::Pack(Message& out) const {
@@ -41,6 +66,7 @@ bool NashRobotController::Begin(const ControlInput& in, Message& out) {
   problem_->Relinearize(task_.id, steps_, Gains(task_.path, task_.reference, at, in.t, T));
   // Input limits: the acceleration rows of step 0 start from the last command (as DmpcController does).
   if (have_last_) problem_->SetPreviousCommand(task_.id, last_command_);
+  if (local_.keep_out()) BuildKeepOut();
   Pack(out);  // S1/S2: s_i(k) and the warm start u~_i^0(k) = u~_i*(k-1)
   return true;
 }
@@ -63,6 +89,10 @@ RoundOutput NashRobotController::Round(int r, std::span<const Heard> heard, Mess
   last_solve_ = local_.Solve(err_.x, err_.sigma, nbr_, next_);
   if (last_solve_.constrained && last_solve_.status != QpStatus::kSolved) ++solves_not_solved_;
   if (last_solve_.relaxed) ++solves_relaxed_;
+  if (last_solve_.keep_out_rows > 0 && (last_solve_.iterations > 0 || last_solve_.keep_out_dropped)) {
+    ++ko_qp_solves_;
+    ko_qp_iterations_ += last_solve_.iterations;
+  }
   RoundOutput o;
   o.change = (next_ - plan_).norm();
   o.converged = o.change <= problem_->params().eps;
@@ -77,15 +107,31 @@ Command NashRobotController::Decide() {
   last_command_ = c.twist;
   have_last_ = true;
   if (last_solve_.constrained && last_solve_.active > 0) ++steps_active_;
+  if (last_solve_.keep_out_active > 0) ++ko_steps_active_;
+  if (last_solve_.slack > kKeepOutSoftenedM) ++ko_steps_softened_;
+  if (last_solve_.keep_out_dropped) ++ko_steps_dropped_;
+  ko_slack_max_ = std::max(ko_slack_max_, last_solve_.slack);
   return c;
 }
 
 Figures NashRobotController::Report() const {
-  if (!local_.constrained()) return {};
+  Figures f;
   // Steps of this robot: the team's figure is the most any robot had (summed, it counted robot-steps).
-  return {{"constrained_steps_active", static_cast<double>(steps_active_), Aggregate::kMax},
-          {"qp_not_solved", static_cast<double>(solves_not_solved_)},
-          {"qp_relaxed", static_cast<double>(solves_relaxed_)}};
+  if (local_.constrained())
+    f = {{"constrained_steps_active", static_cast<double>(steps_active_), Aggregate::kMax},
+         {"qp_not_solved", static_cast<double>(solves_not_solved_)},
+         {"qp_relaxed", static_cast<double>(solves_relaxed_)}};
+  if (local_.keep_out()) {
+    // Robot-steps (summed over the team), the worst slack, and the keep-out QP's work over every round.
+    f.push_back({"keep_out_steps_near", ko_steps_near_});
+    f.push_back({"keep_out_steps_active", ko_steps_active_});
+    f.push_back({"keep_out_steps_softened", ko_steps_softened_});
+    f.push_back({"keep_out_steps_dropped", ko_steps_dropped_});
+    f.push_back({"keep_out_slack_max_m", ko_slack_max_, Aggregate::kMax});
+    f.push_back({"keep_out_qp_solves", ko_qp_solves_});
+    f.push_back({"keep_out_qp_iterations", ko_qp_iterations_});
+  }
+  return f;
 }
 
 std::vector<std::unique_ptr<RobotController>> MakeNashTeam(std::shared_ptr<DmpcProblem> problem,

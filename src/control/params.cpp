@@ -219,6 +219,16 @@ Diagnostics ValidateParams(const DmpcParams& p, const std::string& file) {
     d.Append(ci);
   }
 
+  if (const KeepOutParams& k = p.keep_out; k.enabled) {
+    if (!(k.margin >= 0.0) || !std::isfinite(k.margin)) err("keep_out.margin", "keep_out.margin must be >= 0 and finite (got " + Num(k.margin) + " m)");
+    if (!(k.range > 0.0) || !std::isfinite(k.range)) err("keep_out.range", "keep_out.range must be positive and finite (got " + Num(k.range) + " m)");
+    if (k.max_per_step < 1 || k.max_per_step > kMaxKeepOutPerStep)
+      err("keep_out.max_per_step", "keep_out.max_per_step must be in [1, " + std::to_string(kMaxKeepOutPerStep) + "] (got " +
+                                       std::to_string(k.max_per_step) + ")");
+    if (!(k.slack_weight > 0.0) || !std::isfinite(k.slack_weight))
+      err("keep_out.slack_weight", "keep_out.slack_weight must be positive and finite (got " + Num(k.slack_weight) + ")");
+  }
+
   std::map<std::pair<RobotId, RobotId>, double> s_ref;
   for (const Coupling& c : p.couplings) {
     const std::string key = "W[" + std::to_string(c.i) + "][" + std::to_string(c.j) + "]";

@@ -212,6 +212,9 @@ control::DmpcParams ControllerParams(const scenario::Scenario& sc, std::span<con
       p.constraints.push_back(lim);
     }
   }
+  static_assert(scenario::kKeepOutMaxPerStep == control::kMaxKeepOutPerStep);
+  if (const auto& k = c.keep_out; k.enabled)
+    p.keep_out = {.enabled = true, .margin = k.margin, .range = k.range, .max_per_step = k.max_per_step, .slack_weight = k.slack_weight};
   return p;
 }
 

@@ -67,6 +67,26 @@ ConstraintsSpec ReadConstraints(const YAML::Node& node, const std::string& path,
   return cs;
 }
 
+// controller.keep_out: a bool (every default) or a map.
+KeepOutSpec ReadKeepOut(YamlMap& c, Diagnostics& diags) {
+  KeepOutSpec k;
+  const YAML::Node node = c.Child("keep_out");
+  k.present = true;
+  k.location = c.Location("keep_out");
+  if (node.IsScalar()) {
+    k.enabled = c.Bool("keep_out", false);
+    return k;
+  }
+  YamlMap m(node, "controller.keep_out", c.file(), diags);
+  k.enabled = m.Bool("enabled", true);
+  k.margin = m.Number("margin", k.margin, Range::NonNegative(), "m");
+  k.range = m.Number("range", k.range, Range::Positive(), "m");
+  k.max_per_step = static_cast<int>(m.Integer("max_per_step", k.max_per_step, 1, kKeepOutMaxPerStep));
+  k.slack_weight = m.Number("slack_weight", k.slack_weight, Range::Positive(), "");
+  m.Finish();
+  return k;
+}
+
 // A weight matrix: a number (times identity), a list of n (diagonal) or n lists of n.
 std::optional<MatrixSpec> ReadMatrix(YamlMap& m, const std::string& key, int n) {
   if (!m.Has(key)) return std::nullopt;
@@ -392,6 +412,11 @@ Scenario ParseTree(const YAML::Node& root, const std::string& path, const std::s
     cs.eps = c.Number("eps", cs.eps, Range::Positive(), "");
     cs.max_iter = static_cast<int>(c.Integer("max_iter", cs.max_iter, 1, 1000000));
     if (c.Has("constraints")) cs.constraints = ReadConstraints(c.Child("constraints"), path, diags);
+    if (c.Has("keep_out")) {
+      cs.keep_out = ReadKeepOut(c, diags);
+      if (cs.keep_out.enabled && cs.type != "nash_dmpc")
+        diags.Error(cs.keep_out.location, "'keep_out' is a key of the nash_dmpc controller (controller.type is '" + cs.type + "')");
+    }
     c.Finish();
   }
   if (top.Has("sensors")) {

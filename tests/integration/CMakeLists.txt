@@ -67,3 +67,4 @@ if(TARGET formsim_render)
 endif()
 # Obstacles: contacts from Bullet's manifolds and footprint overlaps, distances, their expect: metrics.
 formsim_add_gtest(test_obstacles SOURCES test_obstacles.cpp DEPS formsim::runner LABELS integration)
+formsim_add_gtest(test_keep_out SOURCES test_keep_out.cpp DEPS formsim::runner LABELS integration)

@@ -44,6 +44,8 @@ expect_exit "model missing file" 2 "$bin" model "$tmp/nothing.urdf"
 # formsim run
 expect_exit "run bad world" 2 "$bin" run "$src/tests/data/bad_worlds/unknown_key.yaml" --out "$tmp/bad"
 [ ! -e "$tmp/bad" ]; check "a refused world writes nothing" $?
+expect_exit "run bad keep_out" 2 "$bin" run "$src/tests/data/bad_worlds/bad_keep_out.yaml" --out "$tmp/bad_ko"
+grep -q "bad_keep_out.yaml:16:13: error: 'margin' = -0.1 is out of range" "$tmp/err"; check "keep_out error names file:line:col and key" $?
 expect_exit "run scripted world" 0 "$bin" run "$src/worlds/scripted_drive.yaml" --out "$tmp/ok"
 [ -s "$tmp/ok/trace.csv" ] && [ -s "$tmp/ok/run.json" ] && [ -s "$tmp/ok/scene.json" ]; check "run writes trace, run.json, scene.json" $?
 # The log line's real-time factor is run.json's with 3 significant digits (it printed 0.47 as "0x").

@@ -1,6 +1,6 @@
 formsim_add_gtest(test_control
   SOURCES test_model.cpp test_error_state.cpp test_nash.cpp test_params.cpp test_paper_scenario.cpp test_baselines.cpp test_stability.cpp test_constraints.cpp test_centralized_limits.cpp test_scalable_rho.cpp
-          test_problem_io.cpp test_paths.cpp test_safety_filter.cpp
+          test_problem_io.cpp test_paths.cpp test_safety_filter.cpp test_keep_out.cpp
   DEPS formsim::control formsim::sim LABELS unit)
 # Its own binary: it replaces the global allocator (malloc family and operator new) to count allocations.
 # Not with the sanitizers, whose runtime owns malloc.

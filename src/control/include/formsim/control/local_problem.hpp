@@ -45,6 +45,14 @@ struct LocalSolveInfo {
   int active = 0;        // active rows at the solution
   bool relaxed = false;  // infeasible: solved again with rate rows dropped (status stays kInfeasible)
   int dropped_rows = 0;  // relaxed: how many rate rows were dropped (LocalProblem::Solve: as few as possible)
+  // Keep-out (DmpcParams::keep_out): rows of this solve, those active at its solution, the slack t [m] (the
+  // largest violation of a keep-out row the solution accepts: 0 when they can all be met), and whether the
+  // keep-out rows were dropped because the input limits could not be met with them (then the input-limit
+  // solve as without keep-out, with its own relaxation).
+  int keep_out_rows = 0;
+  int keep_out_active = 0;
+  double slack = 0.0;
+  bool keep_out_dropped = false;
 };
 
 // Which limit a constraint row is, at which step of the control horizon (for reports).
@@ -126,8 +134,18 @@ class LocalProblem {
   std::span<const ConstraintRow> constraint_rows() const { return rows_; }
   // b for measured heading error alpha_e [rad] (and the previous command, if set). Allocation-free.
   void ConstraintRhs(double alpha_e, Eigen::Ref<Eigen::VectorXd> b) const;
-  // Rows active at the last solve (indices into constraint_rows()).
+  // Rows active at the last solve (indices into constraint_rows()) of the input-limit QP (a solve with keep-out
+  // rows has its own QP; its figures are in LocalSolveInfo).
   std::span<const int> active_set() const { return qp_.active_set(); }
+
+  // Keep-out (DmpcParams::keep_out enabled): this control step's half-planes c . x_k >= d on the predicted error
+  // states (BuildKeepOutRows), at most P * max_per_step (extra rows abort: a caller bug). Each becomes the row
+  // -c^T B~_k u~ - t <= c^T A~_k x - d with one slack t >= 0 shared by every keep-out row, penalized by
+  // slack_weight (t + t^2 / 2) in the same QP as the input limits. Call after Relinearize (the rows use this
+  // step's A~, B~). Allocation-free. An empty span: no keep-out rows (the solve is then exactly the one without).
+  bool keep_out() const { return keep_out_; }
+  void SetKeepOut(std::span<const KeepOutRow> rows);
+  int keep_out_rows() const { return ko_count_; }
 
   // J_i of eq. 14 at plan `u` (2M) given the same inputs as Solve [dimensionless cost]. Allocation-free
   // after the first call on a thread (its products go to thread-local scratch vectors).
@@ -198,6 +216,18 @@ class LocalProblem {
   bool ClosedFormFeasible(const Eigen::Ref<const Eigen::VectorXd>& u) const;  // every row holds at u (b_ set)
   bool have_prev_ = false;
   Twist2 prev_;
+  // Keep-out: variables z = (u~, t); rows [A_ 0] (input limits), -t <= 0, then the keep-out rows.
+  bool keep_out_ = false;
+  double ko_weight_ = 0.0;
+  int ko_max_ = 0, ko_count_ = 0;
+  Eigen::MatrixXd ko_G_;                 // diag(G_i, slack_weight)
+  Eigen::MatrixXd ko_A_;                 // (A_.rows() + 1 + ko_max_) x (2M + 1)
+  Eigen::MatrixXd ko_cx_;                // (ko_max_ x 3): c^T A~_k x is the rhs's state part
+  Eigen::VectorXd ko_d_;                 // (ko_max_)
+  mutable DenseQp ko_qp_;
+  mutable Eigen::VectorXd ko_g_, ko_b_, ko_z_;
+  LocalSolveInfo SolveInputLimits(Eigen::Ref<Eigen::VectorXd> u_out) const;
+  LocalSolveInfo SolveKeepOut(const Eigen::Vector3d& x, Eigen::Ref<Eigen::VectorXd> u_out) const;
   // Per-solve workspace of the constrained solve (the QP keeps its warm start here).
   mutable DenseQp qp_;
   mutable Eigen::VectorXd g_, b_;

@@ -57,6 +57,8 @@ class DmpcProblem {
   void SetNeighbourGains(RobotId i, int k, const ProgressGains& gains) {
     locals_[static_cast<std::size_t>(i)].SetNeighbourGains(k, gains);
   }
+  // Keep-out: robot i's half-planes of this control step (LocalProblem::SetKeepOut; after Relinearize).
+  void SetKeepOut(RobotId i, std::span<const KeepOutRow> rows) { locals_[static_cast<std::size_t>(i)].SetKeepOut(rows); }
   // The sum of the local problems' revisions: changes whenever any of them is rebuilt.
   long long revision() const;
   bool constrained() const;  // any robot has limits

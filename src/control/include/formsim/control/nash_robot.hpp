@@ -30,8 +30,13 @@ class NashRobotController final : public RobotController {
   RoundOutput Round(int r, std::span<const Heard> heard, Message& out) override;
   Command Decide() override;
   // With input limits: steps whose final plan has an active limit, local solves that were not kSolved
-  // (max iterations, infeasible; the relaxed re-solve of an infeasible one is counted too).
+  // (max iterations, infeasible; the relaxed re-solve of an infeasible one is counted too). With keep-out
+  // (DmpcParams::keep_out): the control steps with keep-out rows, with one active at the final plan, softened
+  // (slack above kKeepOutSoftenedM), and with the rows dropped (the input limits could not be met with them),
+  // the largest slack [m], and the QP solves and their add/drop steps of the keep-out QP.
   Figures Report() const override;
+  // The keep-out rows of the current step (empty without keep-out).
+  std::span<const KeepOutRow> keep_out_rows() const { return ko_rows_; }
 
   const ErrorState& error() const { return err_; }      // of the current step
   const Eigen::VectorXd& plan() const { return plan_; }  // u~_i after the last round (2M)
@@ -53,7 +58,20 @@ class NashRobotController final : public RobotController {
   std::vector<NeighbourPlan> nbr_;   // in local_.neighbours() order
   std::vector<int> heard_index_;     // local neighbour k -> its entry in the task's edge order
   std::vector<double> neutral_u_;
+  // Keep-out: the robot's disc about its axle [m], the virtual vehicle's poses over the horizon, the rows.
+  void BuildKeepOut();
+  double radius_ = 0.0;
+  std::vector<Pose2> vv_;
+  Eigen::VectorXd xbar_;
+  std::vector<KeepOutRow> ko_rows_;
+  long long ko_steps_near_ = 0, ko_steps_active_ = 0, ko_steps_softened_ = 0, ko_steps_dropped_ = 0;
+  long long ko_qp_solves_ = 0, ko_qp_iterations_ = 0;
+  double ko_slack_max_ = 0.0;
 };
+
+// A keep-out slack above this counts the step as softened [m]: the QP's own round-off on a met row is ~1e-15 m
+// (rows of order 1 m); 1 um is far below any margin and far above round-off.
+inline constexpr double kKeepOutSoftenedM = 1e-6;
 
 // The team's DMPC problem from its parameters (validated; rho(G^{-1} T) computed once), and one
 // controller per task (tasks in robot id order).

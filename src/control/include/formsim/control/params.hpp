@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "formsim/control/keep_out.hpp"
 #include "formsim/control/reference.hpp"
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/core/types.hpp"
@@ -88,6 +89,9 @@ struct DmpcParams {
   int max_iter = 1000;                 // Nash round cap (rounds, including the last)
   // Per-robot input limits (N entries), or empty: no limits anywhere (eq. 16 in closed form, as the paper).
   std::vector<InputConstraints> constraints;
+  // Keep-out rows for the static obstacles in every robot's local problem (keep_out.hpp; disabled: none, and
+  // nothing changes). The rows themselves come per control step from the robot's controller (LocalProblem::SetKeepOut).
+  KeepOutParams keep_out;
 };
 
 // Robot i's reference at the start and its progress gains: `nominal[i]`, or on the paper's circles

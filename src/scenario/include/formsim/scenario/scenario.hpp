@@ -173,6 +173,19 @@ struct ConstraintsSpec {
   SourceLocation location;
 };
 
+// Keep-out constraints for the static obstacles inside the Nash DMPC's local problems (worlds/README.md,
+// controller.keep_out; docs/controller.md "Keep-out"). `keep_out: true` takes every default.
+inline constexpr int kKeepOutMaxPerStep = 16;  // the range of max_per_step (control::kMaxKeepOutPerStep)
+struct KeepOutSpec {
+  bool present = false;         // the key is there (even as `false`)
+  bool enabled = false;
+  double margin = 0.1;          // [m]
+  double range = 1.0;           // [m]
+  int max_per_step = 4;
+  double slack_weight = 1e6;
+  SourceLocation location;
+};
+
 // The formation controller: its type (docs/controllers.md) and, for the Nash DMPC and the centralized MPC,
 // the paper's parameters (eq. 8-19, Algorithm 1).
 struct ControllerSpec {
@@ -193,6 +206,7 @@ struct ControllerSpec {
   double eps = 1e-6;                   // Nash iteration tolerance on max_i ||u_i^{p+1} - u_i^p||
   int max_iter = 100;
   ConstraintsSpec constraints;
+  KeepOutSpec keep_out;
 };
 
 // Sensors of every robot (defaults: a lab setup - 4096-count wheel encoders, a MEMS gyro, 10 Hz motion
