@@ -57,9 +57,9 @@ def test_sweep_report_metrics_agree_with_the_judged_expectations(tmp_path):
     comes is "never" in run.json and empty in the report."""
     sys.path.insert(0, str(SOURCE_DIR / "tools"))
     import sweep_report
-    lower = ["min_separation_m", "min_clearance_m"]  # lower bounds (issue 21)
+    lower = ["min_separation_m", "min_clearance_m"]  # lower bounds
     metrics = [name for name, _, _ in sweep_report.AGGREGATES] + ["not_converged_steps_max", "collisions_max"] + lower
-    assert sorted(metrics) == sorted(m for m in sweep_report.UNITS)
+    assert sorted(metrics + sweep_report.EVENT_METRICS) == sorted(m for m in sweep_report.UNITS)
     expect = "expect:\n" + "".join(f"  {m}: {0 if m in lower else 1000}\n" for m in metrics)
     for name, base in (("kinematic", KINEMATIC), ("lossy", PAPER.parent / "paper_consensus_lossy.yaml")):
         world = write_world(tmp_path, base, name + ".yaml", [("duration: 45.0", "duration: 12.0")], append=expect)
@@ -113,6 +113,39 @@ def test_plot_and_render(tmp_path):
     assert len(pngs) == 11, pngs  # 2 s at 5 frames/s, both ends
     assert formsim.separations_figure(run, tmp_path / "sep.png") is not None
     assert os.path.getsize(tmp_path / "sep.png") > 1000
+
+
+def _colour_pixels(png, rgb, tol=0.03, min_cover=0.3):
+    """How many pixels of `png` show colour `rgb` (0..1 each) drawn over white with some coverage: on the
+    segment from white to `rgb` (a thin or translucent line's anti-aliased pixels) within `tol`, at least
+    `min_cover` of the way."""
+    import matplotlib.image
+    import numpy as np
+    img = matplotlib.image.imread(png)[..., :3].reshape(-1, 3)
+    d, u = 1.0 - img, 1.0 - np.asarray(rgb)
+    k = d @ u / (u @ u)  # how far from white towards the colour
+    off = np.linalg.norm(d - np.outer(k, u), axis=1)
+    return int(((k >= min_cover) & (off <= tol)).sum())
+
+
+def test_plots_mark_events(tmp_path):
+    """A run with events: every time plot has a line at each event (a fault red, a formation change blue,
+    tools/plot_run.py mark_events) and recovery.png exists; the same world without events has neither."""
+    fault, change = (0.75, 0.12, 0.12), (0.12, 0.32, 0.70)
+    events = ("events:\n  - {at: 0.5, robot_stop: {robot: r3}}\n"
+              "  - at: 1.0\n    formation: {separations: [{i: r1, j: r2, separation: 0.7}]}\n")
+    short = [("duration: 45.0", "duration: 2.0")]
+    plain = formsim.run(write_world(tmp_path, KINEMATIC, "plain.yaml", short), out=tmp_path / "plain")
+    marked = formsim.run(write_world(tmp_path, KINEMATIC, "ev.yaml", short, append=events), out=tmp_path / "ev")
+    plain_dir = plain.plot(tmp_path / "plain_plots", dpi=50)
+    marked_dir = marked.plot(tmp_path / "ev_plots", dpi=50)
+    assert not os.path.exists(os.path.join(plain_dir, "recovery.png"))
+    assert os.path.getsize(os.path.join(marked_dir, "recovery.png")) > 1000
+    for png in ("separations.png", "path_errors.png"):
+        a, b = os.path.join(plain_dir, png), os.path.join(marked_dir, png)
+        # A line across a plot of ~200 px height at dpi 50: tens of pixels of its colour at least.
+        assert _colour_pixels(a, fault) == 0 and _colour_pixels(a, change) == 0, png
+        assert _colour_pixels(b, fault) >= 20 and _colour_pixels(b, change) >= 20, png
 
 
 def test_progress_callback(tmp_path):

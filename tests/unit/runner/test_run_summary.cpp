@@ -78,6 +78,19 @@ RunSummary HandMade() {
   PairSummary b_wall;
   b_wall.kind = "robot_obstacle", b_wall.a = "b", b_wall.b = "wall", b_wall.events = 1, b_wall.first_contact = 5.0;
   s.proximity.pairs = {ab_touch, b_wall};
+  // Two applied events with their recoveries (the second settles later, the first peaks higher).
+  for (int k = 0; k < 2; ++k) {
+    EventSummary e;
+    e.index = static_cast<std::size_t>(k);
+    e.label = k == 0 ? "motor_off b" : "wider";
+    e.name = k == 0 ? "" : "wider";
+    e.applied = true;
+    e.t = e.at = k == 0 ? 10.0 : 20.0;
+    e.recovery.emplace();
+    e.recovery->peak = k == 0 ? 0.25 : 0.125;
+    e.recovery->settle_time = k == 0 ? 4.0 : 6.5;
+    s.events.push_back(e);
+  }
   return s;
 }
 
@@ -106,6 +119,7 @@ const MetricCase kMetricCases[] = {
     {"not_converged_steps_max", 3.0, "controller", "steps"},
     {"collisions_max", 3.0, "robots a-b (first)", "events"},
     {"min_separation_m", 0.04, "robot b", "m", true}, {"min_clearance_m", 0.07, "robot c", "m", true},
+    {"recovery_time_max", 6.5, "event wider at 20 s", "s"},  {"recovery_peak_max", 0.25, "event motor_off b at 10 s", "m"},
 };
 
 class JudgeMetric : public ::testing::TestWithParam<MetricCase> {};
