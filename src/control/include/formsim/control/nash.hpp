@@ -57,6 +57,8 @@ class DmpcProblem {
   void SetNeighbourGains(RobotId i, int k, const ProgressGains& gains) {
     locals_[static_cast<std::size_t>(i)].SetNeighbourGains(k, gains);
   }
+  // Keep-out: robot i's half-planes of this control step (LocalProblem::SetKeepOut; after Relinearize).
+  void SetKeepOut(RobotId i, std::span<const KeepOutRow> rows) { locals_[static_cast<std::size_t>(i)].SetKeepOut(rows); }
   // A formation change (world events): robot i's couplings become `own` (each with c.i == i, in the order its
   // local problem takes its neighbours); its local problem is set up again about its nominal reference (its
   // controller relinearizes it at its next step). Not validated: the world's checks ran at load. rho(G^{-1} T)
