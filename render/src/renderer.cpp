@@ -1,13 +1,9 @@
 // Top view with OSMesa: all geometry is built on the CPU as coloured triangles in pixel coordinates
 // (x right, y down), drawn in painter's order into a multisampled framebuffer object, resolved into
 // the OSMesa buffer; then text is blended on top with FreeType.
-#define GL_GLEXT_PROTOTYPES 1
 #include "formsim/render/renderer.hpp"
 
-#include <GL/osmesa.h>
 #include <malloc.h>
-#include <GL/gl.h>
-#include <GL/glext.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +15,7 @@
 #include <stdexcept>
 
 #include "formsim/core/diagnostics.hpp"
+#include "gl_api.hpp"
 #include "text.hpp"
 
 namespace formsim::render {
@@ -239,9 +236,9 @@ class Batch {
 
   void Draw() const {
     if (idx_.empty()) return;
-    glVertexPointer(2, GL_FLOAT, 0, xy_.data());
-    glColorPointer(4, GL_UNSIGNED_BYTE, 0, rgba_.data());
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(idx_.size()), GL_UNSIGNED_INT, idx_.data());
+    Gl().VertexPointer(2, GL_FLOAT, 0, xy_.data());
+    Gl().ColorPointer(4, GL_UNSIGNED_BYTE, 0, rgba_.data());
+    Gl().DrawElements(GL_TRIANGLES, static_cast<GLsizei>(idx_.size()), GL_UNSIGNED_INT, idx_.data());
   }
 
  private:
@@ -826,27 +823,27 @@ struct Renderer::Impl {
     // GL: into the multisampled FBO (static layer included in the batch), or: the cached background
     // blitted into the OSMesa framebuffer, then the batch with anti-aliased edges.
     auto setup = [&](GLuint target) {
-      glBindFramebuffer(GL_FRAMEBUFFER, target);
-      glViewport(0, 0, W, H);
-      glDisable(GL_DEPTH_TEST);
-      glDisable(GL_CULL_FACE);
-      glEnable(GL_BLEND);
-      glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-      glMatrixMode(GL_PROJECTION);
-      glLoadIdentity();
-      glOrtho(0.0, W, H, 0.0, -1.0, 1.0);
-      glMatrixMode(GL_MODELVIEW);
-      glLoadIdentity();
-      glEnableClientState(GL_VERTEX_ARRAY);
-      glEnableClientState(GL_COLOR_ARRAY);
+      Gl().BindFramebuffer(GL_FRAMEBUFFER, target);
+      Gl().Viewport(0, 0, W, H);
+      Gl().Disable(GL_DEPTH_TEST);
+      Gl().Disable(GL_CULL_FACE);
+      Gl().Enable(GL_BLEND);
+      Gl().BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+      Gl().MatrixMode(GL_PROJECTION);
+      Gl().LoadIdentity();
+      Gl().Ortho(0.0, W, H, 0.0, -1.0, 1.0);
+      Gl().MatrixMode(GL_MODELVIEW);
+      Gl().LoadIdentity();
+      Gl().EnableClientState(GL_VERTEX_ARRAY);
+      Gl().EnableClientState(GL_COLOR_ARRAY);
     };
     if (cached) {
       if (rebuild_static) {  // the static layer, once: drawn, then kept as pixels
         setup(0);
-        glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
-        glClear(GL_COLOR_BUFFER_BIT);
+        Gl().ClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
+        Gl().Clear(GL_COLOR_BUFFER_BIT);
         static_layer.Draw();
-        glFinish();
+        Gl().Finish();
         bg_pixels = buffer;
         bg_valid = true;
         bg_camera = frame.camera;
@@ -859,24 +856,24 @@ struct Renderer::Impl {
       // The moving parts over transparent black; with these blend factors the result is premultiplied
       // colour and coverage, composited over the static layer on the CPU below.
       setup(0);
-      glClearColor(0.0F, 0.0F, 0.0F, 0.0F);
-      glClear(GL_COLOR_BUFFER_BIT);
+      Gl().ClearColor(0.0F, 0.0F, 0.0F, 0.0F);
+      Gl().Clear(GL_COLOR_BUFFER_BIT);
       batch.Draw();
     } else {
       setup(fbo);
-      glEnable(GL_MULTISAMPLE);
-      glClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
-      glClear(GL_COLOR_BUFFER_BIT);
+      Gl().Enable(GL_MULTISAMPLE);
+      Gl().ClearColor(kBackground.r, kBackground.g, kBackground.b, 1.0F);
+      Gl().Clear(GL_COLOR_BUFFER_BIT);
       batch.Draw();
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-      glBlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      Gl().BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+      Gl().BindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+      Gl().BlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     }
-    glDisableClientState(GL_COLOR_ARRAY);
-    glDisableClientState(GL_VERTEX_ARRAY);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    glFinish();
-    const GLenum err = glGetError();
+    Gl().DisableClientState(GL_COLOR_ARRAY);
+    Gl().DisableClientState(GL_VERTEX_ARRAY);
+    Gl().BindFramebuffer(GL_FRAMEBUFFER, 0);
+    Gl().Finish();
+    const GLenum err = Gl().GetError();
     if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + std::to_string(err) + " while drawing a frame");
 
     if (cached) {  // out = layer + background * (1 - layer alpha)
@@ -909,9 +906,9 @@ struct Renderer::Impl {
   Impl(const std::string& font, const std::string& bold) : text(font, bold) {}
   ~Impl() {
     if (ctx) {
-      if (fbo) glDeleteFramebuffers(1, &fbo);
-      if (color_rb) glDeleteRenderbuffers(1, &color_rb);
-      OSMesaDestroyContext(ctx);
+      if (fbo) Gl().DeleteFramebuffers(1, &fbo);
+      if (color_rb) Gl().DeleteRenderbuffers(1, &color_rb);
+      Gl().DestroyContext(ctx);
     }
   }
 };
@@ -933,28 +930,28 @@ Renderer::Renderer(RendererOptions options) : options_(std::move(options)) {
   Impl& m = *impl_;
   const int attribs[] = {OSMESA_FORMAT,     OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
                          OSMESA_ACCUM_BITS, 0,           OSMESA_PROFILE,    OSMESA_COMPAT_PROFILE, 0};
-  m.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  m.ctx = Gl().CreateContextAttribs(attribs, nullptr);
   if (!m.ctx) throw std::runtime_error("OSMesa: cannot create an off-screen context");
   m.buffer.assign(static_cast<std::size_t>(options_.width) * static_cast<std::size_t>(options_.height) * 4, 0);
-  if (!OSMesaMakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, options_.width, options_.height))
+  if (!Gl().MakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, options_.width, options_.height))
     throw std::runtime_error("OSMesa: cannot make the context current");
-  OSMesaPixelStore(OSMESA_Y_UP, 0);
-  if (!glGetString(GL_VERSION))
-    throw std::runtime_error("OSMesa: no GL (is libGL linked as well as libOSMesa? link only `pkg-config osmesa`)");
+  Gl().PixelStore(OSMESA_Y_UP, 0);
+  if (!Gl().GetString(GL_VERSION))
+    throw std::runtime_error("OSMesa: the context has no GL (glGetString(GL_VERSION) returned nothing)");
 
   GLint max_samples = 0;
-  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  Gl().GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   m.samples = std::clamp(options_.msaa_samples, 0, static_cast<int>(max_samples));
   if (m.samples > 1) {
-    glGenRenderbuffers(1, &m.color_rb);
-    glBindRenderbuffer(GL_RENDERBUFFER, m.color_rb);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, m.samples, GL_RGBA8, options_.width, options_.height);
-    glGenFramebuffers(1, &m.fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m.color_rb);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    Gl().GenRenderbuffers(1, &m.color_rb);
+    Gl().BindRenderbuffer(GL_RENDERBUFFER, m.color_rb);
+    Gl().RenderbufferStorageMultisample(GL_RENDERBUFFER, m.samples, GL_RGBA8, options_.width, options_.height);
+    Gl().GenFramebuffers(1, &m.fbo);
+    Gl().BindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+    Gl().FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m.color_rb);
+    if (Gl().CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw std::runtime_error("OSMesa: the multisampled framebuffer is incomplete");
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    Gl().BindFramebuffer(GL_FRAMEBUFFER, 0);
   }
   m.batch.SetAntialias(m.samples <= 1);
   m.static_batch.SetAntialias(m.samples <= 1);
@@ -968,7 +965,7 @@ const Image& Renderer::Draw(const Frame& frame) {
   Impl& m = *impl_;
   const int W = options_.width, H = options_.height;
   const double s = options_.ui_scale;
-  OSMesaMakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, W, H);
+  Gl().MakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, W, H);
   m.batch.Clear();
   m.texts.clear();
   Painter p{m.batch, m.texts, m.text, ViewTransform(frame.camera, W, H), s, W, H,
