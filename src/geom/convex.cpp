@@ -157,7 +157,75 @@ Closest ClosestPoints(const Convex2& a, const Convex2& b) {
   return out;
 }
 
-double Distance(const Convex2& a, const Convex2& b) { return ClosestPoints(a, b).distance; }
+// ClosestPoints(a, b).distance, bit for bit, at a fraction of its cost (the proximity stage calls it for
+// every pair of robots that may be near, every physics step):
+//   - whether the cores overlap needs only one positive gap: the axes stop at the first (ClosestPoints
+//     takes the largest, which is positive then too); when none is, every gap was computed and their
+//     largest is the same number;
+//   - apart, the distance is the smallest hypot over the vertex-segment pairs. hypot is evaluated only for
+//     the pairs whose squared distance (a few ulps from the true square) is within kCandidateRel of the
+//     smallest squared distance so far: any other pair is at least 4.9e-13 relatively farther (true
+//     distances), far beyond hypot's 1-ulp error, so its hypot cannot be the smallest. kCandidateAbsM2 keeps
+//     every pair within 1e-100 m when the squares underflow.
+double Distance(const Convex2& a, const Convex2& b) {
+  constexpr double kCandidateRel = 1e-12;
+  constexpr double kCandidateAbsM2 = 1e-200;
+  bool apart = false;
+  double gap = -kInf;
+  auto consider = [&](Vec2 d, bool normal_of) {
+    const double len = Norm(d);
+    if (len < kTinyM) return;
+    const Vec2 n = normal_of ? Vec2{d.y / len, -d.x / len} : Vec2{d.x / len, d.y / len};
+    Vec2 oriented;
+    gap = std::max(gap, Gap(a, b, n, oriented));
+    apart = gap > 0.0;
+  };
+  for (const Convex2* c : {&a, &b}) {
+    const std::size_t n = c->vertices.size();
+    if (n >= 3) {
+      for (std::size_t k = 0; k < n && !apart; ++k) consider(c->vertices[(k + 1) % n] - c->vertices[k], true);
+    } else if (n == 2) {
+      consider(c->vertices[1] - c->vertices[0], true);
+      if (!apart) consider(c->vertices[1] - c->vertices[0], false);
+    }
+    if (apart) break;
+  }
+  if (!apart && a.vertices.size() == 1 && b.vertices.size() == 1) consider(b.vertices[0] - a.vertices[0], false);
+  if (!apart) return (gap == -kInf ? 0.0 : gap) - a.radius - b.radius;  // as ClosestPoints: the cores overlap
+  double best = kInf, best_sq = kInf;
+  auto pairs = [&](const Convex2& segs, const Convex2& verts) {
+    for (std::size_t k = 0; k < SegmentCount(segs); ++k) {
+      const auto [p, q] = SegmentOf(segs, k);
+      for (const Vec2& v : verts.vertices) {
+        const Vec2 e = OnSegment(v, p, q) - v;  // ClosestPoints' w - v
+        const double sq = e.x * e.x + e.y * e.y;
+        if (!(sq <= best_sq * (1.0 + kCandidateRel) + kCandidateAbsM2)) continue;
+        best_sq = std::min(best_sq, sq);
+        best = std::min(best, Norm(e));
+      }
+    }
+  };
+  pairs(b, a);
+  pairs(a, b);
+  return best - a.radius - b.radius;
+}
+
+double DistanceLowerBound(const Convex2& a, const Convex2& b, Vec2 u) {
+  // Rounding: the projections here and Distance's own arithmetic each err by a few ulps of the largest
+  // coordinate (|x| + |y|) and radius involved; kBoundRel is ~4500 ulps of that, kBoundAbsM an absolute floor.
+  constexpr double kBoundRel = 1e-12;
+  constexpr double kBoundAbsM = 1e-12;
+  double amax = -kInf, bmin = kInf, size = a.radius + b.radius;
+  for (const Vec2& v : a.vertices) {
+    amax = std::max(amax, Dot(u, v));
+    size = std::max(size, std::abs(v.x) + std::abs(v.y));
+  }
+  for (const Vec2& v : b.vertices) {
+    bmin = std::min(bmin, Dot(u, v));
+    size = std::max(size, std::abs(v.x) + std::abs(v.y));
+  }
+  return bmin - amax - a.radius - b.radius - (kBoundRel * size + kBoundAbsM);
+}
 
 Closest ClosestToPoint(const Convex2& a, Vec2 p) {
   Closest out;

@@ -3,6 +3,7 @@
 // against a loop over every region.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -54,6 +55,66 @@ TEST(Distance, IsSymmetricOnRandomRegions) {
     const Convex2 b = Disc(u(rng), u(rng), r(rng));
     EXPECT_NEAR(Distance(a, b), Distance(b, a), 1e-9);
   }
+}
+
+// A random convex region: a point, a segment, or the hull of 3-12 random points (a robot footprint has
+// about 10), each possibly grown by a radius, somewhere in a 6 m square.
+Convex2 RandomRegion(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-3.0, 3.0), s(-0.5, 0.5), r(0.0, 0.3);
+  std::uniform_int_distribution<int> count(1, 12);
+  const double cx = u(rng), cy = u(rng);
+  const int n = count(rng);
+  std::vector<Vec2> pts;
+  for (int k = 0; k < n; ++k) pts.push_back({cx + s(rng), cy + s(rng)});
+  Convex2 c;
+  c.radius = rng() % 2 ? r(rng) : 0.0;
+  if (n <= 2) {
+    c.vertices = pts;
+    return c;
+  }
+  // Monotone chain hull, counter-clockwise.
+  std::sort(pts.begin(), pts.end(), [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  std::vector<Vec2> h(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && Cross(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && Cross(h[k - 1] - h[k - 2], pts[i - 1] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i - 1];
+  }
+  h.resize(k - 1);
+  c.vertices = h;
+  return c;
+}
+
+// Distance is ClosestPoints' distance to the last bit (the proximity stage's figures depend on it), apart and
+// overlapping; DistanceLowerBound is never above it, on the line between the regions or any other axis.
+TEST(Distance, IsClosestPointsDistanceBitForBitAndTheAxisBoundIsBelowIt) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-3.2, 3.2);
+  int overlapping = 0, apart = 0, tight = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Convex2 a = RandomRegion(rng), b = RandomRegion(rng);
+    const double d = Distance(a, b);
+    ASSERT_EQ(d, ClosestPoints(a, b).distance) << "case " << k;  // exact equality on purpose
+    (d > 0.0 ? apart : overlapping)++;
+    const Vec2 ca = a.vertices[0], cb = b.vertices[0];
+    const double len = Norm(cb - ca);
+    if (len > 0.0) {
+      const double lb = DistanceLowerBound(a, b, (1.0 / len) * (cb - ca));
+      EXPECT_LE(lb, d) << "case " << k;
+      if (d > 0.0 && lb > 0.9 * d) ++tight;
+    }
+    const double t = angle(rng);
+    EXPECT_LE(DistanceLowerBound(a, b, {std::cos(t), std::sin(t)}), d) << "case " << k;
+  }
+  // Both branches are exercised, and the bound is often close to the distance (seed 11: 923 overlapping,
+  // 19077 apart, 17260 of those with the bound above 0.9 d; asserted with about half of that as margin).
+  EXPECT_GT(overlapping, 500);
+  EXPECT_GT(apart, 10000);
+  EXPECT_GT(tight, 8000);
 }
 
 TEST(Footprint, EachObstacleKind) {

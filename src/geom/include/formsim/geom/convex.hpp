@@ -47,7 +47,10 @@ struct Closest {
   Vec2 on_a, on_b;
 };
 Closest ClosestPoints(const Convex2& a, const Convex2& b);
-double Distance(const Convex2& a, const Convex2& b);
+double Distance(const Convex2& a, const Convex2& b);  // ClosestPoints(a, b).distance, bit for bit, cheaper
+// A lower bound of Distance(a, b) as computed (its rounding included) from the regions' projections on the
+// unit axis `u` pointing from a towards b: the separating-axis gap, O(vertices), for skipping Distance.
+double DistanceLowerBound(const Convex2& a, const Convex2& b, Vec2 u);
 // From the region to the point p: distance (negative inside) and the unit normal pointing towards p.
 Closest ClosestToPoint(const Convex2& a, Vec2 p);
 
