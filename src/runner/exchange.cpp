@@ -1,6 +1,7 @@
 #include "formsim/runner/exchange.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include "formsim/core/diagnostics.hpp"
 #include "formsim/runner/controller_guard.hpp"
@@ -107,14 +108,16 @@ void Exchange::GatherRadio(std::size_t i) {
   }
 }
 
-void Exchange::ForEachRobot(const std::function<void(std::size_t)>& f) const {
-  if (!parallel_) {
+void Exchange::ForEachRobot(const std::function<void(std::size_t)>& f, double& work_s) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!parallel_ || parallel_->threads() == 1 || work_s < kMinParallelWorkS) {
     for (std::size_t i = 0; i < team_.size(); ++i) f(i);
-    return;
+  } else {
+    parallel_->For(team_.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) f(i);
+    });
   }
-  parallel_->For(team_.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) f(i);
-  });
+  work_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
@@ -128,7 +131,7 @@ void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
       outs_[i] = team_[i]->Round(round_, heard_[i], next_[i]);
       return outs_[i].send ? CheckMessage(next_[i]) : std::nullopt;
     });
-  });
+  }, round_s_);
   if (Faulted()) return;
   double change = 0.0;
   bool converged = true;
@@ -161,7 +164,7 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
         begun_[i] = team_[i]->Begin(inputs[i], next_[i]);
         return begun_[i] ? CheckMessage(next_[i]) : std::nullopt;
       });
-    });
+    }, begin_s_);
     if (Faulted()) return false;
     for (std::size_t i = 0; i < team_.size(); ++i)
       if (begun_[i]) std::swap(sent_[i], next_[i]);
@@ -182,7 +185,7 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
       commands[i] = team_[i]->Decide();
       return CheckCommand(commands[i]);
     });
-  });
+  }, decide_s_);
   return !Faulted();
 }
 

@@ -103,8 +103,11 @@ std::optional<std::string> CheckKinematicHealth(const Plant& plant, const std::v
 // the tick, the time and the quantity when one has blown up.
 std::optional<std::string> CheckHealth(sim::WorldHealth& health, const sim::PhysicsWorld& physics,
                                        const scenario::Scenario& sc, long long tick, const Parallel& parallel) {
+  // One robot's checks cost about 0.45 us (run.json stage_wall_time_s "health" per robot-step of
+  // worlds/swarm_100.yaml, --threads 1, 2-vCPU AMD EPYC, 2026-12-22): inline below ~110 robots (parallel.hpp).
+  constexpr double kHealthRobotS = 0.45e-6;
   parallel.For(static_cast<std::size_t>(physics.RobotCount()),
-               [&](std::size_t begin, std::size_t end) { health.CheckRange(physics, begin, end); });
+               [&](std::size_t begin, std::size_t end) { health.CheckRange(physics, begin, end); }, 8, kHealthRobotS);
   const auto f = health.FirstFailure();
   if (!f) return std::nullopt;
   return FailureMessage(sc, f->robot, tick, f->failure, "physics failure");

@@ -30,9 +30,10 @@ void Parallel::SetThreads(int threads) {
 
 Parallel::~Parallel() = default;
 
-void Parallel::For(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body, std::size_t grain) const {
+void Parallel::For(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body, std::size_t grain,
+                   double index_s) const {
   if (n == 0) return;
-  if (!arena_ || n <= grain) {
+  if (!arena_ || n <= grain || (index_s > 0.0 && static_cast<double>(n) * index_s < kMinParallelWorkS)) {
     body(0, n);
     return;
   }

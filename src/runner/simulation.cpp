@@ -26,6 +26,11 @@ constexpr double kSlipSettleS = 1.0;
 // The EKF's initial uncertainty: the robot is placed at its start pose to within 2 cm and 0.02 rad.
 const Eigen::Matrix3d kInitialCovariance = Eigen::Vector3d(0.02 * 0.02, 0.02 * 0.02, 0.02 * 0.02).asDiagonal();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// What one robot costs the small per-robot stages on one thread [s] (Parallel::For runs a loop inline below
+// kMinParallelWorkS of work): run.json stage_wall_time_s per robot-step of worlds/swarm_100.yaml, --threads 1,
+// 2-vCPU AMD EPYC, 2026-12-22.
+constexpr double kActuateRobotS = 0.03e-6;
+constexpr double kPathErrorRobotS = 0.10e-6;
 
 std::unique_ptr<Plant> MakePlant(const PreparedWorld& world) {
   const scenario::Scenario& sc = world.scenario;
@@ -191,7 +196,7 @@ void Simulation::UpdateTruthErrors() {
                                                             control::TrajectoryProgress(reference_, reference_sigma0_[i], state_.t), hint)
                                  : control::PathFollowingError(r.truth.pose, paths_[i], hint);
     }
-  });
+  }, 8, kPathErrorRobotS);
 }
 
 // Sense: each robot's sensors sample the truth at this tick; its estimator predicts and updates.
@@ -266,7 +271,7 @@ void Simulation::Actuate() {
       r.targets = std::move(a.targets);
       if (r.targets.saturated) ++r.saturated_ticks;
     }
-  });
+  }, 8, kActuateRobotS);
 }
 
 // Record: the state at t into the metrics and to the observers.

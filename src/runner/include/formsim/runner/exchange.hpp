@@ -60,11 +60,16 @@ class Exchange {
   void Round(Tick tick, std::span<const Pose2> positions);
   void GatherIdeal(std::size_t i);
   void GatherRadio(std::size_t i);
-  void ForEachRobot(const std::function<void(std::size_t)>& f) const;  // on parallel_'s threads, if any
+  // f(i) for every robot, on parallel_'s threads if any and if the last call of the same kind (`work_s`:
+  // its wall time [s], 0 before the first) took at least kMinParallelWorkS (parallel.hpp): a controller's
+  // cost is not known in advance (a plug-in's round may cost 1000 times the Nash DMPC's), so each kind times
+  // itself; the first call runs inline. Where f runs does not change the results.
+  void ForEachRobot(const std::function<void(std::size_t)>& f, double& work_s) const;
   bool Faulted();  // moves the first robot's fault (if any) to fault_
 
   std::span<const std::unique_ptr<control::RobotController>> team_;
   const Parallel* parallel_;
+  double begin_s_ = 0.0, round_s_ = 0.0, decide_s_ = 0.0;  // ForEachRobot's last wall time of each kind [s]
   std::vector<std::vector<RobotId>> nbr_ids_;  // per robot, in its task's edge order
   std::optional<comms::Network> net_;
   std::vector<comms::Mailbox> mail_;           // radio only
