@@ -1,5 +1,7 @@
 #include "formsim/runner/proximity.hpp"
 
+#include "formsim/runner/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,13 +9,21 @@
 namespace formsim::runner {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// One robot's distances on one thread [s]: run.json stage_wall_time_s "proximity" per robot-step of
+// worlds/swarm_100.yaml (no obstacles), --threads 1, 2-vCPU AMD EPYC, 2026-12-22. Fewer robots than
+// kMinParallelWorkS of work (parallel.hpp) are measured inline.
+constexpr double kRobotS = 1.0e-6;
+// On more threads: robots per chunk (about 16 us of work each), and at most this many chunks per thread
+// (robots differ in how many neighbours they measure: smaller chunks share the load).
+constexpr std::size_t kChunkRobots = 16;
+constexpr std::size_t kChunksPerThread = 4;
 }  // namespace
 
 const char* ToString(ContactSource s) { return s == ContactSource::kManifolds ? "bullet_manifolds" : "footprint_overlap"; }
 
 ProximityMonitor::ProximityMonitor(std::vector<geom::Convex2> footprints, std::span<const geom::StaticBodyDef> statics,
-                                   ContactSource source)
-    : source_(source), local_(std::move(footprints)), static_count_(statics.size()) {
+                                   ContactSource source, const Parallel* parallel)
+    : source_(source), local_(std::move(footprints)), static_count_(statics.size()), parallel_(parallel) {
   const std::size_t n = local_.size();
   world_.resize(n);
   poses_.resize(n);
@@ -92,58 +102,103 @@ void ProximityMonitor::Update(double t, double dt, std::span<const Pose2> poses,
   std::sort(touching_.begin(), touching_.end());
 }
 
+bool ProximityMonitor::CannotMatter(double lb, double own_min, bool pair, sim::Contact::Kind k, int a, int b) const {
+  if (!(lb >= own_min)) return false;
+  if (!pair) return true;
+  if (source_ == ContactSource::kFootprintOverlap && !(lb > 0.0)) return false;
+  if (lb >= kNearPairM) return true;
+  const auto it = pairs_.find(Key(k, a, b));  // read only: the merge after the parallel part writes
+  return it != pairs_.end() && lb >= it->second.min_distance;
+}
+
+// Robot i's distances at t: its RobotProximity, and the near pairs into c. The grid visits the same regions
+// in the same order as a plain loop over "exact distance of every candidate the circles do not rule out"
+// would (the rings stop at max(smallest so far, kNearPairM), which the skipped distances could not have
+// lowered), so the first nearest of several at the same distance is the same.
+void ProximityMonitor::MeasureRobot(std::size_t i, double t, Chunk& c) {
+  RobotProximity& r = robots_[i];
+  const geom::Vec2 ci{poses_[i].x, poses_[i].y};
+  auto near = [&](sim::Contact::Kind k, int a, int b, double d) {
+    if (d < kNearPairM) c.near.push_back({k, a, b, d});  // overlaps (d <= 0) included
+  };
+  auto axis = [](geom::Vec2 from, geom::Vec2 to, geom::Vec2& u) {
+    const double len = geom::Norm(to - from);
+    if (!(len > 0.0)) return false;
+    u = (1.0 / len) * (to - from);
+    return true;
+  };
+  geom::Vec2 u;
+  if (poses_.size() >= 2) {
+    auto interest = [&] { return std::max(r.min_separation, kNearPairM); };
+    robot_grid_.Nearest(ci, radius_[i], c.query, [&](std::size_t j) {
+      if (j == i) return interest();
+      const geom::Vec2 cj{poses_[j].x, poses_[j].y};
+      const double lb = std::hypot(cj.x - ci.x, cj.y - ci.y) - radius_[i] - radius_[j];
+      if (lb >= interest()) return interest();
+      const int a = static_cast<int>(i), b = static_cast<int>(j);
+      if (axis(ci, cj, u) && CannotMatter(geom::DistanceLowerBound(world_[i], world_[j], u), r.min_separation, i < j,
+                                          sim::Contact::Kind::kRobotRobot, a, b))
+        return interest();
+      const double d = geom::Distance(world_[i], world_[j]);
+      if (d < r.min_separation) {
+        r.min_separation = d;
+        r.min_separation_t = t;
+        r.nearest_robot = b;
+      }
+      if (i < j) near(sim::Contact::Kind::kRobotRobot, a, b, d);
+      return interest();
+    });
+  }
+  if (!statics_.empty()) {
+    auto interest = [&] { return std::max(r.min_clearance, kNearPairM); };
+    static_grid_.Nearest(ci, radius_[i], c.query, [&](std::size_t k) {
+      const double lb = std::hypot(static_centre_[k].x - ci.x, static_centre_[k].y - ci.y) - radius_[i] - static_radius_[k];
+      if (lb >= interest()) return interest();
+      const int a = static_cast<int>(i), b = static_owner_[k];
+      if (axis(ci, static_centre_[k], u) && CannotMatter(geom::DistanceLowerBound(world_[i], statics_[k], u), r.min_clearance,
+                                                         true, sim::Contact::Kind::kRobotObstacle, a, b))
+        return interest();
+      const double d = geom::Distance(world_[i], statics_[k]);
+      if (d < r.min_clearance) {
+        r.min_clearance = d;
+        r.min_clearance_t = t;
+        r.nearest_obstacle = b;
+      }
+      near(sim::Contact::Kind::kRobotObstacle, a, b, d);
+      return interest();
+    });
+  }
+}
+
 void ProximityMonitor::Distances(double t) {
   const std::size_t n = poses_.size();
-  const bool overlap = source_ == ContactSource::kFootprintOverlap;
-  auto near = [&](sim::Contact::Kind k, int a, int b, double d) {
-    if (overlap && d <= 0.0) overlaps_.push_back({k, a, b, d, 0.0});
-    if (d >= kNearPairM) return;
-    PairRecord& p = Pair(k, a, b);
-    if (d < p.min_distance) {
-      p.min_distance = d;
-      p.min_distance_t = t;
+  if (n >= 2) robot_grid_.Build(boxes_);
+  // Chunks of consecutive robots: one on one thread; on more, enough for the threads to share the load.
+  const int threads = parallel_ ? parallel_->threads() : 1;
+  const bool worth = threads > 1 && static_cast<double>(n) * kRobotS >= kMinParallelWorkS;
+  const std::size_t chunks =
+      worth ? std::clamp<std::size_t>(n / kChunkRobots, 1, kChunksPerThread * static_cast<std::size_t>(threads)) : 1;
+  if (chunks_.size() != chunks) chunks_.resize(chunks);
+  auto measure = [this, n, chunks, t](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      Chunk& c = chunks_[k];
+      c.near.clear();
+      for (std::size_t i = k * n / chunks; i < (k + 1) * n / chunks; ++i) MeasureRobot(i, t, c);
     }
   };
-  if (n >= 2) robot_grid_.Build(boxes_);
-  for (std::size_t i = 0; i < n; ++i) {
-    RobotProximity& r = robots_[i];
-    const geom::Vec2 ci{poses_[i].x, poses_[i].y};
-    // Exact distances only for what may be a new smallest distance (below the run's and this step's best so
-    // far) or a near pair; the rings stop beyond that.
-    if (n >= 2) {
-      double best = kInf;
-      auto interest = [&] { return std::max(std::min(r.min_separation, best), kNearPairM); };
-      robot_grid_.Nearest(ci, radius_[i], query_, [&](std::size_t j) {
-        if (j == i) return interest();
-        const double lb = std::hypot(poses_[j].x - ci.x, poses_[j].y - ci.y) - radius_[i] - radius_[j];
-        if (lb >= interest()) return interest();
-        const double d = geom::Distance(world_[i], world_[j]);
-        best = std::min(best, d);
-        if (d < r.min_separation) {
-          r.min_separation = d;
-          r.min_separation_t = t;
-          r.nearest_robot = static_cast<int>(j);
-        }
-        if (i < j) near(sim::Contact::Kind::kRobotRobot, static_cast<int>(i), static_cast<int>(j), d);
-        return interest();
-      });
-    }
-    if (!statics_.empty()) {
-      double best = kInf;
-      auto interest = [&] { return std::max(std::min(r.min_clearance, best), kNearPairM); };
-      static_grid_.Nearest(ci, radius_[i], query_, [&](std::size_t k) {
-        const double lb = std::hypot(static_centre_[k].x - ci.x, static_centre_[k].y - ci.y) - radius_[i] - static_radius_[k];
-        if (lb >= interest()) return interest();
-        const double d = geom::Distance(world_[i], statics_[k]);
-        best = std::min(best, d);
-        if (d < r.min_clearance) {
-          r.min_clearance = d;
-          r.min_clearance_t = t;
-          r.nearest_obstacle = static_owner_[k];
-        }
-        near(sim::Contact::Kind::kRobotObstacle, static_cast<int>(i), static_owner_[k], d);
-        return interest();
-      });
+  if (chunks > 1) parallel_->For(chunks, measure, 1);
+  else measure(0, 1);
+  // The merge, in robot order (a pair's smallest distance is one value whatever the order; overlaps_ is sorted).
+  const bool overlap = source_ == ContactSource::kFootprintOverlap;
+  for (const Chunk& c : chunks_) {
+    for (const Near& x : c.near) {
+      if (overlap && x.d <= 0.0) overlaps_.push_back({x.kind, x.a, x.b, x.d, 0.0});
+      if (x.d >= kNearPairM) continue;
+      PairRecord& p = Pair(x.kind, x.a, x.b);
+      if (x.d < p.min_distance) {
+        p.min_distance = x.d;
+        p.min_distance_t = t;
+      }
     }
   }
 }

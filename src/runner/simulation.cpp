@@ -68,7 +68,8 @@ Simulation::Simulation(const PreparedWorld& world, const ControllerFactory* make
     std::vector<geom::StaticBodyDef> statics;
     for (const scenario::ObstacleSpec& o : sc.obstacles) statics.push_back(o.body);
     proximity_ = std::make_unique<ProximityMonitor>(std::move(footprints), statics,
-                                                    plant_->contacts_simulated() ? ContactSource::kManifolds : ContactSource::kFootprintOverlap);
+                                                    plant_->contacts_simulated() ? ContactSource::kManifolds : ContactSource::kFootprintOverlap,
+                                                    parallel_.get());
     proximity_->Update(0.0, 0.0, truth_poses_, {});
     if (sc.safety.enabled) {
       std::vector<double> radii;

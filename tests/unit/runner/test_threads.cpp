@@ -92,6 +92,48 @@ TEST(Threads, PhysicsShardsOnTheThreadsKeepTheTraceBytes) {
   EXPECT_TRUE(one == RunWith(w, tmp.path() / "p3", 3));
 }
 
+// summary.json without what the wall clock decides (real-time factor, the controllers' time per step).
+Json SummaryFigures(const fs::path& out) {
+  Json s = Json::parse(ReadFile((out / "summary.json").string()));
+  s.erase("real_time_factor");
+  s["controller"].erase("time_per_step_us");
+  s["controller"].erase("time_per_step_mean_us");
+  return s;
+}
+
+// The proximity stage measures the robots on the threads (64 robots: enough work to be split) and merges
+// what they found: its figures (contacts, distances, every pair's and robot's smallest distance) are the
+// same for 1, 2 and 3 threads, in Bullet with pillars between the rings, and on the unicycle with pillars
+// on the inner ring (footprint overlaps are the contacts there).
+TEST(Threads, ProximityFiguresAreTheSameForOneTwoAndThreeThreads) {
+  std::string pillars_between = "obstacles:\n", pillars_on = "obstacles:\n";
+  for (int k = 0; k < 8; ++k) {
+    const double a = 0.785398163397448 * k + 0.2;
+    pillars_between += "  - {name: p" + std::to_string(k) + ", kind: cylinder, radius: 0.1, position: [" +
+                       std::to_string(2.5 * std::cos(a)) + ", " + std::to_string(2.5 * std::sin(a)) + "]}\n";
+    // On the inner ring (2 m, 12 robots at polar angles -pi + (j + 1/2) pi / 6): every other gap between two.
+    const double g = 1.0471975511965976 * k;
+    if (k < 6)
+      pillars_on += "  - {name: p" + std::to_string(k) + ", kind: cylinder, radius: 0.1, position: [" +
+                    std::to_string(2.0 * std::cos(g)) + ", " + std::to_string(2.0 * std::sin(g)) + "]}\n";
+  }
+  for (const auto& [name, extra] : {std::pair<std::string, std::string>{"bullet", pillars_between},
+                                    std::pair<std::string, std::string>{"unicycle", "plant: unicycle\n" + pillars_on}}) {
+    const test_support::ScratchDir tmp;
+    const PreparedWorld w = PrepareText(tmp, TeamWorld("chain", extra, 64));
+    RunWith(w, tmp.path() / "q1", 1);
+    const Json one = SummaryFigures(tmp.path() / "q1");
+    // Not vacuous: pairs came within near_pair_m (measured: 32 in Bullet, 12 on the unicycle), and on the
+    // unicycle robots overlapped pillars (6 contact events); asserted at half of those.
+    ASSERT_GE(one["distances"]["pairs"].size(), name == "bullet" ? 16u : 6u) << name;
+    if (name == "unicycle") EXPECT_GE(one["contacts"]["events"].get<int>(), 3);
+    for (const int threads : {2, 3}) {
+      RunWith(w, tmp.path() / ("q" + std::to_string(threads)), threads);
+      EXPECT_EQ(one, SummaryFigures(tmp.path() / ("q" + std::to_string(threads)))) << name << ", " << threads << " threads";
+    }
+  }
+}
+
 TEST(Threads, RunJsonReportsSetupTimeEndToEndRateMemoryPerRobotAndStageTimes) {
   const test_support::ScratchDir tmp;
   const PreparedWorld w = PrepareText(tmp, TeamWorld("chain"));

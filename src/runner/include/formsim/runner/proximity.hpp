@@ -7,7 +7,12 @@
 //   - distances: between robot footprints (each robot's collision shapes projected on the ground,
 //     sim::RobotFootprint, not their centres) and from each robot's footprint to the nearest obstacle's.
 // Both use a broadphase (geom::GridIndex): a robot looks only at what may be nearer than its smallest
-// distance so far (or kNearPairM), never at every robot and obstacle.
+// distance so far (or kNearPairM), never at every robot and obstacle. Of those, the exact distance
+// (geom::Distance) is computed only where a lower bound (bounding circles, then the footprints'
+// projections on the line between them) says it may change a figure: the robot's smallest distance, the
+// pair's (below kNearPairM), or an overlap. The robots are measured in parallel (each writes only its own
+// RobotProximity and its chunk's list of near pairs); the lists are merged in robot order afterwards, so the
+// figures do not depend on the thread count.
 #pragma once
 #include <cstdint>
 #include <span>
@@ -21,6 +26,8 @@
 #include "formsim/sim/physics_world.hpp"
 
 namespace formsim::runner {
+
+class Parallel;
 
 // Pairs closer than this at some step are listed with their own smallest distance [m] (about a robot's size).
 inline constexpr double kNearPairM = 0.5;
@@ -54,7 +61,9 @@ class ProximityMonitor {
  public:
   // `footprints`: each robot's, in its robot frame; `statics`: the world's static bodies. `source`: where
   // contacts come from.
-  ProximityMonitor(std::vector<geom::Convex2> footprints, std::span<const geom::StaticBodyDef> statics, ContactSource source);
+  // `parallel` (may be null: one thread): where the robots' distances run; it must outlive the monitor.
+  ProximityMonitor(std::vector<geom::Convex2> footprints, std::span<const geom::StaticBodyDef> statics, ContactSource source,
+                   const Parallel* parallel = nullptr);
   // The state at time t [s] after a physics step of dt [s]: every robot's pose, the step's contacts (sorted,
   // one per pair; ignored with kFootprintOverlap). The first call (t = 0, no step) measures distances only.
   void Update(double t, double dt, std::span<const Pose2> poses, std::span<const sim::Contact> contacts);
@@ -70,6 +79,22 @@ class ProximityMonitor {
   PairRecord& Pair(sim::Contact::Kind k, int a, int b);
   void Touch(sim::Contact::Kind k, int a, int b, double t, double dt, double impulse);
   void Distances(double t);
+  // A found distance below kNearPairM (or an overlap), kept by a chunk of robots until the merge.
+  struct Near {
+    sim::Contact::Kind kind;
+    int a, b;
+    double d;
+  };
+  // One chunk of robots' scratch: its own grid query and what it found (storage reused from step to step).
+  struct Chunk {
+    geom::GridQuery query;
+    std::vector<Near> near;
+  };
+  void MeasureRobot(std::size_t i, double t, Chunk& c);
+  // Whether an exact distance d >= lb (lb a lower bound of it as computed) can change nothing: not below
+  // `own_min` (the robot's smallest so far); for a pair this robot records (`pair`), not an overlap and not
+  // below min(kNearPairM, the pair's smallest so far).
+  bool CannotMatter(double lb, double own_min, bool pair, sim::Contact::Kind k, int a, int b) const;
 
   ContactSource source_;
   std::vector<geom::Convex2> local_, world_;
@@ -81,7 +106,8 @@ class ProximityMonitor {
   std::vector<double> static_radius_;
   std::size_t static_count_ = 0;
   geom::GridIndex robot_grid_, static_grid_;
-  geom::GridQuery query_;
+  const Parallel* parallel_ = nullptr;
+  std::vector<Chunk> chunks_;
   std::vector<geom::Aabb2> boxes_;
   std::vector<RobotProximity> robots_;
   std::unordered_map<std::uint64_t, PairRecord> pairs_;
