@@ -17,16 +17,9 @@ Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> te
     : team_(team), parallel_(parallel), period_ticks_(period_ticks) {
   const std::size_t n = team.size();
   FORMSIM_ASSERT(tasks.size() == n, "Exchange: one task per controller");
-  int max_rounds = 1;
   faults_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {  // the contract: at least one round (a refusal ends the run before step 0)
-    GuardCall(faults_[i], i, 0, 0.0, "MaxRounds", 0, [&]() -> std::optional<std::string> {
-      const int r = team[i]->MaxRounds();
-      if (r < 1) return "it returned " + std::to_string(r) + "; a controller runs at least 1 round per step";
-      max_rounds = std::max(max_rounds, r);
-      return std::nullopt;
-    });
-  }
+  for (std::size_t i = 0; i < n; ++i)  // the contract: at least one round (a refusal ends the run before step 0)
+    max_rounds_ = std::max(max_rounds_, GuardedMaxRounds(i));
   Faulted();
   for (const auto& t : tasks) {
     std::vector<RobotId> ids;
@@ -35,18 +28,18 @@ Exchange::Exchange(std::span<const std::unique_ptr<control::RobotController>> te
   }
   if (radio) {
     net_.emplace(static_cast<int>(n), radio->link, radio->seed, radio->dt);
-    schedule_ = comms::MakeRoundSchedule(period_ticks, net_->MaxLatencyTicks(), max_rounds,
-                                         std::min(radio->deadline_ticks, period_ticks - 1));
+    deadline_ticks_ = radio->deadline_ticks;
     for (std::size_t i = 0; i < n; ++i) mail_.emplace_back(static_cast<RobotId>(i), nbr_ids_[i]);
-  } else {
-    schedule_ = comms::MakeRoundSchedule(period_ticks, 0, max_rounds, 0);
   }
+  MakeSchedule();
+  silent_.assign(n, 0);
   sent_.resize(n);
   next_.resize(n);
   sends_.assign(n, false);
   outs_.resize(n);
   begun_.assign(n, 0);
   sent_round_.assign(n, -1);
+  sent_step_.assign(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     heard_.emplace_back(nbr_ids_[i].size());
     heard_msgs_.emplace_back(nbr_ids_[i].size());
@@ -63,10 +56,68 @@ bool Exchange::Faulted() {
   return false;
 }
 
+int Exchange::GuardedMaxRounds(std::size_t i) {
+  int rounds = 1;
+  GuardCall(faults_[i], i, std::max<std::int64_t>(step_, 0), now_, "MaxRounds", 0, [&]() -> std::optional<std::string> {
+    const int r = team_[i]->MaxRounds();
+    if (r < 1) return "it returned " + std::to_string(r) + "; a controller runs at least 1 round per step";
+    rounds = r;
+    return std::nullopt;
+  });
+  return rounds;
+}
+
+void Exchange::MakeSchedule() {
+  schedule_ = net_ ? comms::MakeRoundSchedule(period_ticks_, net_->MaxLatencyTicks(), max_rounds_,
+                                              std::min(deadline_ticks_, period_ticks_ - 1))
+                   : comms::MakeRoundSchedule(period_ticks_, 0, max_rounds_, 0);
+  schedule_dirty_ = false;
+}
+
+bool Exchange::SetTasks(const std::vector<control::RobotTask>& tasks) {
+  FORMSIM_ASSERT(tasks.size() == team_.size() && round_ == 0, "Exchange::SetTasks: one task per robot, between steps");
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    nbr_ids_[i].clear();
+    for (const auto& e : tasks[i].edges) nbr_ids_[i].push_back(e.j);
+    heard_[i].assign(nbr_ids_[i].size(), control::Heard{});
+    heard_msgs_[i].assign(nbr_ids_[i].size(), control::Message{});
+    if (net_) mail_[i].SetNeighbours(nbr_ids_[i]);
+  }
+  int rounds = 1;  // a controller made anew for its task may want other rounds
+  for (std::size_t i = 0; i < team_.size(); ++i) rounds = std::max(rounds, GuardedMaxRounds(i));
+  if (Faulted()) return false;
+  if (rounds != max_rounds_) {
+    max_rounds_ = rounds;
+    schedule_dirty_ = true;
+  }
+  return true;
+}
+
+void Exchange::SetSilent(std::size_t i) { silent_[i] = 1; }
+
+void Exchange::SetLinks(RobotId a, RobotId b, bool up) {
+  if (!net_) return;
+  for (RobotId j = 0; j < net_->size(); ++j) {
+    if (j == a || (b >= 0 && j != b)) continue;
+    net_->SetLinkUp(a, j, up);
+    net_->SetLinkUp(j, a, up);
+  }
+}
+
+void Exchange::ChangeLinks(std::optional<double> loss, std::optional<double> latency) {
+  if (!net_) return;
+  if (loss) net_->SetLoss(*loss);
+  if (latency) {
+    net_->SetLatency(*latency);
+    schedule_dirty_ = true;
+  }
+}
+
 void Exchange::Send(Tick tick, int round, bool last, std::span<const Pose2> positions) {
   for (std::size_t i = 0; i < team_.size(); ++i) {
     if (!sends_[i]) continue;
     sent_round_[i] = round;
+    sent_step_[i] = step_;
     if (!net_) continue;  // in process: sent_ is what the neighbours hear next round
     const control::Message& c = sent_[i];
     comms::PlanMessage m;
@@ -86,8 +137,8 @@ void Exchange::GatherIdeal(std::size_t i) {
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const auto j = static_cast<std::size_t>(ids[k]);
     const bool heard = sent_round_[j] >= 0;
-    heard_[i][k] = {ids[k], heard, heard && sent_round_[j] == round_ - 1, step_, static_cast<int>(sent_round_[j]),
-                    heard ? &sent_[j] : nullptr};
+    heard_[i][k] = {ids[k], heard, heard && !silent_[j] && sent_round_[j] == round_ - 1, silent_[j] ? sent_step_[j] : step_,
+                    static_cast<int>(sent_round_[j]), heard ? &sent_[j] : nullptr};
   }
 }
 
@@ -127,6 +178,10 @@ void Exchange::Round(Tick tick, std::span<const Pose2> positions) {
   }
   ForEachRobot([&](std::size_t i) {  // each robot reads what it heard and writes only its own slots
     if (!net_) GatherIdeal(i);
+    if (silent_[i]) {
+      outs_[i] = control::RoundOutput{true, 0.0, false};
+      return;
+    }
     GuardCall(faults_[i], i, step_, now_, "Round", round_, [&] {
       outs_[i] = team_[i]->Round(round_, heard_[i], next_[i]);
       return outs_[i].send ? CheckMessage(next_[i]) : std::nullopt;
@@ -153,9 +208,12 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
   if (fault_) return false;
   now_ = inputs.empty() ? 0.0 : inputs.front().t;
   if (tick % period_ticks_ == 0) {
+    if (schedule_dirty_) MakeSchedule();
     ++step_;
     step_start_ = tick;
     ForEachRobot([&](std::size_t i) {
+      begun_[i] = 0;
+      if (silent_[i]) return;  // a robot whose radio an event silenced sends nothing
       // Into the scratch slot: a message Begin wrote but does not send must not replace the one its
       // neighbours still hold (in process they read sent_; found by fuzz_exchange).
       // It starts from the last message sent, as Begin always has (a controller may write only some fields).
@@ -181,6 +239,7 @@ bool Exchange::Advance(Tick tick, std::span<const control::ControlInput> inputs,
   }
   if (!finished) return false;
   ForEachRobot([&](std::size_t i) {
+    if (silent_[i]) return;
     GuardCall(faults_[i], i, step_, now_, "Decide", 0, [&] {
       commands[i] = team_[i]->Decide();
       return CheckCommand(commands[i]);

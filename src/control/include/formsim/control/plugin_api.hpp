@@ -19,7 +19,9 @@
 // instead of a CirclePath, and a Figure carries its Aggregate (Report() returned name-value pairs in 1).
 // 3: RobotTask carries the map (obstacles, geom::Convex2 footprints in the world frame) and the robot's own
 // footprint.
-#define FORMSIM_PLUGIN_ABI_VERSION 3
+// 4: RobotController::OnTaskChange (a formation change during the run; the default returns false and formsim
+// makes a new controller for the new task through formsim_create_controller).
+#define FORMSIM_PLUGIN_ABI_VERSION 4
 
 namespace formsim::control {
 using PluginParams = std::map<std::string, double>;
