@@ -262,3 +262,35 @@ def test_a_formation_change_is_told_through_on_task_change(tmp_path):
     assert told[1][3][0] == pytest.approx(-0.7)  # seen from r2: s^R_21 = -s^R_12
     events = run.summary["events"]
     assert [e["action"] for e in events] == ["robot_stop", "formation"] and all(e["applied"] for e in events)
+
+
+def test_a_python_controller_gets_the_map(tmp_path):
+    """The task carries every static obstacle's footprint in the world frame (docs/obstacles.md, "What a
+    controller knows") and the robot's own footprint in its body frame: the same shapes the world file gives."""
+    # A 1 x 0.4 m box at (5, 1) turned 90 deg, and a 0.25 m pillar at (-4, 3): far from the paper's circles.
+    obstacles = ("obstacles:\n"
+                 "  - {name: crate, kind: box, size: [1.0, 0.4, 0.5], pose: {x: 5.0, y: 1.0, yaw: 1.5707963267948966}}\n"
+                 "  - {name: pillar, kind: cylinder, radius: 0.25, position: [-4.0, 3.0]}\n")
+    world = write_world(tmp_path, KINEMATIC, "map.yaml", [("duration: 45.0", "duration: 0.3")], append=obstacles)
+    made = []
+
+    def factory(task, params):
+        made.append(ArcFollower(task, params))
+        return made[-1]
+
+    formsim.Simulation(formsim.load_world(world), factory).step_until(0.3)
+    assert len(made) == 3
+    for c in made:
+        crate, pillar = c.task.obstacles
+        # The box turned by 90 deg: 0.4 m along x and 1.0 m along y about (5, 1).
+        xs, ys = [v[0] for v in crate.vertices], [v[1] for v in crate.vertices]
+        assert len(crate.vertices) == 4 and crate.radius == 0.0
+        assert min(xs) == pytest.approx(4.8, abs=1e-9) and max(xs) == pytest.approx(5.2, abs=1e-9)
+        assert min(ys) == pytest.approx(0.5, abs=1e-9) and max(ys) == pytest.approx(1.5, abs=1e-9)
+        assert crate.distance_to(5.0, 3.0) == pytest.approx(1.5, abs=1e-9)
+        # The pillar: a point with a radius, or a polygon about it; either way 0.25 m from its axis.
+        assert pillar.distance_to(-4.0, 4.0) == pytest.approx(0.75, abs=0.25 * 0.02)
+        assert pillar.distance_to(-4.0, 3.0) <= 0.0
+        # Its own footprint, in the body frame: about the origin, the diffbot's size (< 0.5 m across).
+        own = c.task.footprint
+        assert own.distance_to(0.0, 0.0) <= 0.0 and own.distance_to(1.0, 0.0) > 0.5
