@@ -175,7 +175,9 @@ rm -rf "$k"
 sweep slow3 "16, 0"
 "$bin" sweep "$tmp/slow3.yaml" --out "$k" --jobs 3 --progress off >"$tmp/out" 2>"$tmp/err" &
 sw=$!
-wait_children "$k" 3; check "three runs start" $?
+# The two slow runs (300 ms a control step) are what is running when exits/ goes; the quick ones (about 50 ms)
+# may have come and gone already: waiting to see three at once lost that race when runs got faster.
+wait_children "$k" 2; check "the slow runs start" $?
 rm -rf "$k/exits" && echo "not a folder" > "$k/exits"
 wait "$sw"; rc=$?
 [ "$rc" = 1 ]; check "a sweep that cannot record a result exits 1 (got $rc)" $?
