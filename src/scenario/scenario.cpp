@@ -332,6 +332,9 @@ RobotSpec ReadRobot(const YAML::Node& node, std::size_t index, const std::string
       YamlMap lm(links, f.Path("links"), file, diags);
       if (links.IsMap()) {
         for (auto it = links.begin(); it != links.end(); ++it) {
+          // lm.Finish() reports a key that is not a name. Child() of its Scalar() (the empty string) would not
+          // find it and insert a key into the map being iterated (found by fuzz_world: heap-buffer-overflow).
+          if (!it->first.IsScalar()) continue;
           const std::string link = it->first.Scalar();
           YamlMap one(lm.Child(link), lm.Path(link), file, diags);
           SurfaceOverrideSpec& o = r.link_surfaces[link];
