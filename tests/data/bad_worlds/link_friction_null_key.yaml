@@ -1,4 +1,4 @@
-# expect: link_friction_null_key.yaml:8:7: error: a key must be a plain name, not a null
+# expect: link_friction_null_key.yaml:8:9: error: a key must be a plain name, not a null
 duration: 1.0
 robots:
   - name: r1
