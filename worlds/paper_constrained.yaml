@@ -1,4 +1,4 @@
-# The paper's scenario (paper_three_robots.yaml) with limits that bind (issue 11): the motors top out at
+# The paper's scenario (paper_three_robots.yaml) with limits that bind: the motors top out at
 # 66 rad/s, just above the 64.5 rad/s the outer wheel of a robot on the 2 m circle needs in steady state
 # ((3 m/s + 1.5 rad/s * 0.15 m) / 0.05 m), and each robot's local MPC plans within those wheel limits and
 # within acceleration limits of 1 m/s^2 and 3 rad/s^2 (controller.constraints) instead of being clipped by

@@ -62,6 +62,14 @@ const LinkDef& Network::Link(RobotId from, RobotId to) const { return Ch(from, t
 
 void Network::SetLinkUp(RobotId from, RobotId to, bool up) { Ch(from, to).up = up; }
 
+void Network::SetLinksUp(RobotId a, RobotId b, bool up) {
+  for (RobotId j = 0; j < size(); ++j) {
+    if (j == a || (b >= 0 && j != b)) continue;
+    SetLinkUp(a, j, up);
+    SetLinkUp(j, a, up);
+  }
+}
+
 void Network::SetLoss(double loss) {
   FORMSIM_ASSERT(loss >= 0.0 && loss <= 1.0, "Network::SetLoss: a probability");
   for (Channel& c : channels_) c.def.loss = loss;

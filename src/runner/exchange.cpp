@@ -96,12 +96,7 @@ bool Exchange::SetTasks(const std::vector<control::RobotTask>& tasks) {
 void Exchange::SetSilent(std::size_t i) { silent_[i] = 1; }
 
 void Exchange::SetLinks(RobotId a, RobotId b, bool up) {
-  if (!net_) return;
-  for (RobotId j = 0; j < net_->size(); ++j) {
-    if (j == a || (b >= 0 && j != b)) continue;
-    net_->SetLinkUp(a, j, up);
-    net_->SetLinkUp(j, a, up);
-  }
+  if (net_) net_->SetLinksUp(a, b, up);
 }
 
 void Exchange::ChangeLinks(std::optional<double> loss, std::optional<double> latency) {

@@ -78,12 +78,7 @@ void SafetyLayer::Beacons(Tick tick, std::span<const Pose2> beliefs, std::span<c
 }
 
 void SafetyLayer::SetLinks(RobotId a, RobotId b, bool up) {
-  if (!net_) return;
-  for (RobotId j = 0; j < net_->size(); ++j) {
-    if (j == a || (b >= 0 && j != b)) continue;
-    net_->SetLinkUp(a, j, up);
-    net_->SetLinkUp(j, a, up);
-  }
+  if (net_) net_->SetLinksUp(a, b, up);
 }
 
 void SafetyLayer::ChangeLinks(std::optional<double> loss, std::optional<double> latency) {

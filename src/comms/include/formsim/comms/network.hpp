@@ -84,6 +84,8 @@ class Network {
   // World events, any time: one directed link goes down (every message over it is lost) or up again; every
   // link's loss [0, 1] or latency [s] changes from now on.
   void SetLinkUp(RobotId from, RobotId to, bool up);
+  // The links between robots a and b in both directions (b = -1: every link of a) go down or up.
+  void SetLinksUp(RobotId a, RobotId b, bool up);
   bool LinkUp(RobotId from, RobotId to) const { return Ch(from, to).up; }
   void SetLoss(double loss);
   void SetLatency(double latency);
